@@ -1,0 +1,1 @@
+"""The twolink desktop app (all Qt code)."""

@@ -1,0 +1,24 @@
+"""Entry point of `twolink` and `python -m app`: headless subcommands, or the desktop app."""
+
+from __future__ import annotations
+
+import sys
+from typing import Sequence
+
+HEADLESS_COMMANDS = {"simulate", "replay", "-h", "--help"}
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Dispatch: a headless subcommand runs without importing Qt; anything else opens the window."""
+    arguments = list(sys.argv[1:] if argv is None else argv)
+    if arguments and arguments[0] in HEADLESS_COMMANDS:
+        from app.cli import main as cli_main
+
+        return cli_main(arguments)
+    from app.gui import main as gui_main  # Qt is imported only here
+
+    return gui_main(arguments)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,96 @@
+"""The headless command line: `twolink simulate`. Imports no Qt, so it starts fast and runs anywhere."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from typing import Sequence
+
+from core import Arm, Reference, SimulationError, simulate, write_csv
+from core.simulator import DEFAULT_GAIN, SOLVERS
+
+EXIT_OK = 0
+EXIT_USAGE = 2
+EXIT_SIMULATION_ERROR = 3
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The parser of `twolink simulate` (and of the subcommands later issues add)."""
+    parser = argparse.ArgumentParser(
+        prog="twolink",
+        description="Planar two-link arm simulator. Without a subcommand, opens the desktop app.",
+    )
+    commands = parser.add_subparsers(dest="command", metavar="COMMAND")
+    run = commands.add_parser(
+        "simulate",
+        help="simulate a reference headless and write the results as CSV",
+        description="Simulate x(t), y(t) (or a reference CSV) with resolved-rate control, headless.",
+    )
+    source = run.add_argument_group("reference (expressions or a file)")
+    source.add_argument("--x", metavar="EXPR", help="x(t) as a formula in t, e.g. '0.6*cos(t)'")
+    source.add_argument("--y", metavar="EXPR", help="y(t) as a formula in t, e.g. '0.6*sin(t)'")
+    source.add_argument("--tmin", type=float, default=0.0, help="start time in s (default 0)")
+    source.add_argument("--tmax", type=float, help="end time in s (needed with --x/--y)")
+    source.add_argument("--h", type=float, default=0.001, help="time step in s (default 0.001)")
+    source.add_argument("--reference", metavar="CSV", help="reference file with header t,x,y")
+    arm = run.add_argument_group("arm and controller")
+    arm.add_argument("--l1", type=float, default=1.0, help="length of link 1 in m (default 1)")
+    arm.add_argument("--l2", type=float, default=0.8, help="length of link 2 in m (default 0.8)")
+    arm.add_argument("--vmax", type=float, default=100.0, help="speed limit per axis in m/s (default 100)")
+    arm.add_argument("--gain", type=float, default=DEFAULT_GAIN, help=f"gain K in 1/s (default {DEFAULT_GAIN:g})")
+    arm.add_argument("--solver", choices=SOLVERS, default="rk4", help="integration (default rk4)")
+    arm.add_argument("--elbow", choices=("up", "down"), default="up", help="start pose branch (default up)")
+    run.add_argument("--out", metavar="CSV", help="write the results here (run,t,q1,q2,x,y,dx,dy)")
+    return parser
+
+
+def _run_simulate(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
+    if args.reference and (args.x or args.y):
+        parser.error("give either --reference or --x/--y, not both")
+    if not args.reference and not (args.x and args.y and args.tmax is not None):
+        parser.error("give --x, --y and --tmax (or --reference FILE)")
+    started = time.perf_counter()
+    try:
+        arm = Arm(args.l1, args.l2)
+        if args.reference:
+            reference = Reference.from_csv(args.reference)
+        else:
+            reference = Reference.from_expression(args.x, args.y, args.tmin, args.tmax, args.h)
+    except SimulationError as error:
+        print(f"twolink: {error.code}: {error.message}", file=sys.stderr)
+        return EXIT_SIMULATION_ERROR
+    status = EXIT_OK
+    try:
+        run_result = simulate(arm, reference, args.vmax, args.gain, args.solver, args.elbow)
+    except SimulationError as error:
+        print(f"twolink: {error.code}: {error.message}", file=sys.stderr)
+        run_result = error.partial
+        status = EXIT_SIMULATION_ERROR
+    elapsed = time.perf_counter() - started
+    if run_result is not None:
+        print(
+            f"{len(run_result)} samples, max |dx| {run_result.max_abs_dx:.3g} m, "
+            f"max |dy| {float(abs(run_result.dy).max()) if len(run_result) else 0.0:.3g} m, "
+            f"status {run_result.status}, {elapsed * 1e3:.1f} ms"
+        )
+        if args.out:
+            try:
+                write_csv(args.out, [run_result])
+            except SimulationError as error:
+                print(f"twolink: {error.code}: {error.message}", file=sys.stderr)
+                return EXIT_SIMULATION_ERROR
+    return status
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run a headless subcommand; returns the process exit code."""
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exit_request:
+        return int(exit_request.code or 0)
+    if args.command == "simulate":
+        return _run_simulate(args, parser)
+    parser.print_help()
+    return EXIT_USAGE

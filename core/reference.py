@@ -1,0 +1,365 @@
+"""Reference signals x*(t), y*(t): uniform samples with step h and their forward-difference speed."""
+
+from __future__ import annotations
+
+import csv
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Sequence
+
+import numpy as np
+
+from core.arm import Arm
+from core.errors import (
+    ArgError,
+    FileError,
+    FileFormatError,
+    FirstPointNotReachableError,
+    InfiniteSignalError,
+    InvalidInputSizeError,
+    MaxSpeedExceededError,
+    PointNotReachableError,
+    SimulationError,
+)
+from core.expression import evaluate_expression
+
+# How close (tmax - tmin)/h must be to a whole number to count as one, relative to its size.
+# MATLAB's colon operator uses a tolerance of the same kind, so 0:0.1:0.3 has 4 samples.
+_GRID_TOLERANCE = 1e-9
+# Retimed strokes aim just under vmax so rounding never tips a sample over it.
+_RETIME_MARGIN = 0.99
+
+
+def _finite_parameter(name: str, value: float) -> float:
+    try:
+        value = float(value)
+    except (TypeError, ValueError):
+        raise ArgError(f"{name} must be a number, got {value!r}.") from None
+    if not math.isfinite(value):
+        raise ArgError(f"{name} must be a finite number, got {value!r}.")
+    return value
+
+
+def _positive_parameter(name: str, value: float, unit: str) -> float:
+    value = _finite_parameter(name, value)
+    if value <= 0.0:
+        raise ArgError(f"{name} must be greater than 0 {unit}, got {value!r}.")
+    return value
+
+
+def sample_count(tmin: float, tmax: float, h: float) -> int:
+    """Number of samples in MATLAB's ``tmin:h:tmax``, robust to floating-point noise.
+
+    Example:
+        >>> sample_count(0, 0.3, 0.1), sample_count(-0.1, 1, 0.001)
+        (4, 1101)
+    """
+    tmin = _finite_parameter("tmin", tmin)
+    tmax = _finite_parameter("tmax", tmax)
+    h = _positive_parameter("h", h, "s")
+    if tmax <= tmin:
+        raise ArgError(f"tmax ({tmax:g} s) must be greater than tmin ({tmin:g} s).")
+    steps = (tmax - tmin) / h
+    nearest = round(steps)
+    if abs(steps - nearest) <= _GRID_TOLERANCE * max(1.0, abs(steps)):
+        return int(nearest) + 1
+    return int(math.floor(steps)) + 1
+
+
+def forward_difference(values: np.ndarray, h: float) -> np.ndarray:
+    """The original's derivative: forward difference, backward at the last sample, 0 for one sample."""
+    speed = np.zeros_like(values)
+    if values.size >= 2:
+        speed[:-1] = np.diff(values) / h
+        speed[-1] = speed[-2]
+    return speed
+
+
+@dataclass(frozen=True)
+class Violation:
+    """The first place a reference breaks a rule of the arm: where, what, and a sentence saying so."""
+
+    code: str
+    index: int
+    t: float
+    x: float
+    y: float
+    value: float
+    message: str
+
+    def to_error(self, partial=None) -> SimulationError:
+        """The exception a run raises for this violation."""
+        from core.errors import ERROR_CLASSES
+
+        return ERROR_CLASSES[self.code](self.message, partial)
+
+
+@dataclass(frozen=True, eq=False)
+class Reference:
+    """Uniform samples ``t, x, y`` (step ``h``) of a desired tip path, and its speed ``vx, vy``.
+
+    ``source`` says where it came from (``"expression"``, ``"csv"``, ``"stroke"``,
+    ``"samples"``) for the GUI and for sessions.
+    """
+
+    t: np.ndarray
+    x: np.ndarray
+    y: np.ndarray
+    h: float
+    source: str = "samples"
+    vx: np.ndarray = field(init=False, repr=False)
+    vy: np.ndarray = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        for name in ("t", "x", "y"):
+            array = np.array(getattr(self, name), dtype=float)
+            array.setflags(write=False)
+            object.__setattr__(self, name, array)
+        vx = forward_difference(self.x, self.h)
+        vy = forward_difference(self.y, self.h)
+        vx.setflags(write=False)
+        vy.setflags(write=False)
+        object.__setattr__(self, "vx", vx)
+        object.__setattr__(self, "vy", vy)
+
+    def __len__(self) -> int:
+        return int(self.t.size)
+
+    @property
+    def tmin(self) -> float:
+        """Time of the first sample (s)."""
+        return float(self.t[0])
+
+    @property
+    def tmax(self) -> float:
+        """Time of the last sample (s)."""
+        return float(self.t[-1])
+
+    # ----------------------------------------------------------------- builders
+    @classmethod
+    def from_samples(
+        cls,
+        x: Sequence[float] | np.ndarray,
+        y: Sequence[float] | np.ndarray,
+        h: float,
+        tmin: float = 0.0,
+        tmax: float | None = None,
+        source: str = "samples",
+    ) -> Reference:
+        """The original's mode 1: samples of x and y, ``h`` apart from ``tmin``.
+
+        With ``tmax`` given, the length must be that of ``tmin:h:tmax``.
+
+        Example:
+            >>> Reference.from_samples([0.5, 0.6, 0.7], [0, 0, 0], h=0.1).vx.round(6).tolist()
+            [1.0, 1.0, 1.0]
+        """
+        h = _positive_parameter("h", h, "s")
+        tmin = _finite_parameter("tmin", tmin)
+        try:
+            x = np.asarray(x, dtype=float).reshape(-1)
+            y = np.asarray(y, dtype=float).reshape(-1)
+        except (TypeError, ValueError):
+            raise ArgError("x and y must be sequences of numbers.") from None
+        if x.size != y.size:
+            raise InvalidInputSizeError(
+                f"x has {x.size} samples but y has {y.size}: give both the same length."
+            )
+        if x.size == 0:
+            raise InvalidInputSizeError("The reference is empty: give at least one sample.")
+        if tmax is not None:
+            expected = sample_count(tmin, tmax, h)
+            if x.size != expected:
+                raise InvalidInputSizeError(
+                    f"tmin:h:tmax = {tmin:g}:{h:g}:{float(tmax):g} has {expected} samples, "
+                    f"but x and y have {x.size}: give {expected} samples or change tmin, tmax or h."
+                )
+        for name, values in (("x", x), ("y", y)):
+            bad = np.flatnonzero(~np.isfinite(values))
+            if bad.size:
+                k = int(bad[0])
+                raise InfiniteSignalError(
+                    f"{name} is not finite ({values[k]}) at sample {k + 1} (t = {tmin + k * h:.6g} s): "
+                    "every sample must be a finite number."
+                )
+        t = tmin + np.arange(x.size) * h
+        return cls(t=t, x=x, y=y, h=h, source=source)
+
+    @classmethod
+    def from_expression(
+        cls, x_expr: str, y_expr: str, tmin: float, tmax: float, h: float
+    ) -> Reference:
+        """A curve typed as formulas in ``t``, sampled on ``tmin:h:tmax``.
+
+        Example:
+            >>> len(Reference.from_expression("0.6*cos(t)", "0.6*sin(t)", -0.1, 1, 0.001))
+            1101
+        """
+        n = sample_count(tmin, tmax, h)
+        t = float(tmin) + np.arange(n) * float(h)
+        x = evaluate_expression(x_expr, t, "x(t)")
+        y = evaluate_expression(y_expr, t, "y(t)")
+        return cls.from_samples(x, y, h, tmin=tmin, source="expression")
+
+    @classmethod
+    def from_csv(cls, path: str | Path) -> Reference:
+        """A reference stored as CSV with header ``t,x,y`` and uniformly spaced ``t``."""
+        path = Path(path)
+        try:
+            with path.open(newline="", encoding="utf-8") as handle:
+                rows = list(csv.reader(handle))
+        except FileNotFoundError:
+            raise FileError(f"Reference file {str(path)!r} does not exist.") from None
+        except UnicodeDecodeError:
+            raise FileFormatError(f"{str(path)!r} is not a text CSV file.") from None
+        except OSError as exc:
+            raise FileError(f"Cannot read reference file {str(path)!r}: {exc.strerror or exc}.") from None
+        except csv.Error as exc:
+            raise FileFormatError(f"{str(path)!r} is not valid CSV: {exc}.") from None
+        if not rows:
+            raise FileFormatError(f"{str(path)!r} is empty: expected a header line t,x,y.")
+        header = [cell.strip().lower() for cell in rows[0]]
+        if header != ["t", "x", "y"]:
+            raise FileFormatError(
+                f"{str(path)!r} line 1: expected the header t,x,y, found {','.join(rows[0])!r}."
+            )
+        values = np.empty((len(rows) - 1, 3))
+        count = 0
+        for line_number, row in enumerate(rows[1:], start=2):
+            if not row or all(not cell.strip() for cell in row):
+                continue
+            if len(row) != 3:
+                raise FileFormatError(
+                    f"{str(path)!r} line {line_number}: expected 3 values t,x,y, found {len(row)}."
+                )
+            try:
+                values[count] = [float(cell) for cell in row]
+            except ValueError:
+                raise FileFormatError(
+                    f"{str(path)!r} line {line_number}: {','.join(row)!r} is not three numbers."
+                ) from None
+            if not np.all(np.isfinite(values[count])):
+                raise FileFormatError(
+                    f"{str(path)!r} line {line_number}: values must be finite, found {','.join(row)!r}."
+                )
+            count += 1
+        values = values[:count]
+        if count < 2:
+            raise FileFormatError(
+                f"{str(path)!r} has {count} sample(s): at least 2 are needed to know the step h."
+            )
+        t = values[:, 0]
+        steps = np.diff(t)
+        h = (t[-1] - t[0]) / (count - 1)
+        if h <= 0:
+            raise FileFormatError(f"{str(path)!r}: t must increase from one line to the next.")
+        off = np.flatnonzero(np.abs(steps - h) > 1e-9 * max(abs(h), np.max(np.abs(t))))
+        if off.size:
+            k = int(off[0])
+            raise FileFormatError(
+                f"{str(path)!r} line {k + 3}: t = {t[k + 1]!r} breaks the uniform step "
+                f"h = {h:.9g} s (previous t = {t[k]!r}); resample the file at a constant step."
+            )
+        reference = cls(t=t, x=values[:, 1], y=values[:, 2], h=float(h), source="csv")
+        return reference
+
+    @classmethod
+    def from_stroke(
+        cls,
+        times: Sequence[float] | np.ndarray,
+        xs: Sequence[float] | np.ndarray,
+        ys: Sequence[float] | np.ndarray,
+        h: float,
+        retime_vmax: float | None = None,
+    ) -> Reference:
+        """A stroke drawn with the mouse, resampled at ``h`` so it replays at the speed it was drawn.
+
+        ``times`` are seconds, non-decreasing; points sharing a timestamp are merged (the
+        last one is kept). The result starts at t = 0. With ``retime_vmax``, each segment
+        drawn faster than that (on either axis) is stretched in time so that no speed
+        component of the result exceeds it.
+
+        Example:
+            >>> ref = Reference.from_stroke([0.0, 0.2], [0.5, 0.7], [0.0, 0.0], h=0.1)
+            >>> ref.x.round(6).tolist()
+            [0.5, 0.6, 0.7]
+        """
+        h = _positive_parameter("h", h, "s")
+        times = np.asarray(times, dtype=float).reshape(-1)
+        xs = np.asarray(xs, dtype=float).reshape(-1)
+        ys = np.asarray(ys, dtype=float).reshape(-1)
+        if not (times.size == xs.size == ys.size):
+            raise InvalidInputSizeError(
+                f"A stroke needs as many timestamps as points: {times.size} times, "
+                f"{xs.size} x, {ys.size} y."
+            )
+        if times.size == 0:
+            raise InvalidInputSizeError("The stroke is empty: draw at least one point.")
+        if not (np.all(np.isfinite(times)) and np.all(np.isfinite(xs)) and np.all(np.isfinite(ys))):
+            raise InfiniteSignalError("The stroke contains a value that is not finite.")
+        if np.any(np.diff(times) < 0):
+            raise ArgError("Stroke timestamps must not decrease.")
+        # Merge points that share a timestamp: keep the last, which is where the cursor ended up.
+        keep = np.ones(times.size, dtype=bool)
+        keep[:-1] = np.diff(times) > 0
+        times, xs, ys = times[keep], xs[keep], ys[keep]
+        times = times - times[0]
+        if retime_vmax is not None:
+            vmax = _positive_parameter("vmax", retime_vmax, "m/s")
+            durations = np.diff(times)
+            needed = np.maximum(np.abs(np.diff(xs)), np.abs(np.diff(ys))) / (vmax * _RETIME_MARGIN)
+            times = np.concatenate(([0.0], np.cumsum(np.maximum(durations, needed))))
+        if times.size == 1:
+            return cls(t=np.zeros(1), x=xs, y=ys, h=h, source="stroke")
+        # Enough samples to reach the end of the stroke; the last one holds the final point.
+        n = int(math.ceil(times[-1] / h - _GRID_TOLERANCE)) + 1
+        t = np.arange(n) * h
+        return cls(t=t, x=np.interp(t, times, xs), y=np.interp(t, times, ys), h=h, source="stroke")
+
+    # ------------------------------------------------------------------ checks
+    def unreachable_mask(self, arm: Arm) -> np.ndarray:
+        """True where a sample lies outside the open reachable ring."""
+        return ~arm.reachable_mask(self.x, self.y)
+
+    def too_fast_mask(self, vmax: float) -> np.ndarray:
+        """True where either speed component exceeds ``vmax`` (the original's per-axis rule)."""
+        return (np.abs(self.vx) > vmax) | (np.abs(self.vy) > vmax)
+
+    def check(self, arm: Arm, vmax: float) -> Violation | None:
+        """The first sample an offline run would stop at, or ``None`` if the whole reference is valid.
+
+        Sample 0 outside the ring gives FIRST_POINT_NOT_REACHABLE_ERROR; later ones
+        POINT_NOT_REACHABLE_ERROR; a speed component over ``vmax`` MAX_SPEED_EXCEEDED_ERROR.
+        At one sample, reachability is checked before speed.
+        """
+        vmax = _positive_parameter("vmax", vmax, "m/s")
+        unreachable = self.unreachable_mask(arm)
+        too_fast = self.too_fast_mask(vmax)
+        bad = np.flatnonzero(unreachable | too_fast)
+        if bad.size == 0:
+            return None
+        k = int(bad[0])
+        t, x, y = float(self.t[k]), float(self.x[k]), float(self.y[k])
+        r = math.hypot(x, y)
+        if unreachable[k]:
+            if k == 0:
+                return Violation(
+                    FirstPointNotReachableError.code, k, t, x, y, r,
+                    f"First point ({x:.2f}, {y:.2f}) is outside the reachable ring "
+                    f"{arm.describe_ring()} (r = {r:.3f} m): move the curve inside the ring "
+                    "or change l1 and l2.",
+                )
+            return Violation(
+                PointNotReachableError.code, k, t, x, y, r,
+                f"Point ({x:.3f}, {y:.3f}) at t = {t:.4g} s (sample {k + 1}) is outside the "
+                f"reachable ring {arm.describe_ring()} (r = {r:.3f} m): keep the curve inside the ring.",
+            )
+        speed = max(abs(float(self.vx[k])), abs(float(self.vy[k])))
+        axis = "x" if abs(float(self.vx[k])) >= abs(float(self.vy[k])) else "y"
+        return Violation(
+            MaxSpeedExceededError.code, k, t, x, y, speed,
+            f"The reference moves at {speed:.4g} m/s along {axis} at t = {t:.4g} s "
+            f"(sample {k + 1}), over vmax = {vmax:g} m/s: slow the curve down, raise vmax, "
+            "or retime the stroke.",
+        )

@@ -1,0 +1,203 @@
+"""Run results (t, q1, q2, x, y, dx, dy per run, plus metadata) and their CSV form."""
+
+from __future__ import annotations
+
+import csv
+import math
+import os
+import tempfile
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Iterable, Sequence
+
+import numpy as np
+
+from core.errors import FileError, FileFormatError
+
+COLUMNS: tuple[str, ...] = ("t", "q1", "q2", "x", "y", "dx", "dy")
+CSV_HEADER: tuple[str, ...] = ("run",) + COLUMNS
+STATUS_OK = "ok"
+
+
+def _frozen(values) -> np.ndarray:
+    array = np.array(values, dtype=np.float64).reshape(-1)
+    array.setflags(write=False)
+    return array
+
+
+@dataclass(frozen=True, eq=False)
+class RunResult:
+    """One run: seven float64 columns of equal length and the parameters that produced them.
+
+    ``dx = x - x*`` and ``dy = y - y*`` are the tracking error. ``status`` is ``"ok"`` or
+    the error code that ended the run, with ``message`` saying why.
+    """
+
+    t: np.ndarray
+    q1: np.ndarray
+    q2: np.ndarray
+    x: np.ndarray
+    y: np.ndarray
+    dx: np.ndarray
+    dy: np.ndarray
+    mode: str = "OFFLINE_GIVEN"
+    l1: float = math.nan
+    l2: float = math.nan
+    vmax: float = math.nan
+    h: float = math.nan
+    gain: float = math.nan
+    solver: str = ""
+    elbow: str = ""
+    status: str = STATUS_OK
+    message: str = ""
+    extra: dict = field(default_factory=dict, repr=False)
+
+    def __post_init__(self) -> None:
+        lengths = set()
+        for name in COLUMNS:
+            array = _frozen(getattr(self, name))
+            object.__setattr__(self, name, array)
+            lengths.add(array.size)
+        if len(lengths) > 1:
+            raise ValueError(f"RunResult columns differ in length: {sorted(lengths)}")
+
+    def __len__(self) -> int:
+        return int(self.t.size)
+
+    @property
+    def ok(self) -> bool:
+        """True when the run reached its end without an error."""
+        return self.status == STATUS_OK
+
+    @property
+    def duration(self) -> float:
+        """Simulated time covered, in seconds (0 for fewer than two samples)."""
+        return float(self.t[-1] - self.t[0]) if self.t.size >= 2 else 0.0
+
+    @property
+    def error_norm(self) -> np.ndarray:
+        """``|δ|`` at each sample, in metres."""
+        return np.hypot(self.dx, self.dy)
+
+    @property
+    def max_error(self) -> float:
+        """Largest ``|δ|`` over the run (0 for an empty run)."""
+        return float(np.max(self.error_norm)) if self.t.size else 0.0
+
+    @property
+    def max_abs_dx(self) -> float:
+        """Largest ``|δx|`` over the run."""
+        return float(np.max(np.abs(self.dx))) if self.t.size else 0.0
+
+    def with_status(self, status: str, message: str) -> RunResult:
+        """A copy marked as ended by ``status`` (an error code) with ``message``."""
+        return replace(self, status=status, message=message)
+
+    def columns(self) -> np.ndarray:
+        """The seven columns as an ``(n, 7)`` array, in CSV order."""
+        return np.column_stack([getattr(self, name) for name in COLUMNS]) if len(self) else np.empty((0, 7))
+
+    @classmethod
+    def empty(cls, **metadata) -> RunResult:
+        """A run with no samples (a run that failed before its first step)."""
+        return cls(*(np.empty(0) for _ in COLUMNS), **metadata)
+
+
+def _format_row(run_number: int, row: Sequence[float]) -> str:
+    # repr() gives the shortest text that reads back to the identical float.
+    return f"{run_number}," + ",".join(map(repr, row)) + "\n"
+
+
+def write_csv(path: str | Path, runs: Iterable[RunResult]) -> Path:
+    """Write ``runs`` as CSV (``run,t,q1,q2,x,y,dx,dy``, full precision), atomically.
+
+    The data go to a temporary file beside ``path`` that is renamed over it only once
+    complete, so a failure (permission, full disk) leaves any earlier file intact.
+    Raises FILE_ERROR naming the path.
+    """
+    path = Path(path)
+    folder = path.parent if str(path.parent) else Path(".")
+    if not folder.is_dir():
+        raise FileError(f"Cannot save to {str(path)!r}: the folder {str(folder)!r} does not exist.")
+    try:
+        descriptor, temporary = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=folder)
+    except OSError as exc:
+        raise FileError(f"Cannot save to {str(path)!r}: {exc.strerror or exc}.") from None
+    try:
+        with os.fdopen(descriptor, "w", encoding="utf-8", newline="") as handle:
+            handle.write(",".join(CSV_HEADER) + "\n")
+            for run_number, run in enumerate(runs, start=1):
+                block = run.columns().tolist()
+                # Join in slices: one write per block keeps memory bounded for long runs.
+                for start in range(0, len(block), 65536):
+                    handle.write("".join(_format_row(run_number, row) for row in block[start:start + 65536]))
+            handle.flush()
+            os.fsync(handle.fileno())
+        if path.exists():
+            try:
+                os.chmod(temporary, path.stat().st_mode & 0o7777)
+            except OSError:
+                pass
+        else:
+            os.chmod(temporary, 0o666 & ~_umask())
+        os.replace(temporary, path)
+    except OSError as exc:
+        _remove_quietly(temporary)
+        raise FileError(f"Cannot save to {str(path)!r}: {exc.strerror or exc}. Nothing was overwritten.") from None
+    except BaseException:
+        _remove_quietly(temporary)
+        raise
+    return path
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+def _remove_quietly(path: str) -> None:
+    try:
+        os.unlink(path)
+    except OSError:
+        pass
+
+
+def read_csv(path: str | Path) -> list[RunResult]:
+    """Read a results CSV written by :func:`write_csv` back into runs (metadata is not stored there)."""
+    path = Path(path)
+    try:
+        with path.open(newline="", encoding="utf-8") as handle:
+            reader = csv.reader(handle)
+            header = next(reader, None)
+            if header is None or [cell.strip() for cell in header] != list(CSV_HEADER):
+                raise FileFormatError(
+                    f"{str(path)!r} line 1: expected the header {','.join(CSV_HEADER)}."
+                )
+            run_numbers: list[int] = []
+            rows: list[list[float]] = []
+            for line_number, row in enumerate(reader, start=2):
+                if not row:
+                    continue
+                if len(row) != len(CSV_HEADER):
+                    raise FileFormatError(
+                        f"{str(path)!r} line {line_number}: expected {len(CSV_HEADER)} values, found {len(row)}."
+                    )
+                try:
+                    run_numbers.append(int(row[0]))
+                    rows.append([float(cell) for cell in row[1:]])
+                except ValueError:
+                    raise FileFormatError(f"{str(path)!r} line {line_number}: not numbers: {','.join(row)!r}.") from None
+    except FileNotFoundError:
+        raise FileError(f"Results file {str(path)!r} does not exist.") from None
+    except UnicodeDecodeError:
+        raise FileFormatError(f"{str(path)!r} is not a text CSV file.") from None
+    except OSError as exc:
+        raise FileError(f"Cannot read {str(path)!r}: {exc.strerror or exc}.") from None
+    numbers = np.asarray(run_numbers, dtype=int)
+    table = np.asarray(rows, dtype=float).reshape(-1, len(COLUMNS))
+    runs = []
+    for number in dict.fromkeys(run_numbers):
+        block = table[numbers == number]
+        runs.append(RunResult(*(block[:, i] for i in range(len(COLUMNS)))))
+    return runs

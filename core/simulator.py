@@ -1,0 +1,569 @@
+"""The resolved-rate controller and its integration: batch runs (modes 1 and 2) and push-driven live runs (mode 3).
+
+The control law, in one place::
+
+    qdot = J(q)^-1 (xdot*(t) - K (x(q) - x*(t))),   K = gain * I
+
+With the arm started at the inverse kinematics of the first reference point, the
+error ``x(q) - x*`` obeys ``d/dt error = -K error`` and stays at zero up to the
+integration error.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Literal
+
+import numpy as np
+
+from core.arm import ELBOWS, Arm, Elbow
+from core.errors import (
+    ArgError,
+    FirstPointNotReachableError,
+    InfiniteSignalError,
+    PointNotReachableError,
+    SimulationError,
+    SingularConfigurationError,
+)
+from core.reference import Reference, Violation
+from core.results import COLUMNS, STATUS_OK, RunResult
+
+Solver = Literal["rk4", "euler"]
+SOLVERS: tuple[str, ...] = ("rk4", "euler")
+MODES: tuple[str, ...] = ("OFFLINE_GIVEN", "OFFLINE_MANUAL", "ONLINE")
+DEFAULT_GAIN = 10.0
+# |sin q2| below this counts as singular: the joint rates would be ~1e9 times the tip speed.
+SINGULAR_TOLERANCE = 1e-9
+
+
+def _positive(name: str, value: float, unit: str) -> float:
+    try:
+        value = float(value)
+    except (TypeError, ValueError):
+        raise ArgError(f"{name} must be a number, got {value!r}.") from None
+    if not math.isfinite(value) or value <= 0.0:
+        raise ArgError(f"{name} must be a finite number greater than 0 {unit}, got {value!r}.")
+    return value
+
+
+def _check_choice(name: str, value: str, choices: tuple[str, ...]) -> str:
+    if value not in choices:
+        raise ArgError(f"{name} must be one of {', '.join(choices)}; got {value!r}.")
+    return value
+
+
+def integrate(
+    solver: str,
+    arm: Arm,
+    gain: float,
+    h: float,
+    q1: float,
+    q2: float,
+    x_ref: list[float],
+    y_ref: list[float],
+    vx_feed: list[float],
+    vy_feed: list[float],
+) -> tuple[list[float], list[float], bool]:
+    """Take ``len(x_ref) - 1`` steps of the control law from ``(q1, q2)``; the hot loop of every run.
+
+    Step ``j`` goes from reference sample ``j`` to ``j + 1`` with feed-forward speed
+    ``vx_feed[j], vy_feed[j]``. Euler is the discrete law
+    ``q += h J^-1 (v*[j] - K (x(q) - x*[j]))``; RK4 integrates the continuous law with
+    ``x*`` linear from sample ``j`` to ``j + 1``. Returns the new joint angles and whether
+    the run stopped early at a singular (or non-finite) configuration.
+
+    Plain floats and the math module: for one arm this is several times faster than
+    numpy on 2x2 matrices, and it is the loop the benchmark compares with.
+    """
+    l1, l2 = arm.l1, arm.l2
+    tolerance = SINGULAR_TOLERANCE * l1 * l2
+    sin, cos = math.sin, math.cos
+    q1_out: list[float] = []
+    q2_out: list[float] = []
+    add1, add2 = q1_out.append, q2_out.append
+    steps = len(x_ref) - 1
+    if solver == "euler":
+        for j in range(steps):
+            s1 = sin(q1)
+            c1 = cos(q1)
+            s12 = sin(q1 + q2)
+            c12 = cos(q1 + q2)
+            # J = [[j00, j01], [j10, j11]]; the tip is (j10, -j00).
+            j01 = -l2 * s12
+            j00 = -l1 * s1 + j01
+            j11 = l2 * c12
+            j10 = l1 * c1 + j11
+            det = j00 * j11 - j01 * j10
+            if not abs(det) > tolerance:
+                return q1_out, q2_out, True
+            ux = vx_feed[j] - gain * (j10 - x_ref[j])
+            uy = vy_feed[j] + gain * (j00 + y_ref[j])
+            q1 += h * (j11 * ux - j01 * uy) / det
+            q2 += h * (j00 * uy - j10 * ux) / det
+            add1(q1)
+            add2(q2)
+        return q1_out, q2_out, not (math.isfinite(q1) and math.isfinite(q2))
+
+    def rate(a1: float, a2: float, xr: float, yr: float, vx: float, vy: float):
+        s1 = sin(a1)
+        s12 = sin(a1 + a2)
+        c12 = cos(a1 + a2)
+        j01 = -l2 * s12
+        j00 = -l1 * s1 + j01
+        j11 = l2 * c12
+        j10 = l1 * cos(a1) + j11
+        det = j00 * j11 - j01 * j10
+        if not abs(det) > tolerance:
+            return None
+        ux = vx - gain * (j10 - xr)
+        uy = vy + gain * (j00 + yr)
+        return (j11 * ux - j01 * uy) / det, (j00 * uy - j10 * ux) / det
+
+    half = 0.5 * h
+    for j in range(steps):
+        x0 = x_ref[j]
+        y0 = y_ref[j]
+        # x* is the straight line from sample j to j+1 over this step.
+        sx = (x_ref[j + 1] - x0) / h
+        sy = (y_ref[j + 1] - y0) / h
+        vx = vx_feed[j]
+        vy = vy_feed[j]
+        xm = x0 + half * sx
+        ym = y0 + half * sy
+        k1 = rate(q1, q2, x0, y0, vx, vy)
+        if k1 is None:
+            return q1_out, q2_out, True
+        k2 = rate(q1 + half * k1[0], q2 + half * k1[1], xm, ym, vx, vy)
+        if k2 is None:
+            return q1_out, q2_out, True
+        k3 = rate(q1 + half * k2[0], q2 + half * k2[1], xm, ym, vx, vy)
+        if k3 is None:
+            return q1_out, q2_out, True
+        k4 = rate(q1 + h * k3[0], q2 + h * k3[1], x_ref[j + 1], y_ref[j + 1], vx, vy)
+        if k4 is None:
+            return q1_out, q2_out, True
+        q1 += h / 6.0 * (k1[0] + 2.0 * (k2[0] + k3[0]) + k4[0])
+        q2 += h / 6.0 * (k1[1] + 2.0 * (k2[1] + k3[1]) + k4[1])
+        add1(q1)
+        add2(q2)
+    return q1_out, q2_out, not (math.isfinite(q1) and math.isfinite(q2))
+
+
+class Simulator:
+    """An offline run (modes 1 and 2) that can be advanced in pieces, for animation, or run to the end.
+
+    Construction checks everything that can be checked before the first step: the
+    parameters (ARG_ERROR) and the first point (FIRST_POINT_NOT_REACHABLE_ERROR). The
+    first later violation of the reference (unreachable point, speed over vmax) is found
+    up front too, and raised, with the partial run, when the run gets there.
+    """
+
+    def __init__(
+        self,
+        arm: Arm,
+        reference: Reference,
+        vmax: float,
+        gain: float = DEFAULT_GAIN,
+        solver: Solver = "rk4",
+        elbow: Elbow = "up",
+        mode: str = "OFFLINE_GIVEN",
+    ) -> None:
+        self.arm = arm
+        self.reference = reference
+        self.vmax = _positive("vmax", vmax, "m/s")
+        self.gain = _positive("gain", gain, "1/s")
+        self.solver = _check_choice("solver", solver, SOLVERS)
+        self.elbow = _check_choice("elbow", elbow, ELBOWS)
+        self.mode = _check_choice("mode", mode, MODES)
+        self.violation: Violation | None = reference.check(arm, self.vmax)
+        if self.violation is not None and self.violation.code == FirstPointNotReachableError.code:
+            code, message = self.violation.code, self.violation.message
+            raise self.violation.to_error(self._result_of(0, code, message))
+        n = len(reference)
+        # Samples 0..stop-1 can be computed. An unreachable sample k is not one of them; a
+        # speed over vmax at k is the speed *leaving* sample k, so sample k itself is fine.
+        if self.violation is None:
+            self._stop = n
+        elif self.violation.code == PointNotReachableError.code:
+            self._stop = self.violation.index
+        else:
+            self._stop = self.violation.index + 1
+        self._q1 = np.empty(n)
+        self._q2 = np.empty(n)
+        self._q1[0], self._q2[0] = arm.inverse(reference.x[0], reference.y[0], self.elbow)
+        self._count = 1 if self._stop > 0 else 0
+        self._x_ref = reference.x.tolist()
+        self._y_ref = reference.y.tolist()
+        self._vx = reference.vx.tolist()
+        self._vy = reference.vy.tolist()
+        self.error: SimulationError | None = None
+
+    def __len__(self) -> int:
+        return self._count
+
+    @property
+    def finished(self) -> bool:
+        """True once the run reached its last sample or stopped with an error."""
+        return self.error is not None or self._count >= len(self.reference)
+
+    def advance(self, samples: int | None = None) -> int:
+        """Compute up to ``samples`` more samples (all remaining when ``None``); returns how many exist.
+
+        Raises the run's error (with ``error.partial``) when it reaches a violation or a
+        singular configuration; after that it raises the same error again.
+        """
+        if self.error is not None:
+            raise self.error
+        n = len(self.reference)
+        target = n if samples is None else min(n, self._count + max(0, int(samples)))
+        end = min(target, self._stop)
+        if end > self._count:
+            start = self._count
+            q1_new, q2_new, singular = integrate(
+                self.solver, self.arm, self.gain, self.reference.h,
+                float(self._q1[start - 1]), float(self._q2[start - 1]),
+                self._x_ref[start - 1:end], self._y_ref[start - 1:end],
+                self._vx[start - 1:end - 1], self._vy[start - 1:end - 1],
+            )
+            got = len(q1_new)
+            self._q1[start:start + got] = q1_new
+            self._q2[start:start + got] = q2_new
+            self._count = start + got
+            if singular:
+                # Keep only finite samples so results never hold NaN or inf.
+                while self._count > 1 and not (
+                    math.isfinite(self._q1[self._count - 1]) and math.isfinite(self._q2[self._count - 1])
+                ):
+                    self._count -= 1
+                t = float(self.reference.t[self._count - 1])
+                self._fail(SingularConfigurationError(
+                    f"The arm reached a singular configuration at t = {t:.4g} s (sample {self._count}): "
+                    "the Jacobian cannot be inverted there. Keep the path away from the ring's edges "
+                    "or lower the gain."
+                ))
+        if self._count >= self._stop and self.violation is not None and target > self._stop:
+            self._fail(self.violation.to_error())
+        return self._count
+
+    def advance_to(self, t: float) -> int:
+        """Compute every sample with time ``<= t``; returns how many exist."""
+        reference = self.reference
+        wanted = int(math.floor((t - reference.tmin) / reference.h + 1e-9)) + 1
+        return self.advance(max(0, wanted - self._count))
+
+    def run(self) -> RunResult:
+        """Run to the end and return the result; errors carry the partial run."""
+        self.advance()
+        return self.result()
+
+    def _fail(self, error: SimulationError) -> None:
+        error.partial = self._result_of(self._count, error.code, error.message)
+        self.error = error
+        raise error
+
+    def result(self) -> RunResult:
+        """The samples computed so far, with the status of the run."""
+        if self.error is not None:
+            return self._result_of(self._count, self.error.code, self.error.message)
+        return self._result_of(self._count, STATUS_OK, "")
+
+    def joint_angles(self, start: int = 0, stop: int | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """Views of ``q1, q2`` for samples ``start`` to ``stop`` (default: all computed)."""
+        stop = self._count if stop is None else min(stop, self._count)
+        return self._q1[start:stop], self._q2[start:stop]
+
+    def _result_of(self, count: int, status: str, message: str) -> RunResult:
+        reference = self.reference
+        q1 = self._q1[:count].copy() if count else np.empty(0)
+        q2 = self._q2[:count].copy() if count else np.empty(0)
+        x, y = self.arm.forward(q1, q2)
+        return RunResult(
+            t=reference.t[:count], q1=q1, q2=q2, x=x, y=y,
+            dx=x - reference.x[:count], dy=y - reference.y[:count],
+            mode=self.mode, l1=self.arm.l1, l2=self.arm.l2, vmax=self.vmax, h=reference.h,
+            gain=self.gain, solver=self.solver, elbow=self.elbow, status=status, message=message,
+        )
+
+
+def simulate(
+    arm: Arm,
+    reference: Reference,
+    vmax: float,
+    gain: float = DEFAULT_GAIN,
+    solver: Solver = "rk4",
+    elbow: Elbow = "up",
+    mode: str = "OFFLINE_GIVEN",
+) -> RunResult:
+    """Simulate ``reference`` from start to end; errors after the first step carry ``error.partial``.
+
+    Example:
+        >>> ref = Reference.from_expression("0.6*cos(t)", "0.6*sin(t)", -0.1, 1, 0.001)
+        >>> run = simulate(Arm(1.0, 0.8), ref, vmax=1.0)
+        >>> len(run), run.status, run.max_error < 1e-9
+        (1101, 'ok', True)
+    """
+    return Simulator(arm, reference, vmax, gain, solver, elbow, mode).run()
+
+
+class _ChunkedTable:
+    """Rows of seven float64 columns stored in fixed-size numpy chunks: ~56 bytes a row, no Python floats."""
+
+    CHUNK_ROWS = 16384
+
+    def __init__(self, width: int) -> None:
+        self._width = width
+        self._chunks: list[np.ndarray] = []
+        self._count = 0
+
+    def __len__(self) -> int:
+        return self._count
+
+    def append_block(self, block: np.ndarray) -> None:
+        offset = 0
+        while offset < len(block):
+            used = self._count % self.CHUNK_ROWS
+            if used == 0 and self._count // self.CHUNK_ROWS == len(self._chunks):
+                self._chunks.append(np.empty((self.CHUNK_ROWS, self._width)))
+            chunk = self._chunks[self._count // self.CHUNK_ROWS]
+            take = min(self.CHUNK_ROWS - used, len(block) - offset)
+            chunk[used:used + take] = block[offset:offset + take]
+            offset += take
+            self._count += take
+
+    def rows(self, start: int = 0, stop: int | None = None) -> np.ndarray:
+        stop = self._count if stop is None else max(start, min(stop, self._count))
+        if start >= stop:
+            return np.empty((0, self._width))
+        first, last = start // self.CHUNK_ROWS, (stop - 1) // self.CHUNK_ROWS
+        pieces = [self._chunks[i] for i in range(first, last + 1)]
+        table = pieces[0] if len(pieces) == 1 else np.concatenate(pieces)
+        base = first * self.CHUNK_ROWS
+        return table[start - base:stop - base]
+
+    def last(self) -> np.ndarray:
+        return self.rows(self._count - 1, self._count)[0]
+
+    @property
+    def nbytes(self) -> int:
+        return sum(chunk.nbytes for chunk in self._chunks)
+
+
+class _GrowingSamples:
+    """(t, x, y) cursor samples in an array that doubles when full."""
+
+    def __init__(self) -> None:
+        self._data = np.empty((64, 3))
+        self._count = 0
+
+    def __len__(self) -> int:
+        return self._count
+
+    def append(self, t: float, x: float, y: float) -> None:
+        if self._count == len(self._data):
+            self._data = np.concatenate((self._data, np.empty_like(self._data)))
+        self._data[self._count] = (t, x, y)
+        self._count += 1
+
+    def replace_last(self, x: float, y: float) -> None:
+        self._data[self._count - 1, 1:] = (x, y)
+
+    @property
+    def view(self) -> np.ndarray:
+        return self._data[:self._count]
+
+
+class LiveSimulator:
+    """A live run (mode 3), driven by the caller: ``start``, then ``push`` cursor samples and ``advance_to`` a time.
+
+    The reference is the pushed cursor path, linear between samples. The simulation
+    only steps up to the last pushed time, so a run depends on the pushed samples alone,
+    never on when ``advance_to`` was called: replaying the same pushes gives the same
+    run bit for bit. Each speed component of the feed-forward is clipped to ``±vmax``
+    (the original's saturation): a cursor faster than the arm leaves it behind, and the
+    gain pulls it back. Time always comes from the caller.
+    """
+
+    def __init__(
+        self,
+        arm: Arm,
+        vmax: float,
+        h: float,
+        gain: float = DEFAULT_GAIN,
+        solver: Solver = "rk4",
+        elbow: Elbow = "up",
+    ) -> None:
+        self.arm = arm
+        self.vmax = _positive("vmax", vmax, "m/s")
+        self.h = _positive("h", h, "s")
+        self.gain = _positive("gain", gain, "1/s")
+        self.solver = _check_choice("solver", solver, SOLVERS)
+        self.elbow = _check_choice("elbow", elbow, ELBOWS)
+        self._table = _ChunkedTable(len(COLUMNS))
+        self._cursor = _GrowingSamples()
+        self._t0 = math.nan
+        self._q = (math.nan, math.nan)
+        self.error: SimulationError | None = None
+
+    # ----------------------------------------------------------------- state
+    @property
+    def started(self) -> bool:
+        """True once :meth:`start` placed the arm."""
+        return len(self._table) > 0
+
+    @property
+    def time(self) -> float:
+        """Simulated time of the latest sample (s)."""
+        return self._t0 + (len(self._table) - 1) * self.h if self.started else math.nan
+
+    def __len__(self) -> int:
+        return len(self._table)
+
+    @property
+    def nbytes(self) -> int:
+        """Memory held by the recorded samples and cursor samples, in bytes."""
+        return self._table.nbytes + self._cursor.view.base.nbytes if len(self._cursor) else self._table.nbytes
+
+    @property
+    def cursor_samples(self) -> np.ndarray:
+        """Every pushed ``(t, x, y)`` sample so far, the first being the start point (a read-only view)."""
+        view = self._cursor.view
+        view = view.view()
+        view.setflags(write=False)
+        return view
+
+    def rows(self, start: int = 0, stop: int | None = None) -> np.ndarray:
+        """Recorded samples ``start`` to ``stop`` as an ``(n, 7)`` array in :data:`COLUMNS` order."""
+        return self._table.rows(start, stop)
+
+    def latest(self) -> np.ndarray:
+        """The latest recorded sample ``(t, q1, q2, x, y, dx, dy)``."""
+        return self._table.last()
+
+    # ------------------------------------------------------------- driving
+    def start(self, t: float, x: float, y: float) -> None:
+        """Place the arm at the inverse kinematics of ``(x, y)`` at time ``t``: the first sample, zero error."""
+        if self.started:
+            raise ArgError("This live run has already started: make a new LiveSimulator for the next run.")
+        t, x, y = self._finite_sample(t, x, y)
+        if not self.arm.reachable(x, y):
+            r = math.hypot(x, y)
+            raise FirstPointNotReachableError(
+                f"First point ({x:.2f}, {y:.2f}) is outside the reachable ring {self.arm.describe_ring()} "
+                f"(r = {r:.3f} m): start inside the ring.",
+                self.result(),
+            )
+        q1, q2 = self.arm.inverse(x, y, self.elbow)
+        self._q = (q1, q2)
+        self._t0 = t
+        self._cursor.append(t, x, y)
+        tip_x, tip_y = self.arm.forward(q1, q2)
+        self._table.append_block(np.array([[t, q1, q2, tip_x, tip_y, tip_x - x, tip_y - y]]))
+
+    def push(self, t: float, x: float, y: float) -> None:
+        """Add a cursor sample; times must not decrease (a repeated time replaces the previous point)."""
+        if not self.started:
+            raise ArgError("Call start() with the first point before pushing cursor samples.")
+        t, x, y = self._finite_sample(t, x, y)
+        last_t = float(self._cursor.view[-1, 0])
+        if t < last_t:
+            raise ArgError(f"Cursor sample at t = {t!r} s is earlier than the previous one ({last_t!r} s).")
+        if t == last_t:
+            if len(self._cursor) > 1:
+                self._cursor.replace_last(x, y)
+            return
+        self._cursor.append(t, x, y)
+
+    def advance_to(self, t: float) -> int:
+        """Step at ``h`` up to time ``t`` (never past the last pushed sample); returns the sample count.
+
+        Raises POINT_NOT_REACHABLE_ERROR (with the partial run) on reaching a reference
+        point outside the ring, SINGULAR_CONFIGURATION_ERROR at a singular Jacobian.
+        """
+        if self.error is not None:
+            raise self.error
+        if not self.started:
+            raise ArgError("Call start() with the first point before advancing a live run.")
+        cursor = self._cursor.view
+        limit = min(float(t), float(cursor[-1, 0]))
+        count = len(self._table)
+        # Index of the last step whose time fits, with slack for rounding in t0 + k*h.
+        last_index = int(math.floor((limit - self._t0) / self.h + 1e-9))
+        if last_index < count:
+            return count
+        times = self._t0 + np.arange(count - 1, last_index + 1) * self.h
+        x_ref = np.interp(times, cursor[:, 0], cursor[:, 1])
+        y_ref = np.interp(times, cursor[:, 0], cursor[:, 2])
+        unreachable = np.flatnonzero(~self.arm.reachable_mask(x_ref, y_ref))
+        stop = len(times) if unreachable.size == 0 else int(unreachable[0])
+        vx = np.clip(np.diff(x_ref) / self.h, -self.vmax, self.vmax)
+        vy = np.clip(np.diff(y_ref) / self.h, -self.vmax, self.vmax)
+        if stop > 1:
+            q1_new, q2_new, singular = integrate(
+                self.solver, self.arm, self.gain, self.h, self._q[0], self._q[1],
+                x_ref[:stop].tolist(), y_ref[:stop].tolist(), vx[:stop - 1].tolist(), vy[:stop - 1].tolist(),
+            )
+            got = len(q1_new)
+            if got:
+                q1_array = np.asarray(q1_new)
+                q2_array = np.asarray(q2_new)
+                finite = np.isfinite(q1_array) & np.isfinite(q2_array)
+                if not finite.all():
+                    got = int(np.argmin(finite))
+                    q1_array, q2_array = q1_array[:got], q2_array[:got]
+                    singular = True
+                if got:
+                    tip_x, tip_y = self.arm.forward(q1_array, q2_array)
+                    block = np.column_stack((
+                        times[1:got + 1], q1_array, q2_array, tip_x, tip_y,
+                        tip_x - x_ref[1:got + 1], tip_y - y_ref[1:got + 1],
+                    ))
+                    self._table.append_block(block)
+                    self._q = (float(q1_array[-1]), float(q2_array[-1]))
+            if singular:
+                self._fail(SingularConfigurationError(
+                    f"The arm reached a singular configuration at t = {self.time - self._t0:.4g} s into the "
+                    "run: the Jacobian cannot be inverted there. Keep the cursor away from the ring's edges."
+                ))
+        if unreachable.size:
+            k = stop
+            r = math.hypot(x_ref[k], y_ref[k])
+            self._fail(PointNotReachableError(
+                f"The cursor left the reachable ring {self.arm.describe_ring()} at ({x_ref[k]:.3f}, "
+                f"{y_ref[k]:.3f}), r = {r:.3f} m, {times[k] - self._t0:.3g} s into the run. "
+                "The run up to there is kept."
+            ))
+        return len(self._table)
+
+    def finish(self) -> RunResult:
+        """Advance to the last pushed sample and return the run (with its error status if it failed)."""
+        if self.error is None and self.started:
+            try:
+                self.advance_to(float(self._cursor.view[-1, 0]))
+            except SimulationError:
+                pass
+        return self.result()
+
+    def result(self) -> RunResult:
+        """The samples recorded so far as a :class:`RunResult`."""
+        table = self._table.rows()
+        status, message = (self.error.code, self.error.message) if self.error else (STATUS_OK, "")
+        columns = [table[:, i].copy() for i in range(len(COLUMNS))]
+        return RunResult(
+            *columns, mode="ONLINE", l1=self.arm.l1, l2=self.arm.l2, vmax=self.vmax, h=self.h,
+            gain=self.gain, solver=self.solver, elbow=self.elbow, status=status, message=message,
+        )
+
+    # ------------------------------------------------------------- helpers
+    def _finite_sample(self, t: float, x: float, y: float) -> tuple[float, float, float]:
+        try:
+            t, x, y = float(t), float(x), float(y)
+        except (TypeError, ValueError):
+            raise ArgError("A cursor sample is three numbers: t, x, y.") from None
+        if not (math.isfinite(t) and math.isfinite(x) and math.isfinite(y)):
+            raise InfiniteSignalError(f"Cursor sample (t={t}, x={x}, y={y}) is not finite.")
+        return t, x, y
+
+    def _fail(self, error: SimulationError) -> None:
+        self.error = error
+        error.partial = self.result()
+        raise error
