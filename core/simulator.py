@@ -364,9 +364,6 @@ class _GrowingSamples:
         self._data[self._count] = (t, x, y)
         self._count += 1
 
-    def replace_last(self, x: float, y: float) -> None:
-        self._data[self._count - 1, 1:] = (x, y)
-
     @property
     def view(self) -> np.ndarray:
         return self._data[:self._count]
@@ -460,7 +457,11 @@ class LiveSimulator:
         self._table.append_block(np.array([[t, q1, q2, tip_x, tip_y, tip_x - x, tip_y - y]]))
 
     def push(self, t: float, x: float, y: float) -> None:
-        """Add a cursor sample; times must not decrease (a repeated time replaces the previous point)."""
+        """Add a cursor sample; times must not decrease, and a sample at the previous sample's time is ignored.
+
+        Ignoring (rather than replacing) keeps every pushed sample that the run may already
+        have used unchanged, so :attr:`cursor_samples` replays the run exactly.
+        """
         if not self.started:
             raise ArgError("Call start() with the first point before pushing cursor samples.")
         t, x, y = self._finite_sample(t, x, y)
@@ -468,8 +469,6 @@ class LiveSimulator:
         if t < last_t:
             raise ArgError(f"Cursor sample at t = {t!r} s is earlier than the previous one ({last_t!r} s).")
         if t == last_t:
-            if len(self._cursor) > 1:
-                self._cursor.replace_last(x, y)
             return
         self._cursor.append(t, x, y)
 
