@@ -149,6 +149,99 @@ def integrate(
     return q1_out, q2_out, not (math.isfinite(q1) and math.isfinite(q2))
 
 
+EDGE_MODES: tuple[str, ...] = ("stop", "follow")
+# In edge="follow", targets are pulled this fraction of l1+l2 inside the ring's edges.
+EDGE_MARGIN = 1e-3
+# Damping switches on when |sin q2| falls below this, growing to DAMPING_MAX * (l1 + l2).
+DAMPING_THRESHOLD = 0.1
+DAMPING_MAX = 0.05
+
+
+def nearest_reachable(arm: Arm, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The points of the ring (shrunk by a small margin) nearest to ``(x, y)``; inside points are unchanged."""
+    x = np.asarray(x, dtype=float)
+    y = np.asarray(y, dtype=float)
+    margin = EDGE_MARGIN * arm.outer_radius
+    r = np.hypot(x, y)
+    r_clipped = np.clip(r, arm.inner_radius + margin, arm.outer_radius - margin)
+    inside = (r > arm.inner_radius + margin) & (r < arm.outer_radius - margin)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        scale = np.where(r > 0.0, r_clipped / np.where(r > 0.0, r, 1.0), 0.0)
+    # The origin has no direction: any point of the inner circle is nearest; take +x.
+    x_near = np.where(inside, x, np.where(r > 0.0, x * scale, r_clipped))
+    y_near = np.where(inside, y, y * scale)
+    return x_near, y_near
+
+
+def integrate_damped(
+    solver: str,
+    arm: Arm,
+    gain: float,
+    h: float,
+    q1: float,
+    q2: float,
+    x_ref: list[float],
+    y_ref: list[float],
+    vx_feed: list[float],
+    vy_feed: list[float],
+) -> tuple[list[float], list[float], bool]:
+    """Like :func:`integrate`, with a damped least-squares inverse that stays finite at singularities.
+
+    ``qdot = (J^T J + lambda^2 I)^-1 J^T u`` with ``lambda`` zero away from the ring's edges
+    and growing as ``|sin q2|`` falls below :data:`DAMPING_THRESHOLD` (Nakamura's rule),
+    so the arm stretches along the edge instead of blowing up.
+    """
+    l1, l2 = arm.l1, arm.l2
+    sin, cos = math.sin, math.cos
+    damping_max_sq = (DAMPING_MAX * (l1 + l2)) ** 2
+
+    def rate(a1: float, a2: float, xr: float, yr: float, vx: float, vy: float) -> tuple[float, float]:
+        s1, c1 = sin(a1), cos(a1)
+        s12, c12 = sin(a1 + a2), cos(a1 + a2)
+        j01 = -l2 * s12
+        j00 = -l1 * s1 + j01
+        j11 = l2 * c12
+        j10 = l1 * c1 + j11
+        ux = vx - gain * (j10 - xr)
+        uy = vy + gain * (j00 + yr)
+        closeness = abs(sin(a2)) / DAMPING_THRESHOLD
+        damping_sq = 0.0 if closeness >= 1.0 else damping_max_sq * (1.0 - closeness) ** 2
+        # (J^T J + l^2 I) q = J^T u, solved in closed form for 2x2.
+        a = j00 * j00 + j10 * j10 + damping_sq
+        b = j00 * j01 + j10 * j11
+        d = j01 * j01 + j11 * j11 + damping_sq
+        r1 = j00 * ux + j10 * uy
+        r2 = j01 * ux + j11 * uy
+        det = a * d - b * b
+        if not det > 0.0:
+            return 0.0, 0.0
+        return (d * r1 - b * r2) / det, (a * r2 - b * r1) / det
+
+    q1_out: list[float] = []
+    q2_out: list[float] = []
+    for j in range(len(x_ref) - 1):
+        x0, y0, vx, vy = x_ref[j], y_ref[j], vx_feed[j], vy_feed[j]
+        if solver == "euler":
+            k1 = rate(q1, q2, x0, y0, vx, vy)
+            q1 += h * k1[0]
+            q2 += h * k1[1]
+        else:
+            half = 0.5 * h
+            x1, y1 = x_ref[j + 1], y_ref[j + 1]
+            xm, ym = 0.5 * (x0 + x1), 0.5 * (y0 + y1)
+            k1 = rate(q1, q2, x0, y0, vx, vy)
+            k2 = rate(q1 + half * k1[0], q2 + half * k1[1], xm, ym, vx, vy)
+            k3 = rate(q1 + half * k2[0], q2 + half * k2[1], xm, ym, vx, vy)
+            k4 = rate(q1 + h * k3[0], q2 + h * k3[1], x1, y1, vx, vy)
+            q1 += h / 6.0 * (k1[0] + 2.0 * (k2[0] + k3[0]) + k4[0])
+            q2 += h / 6.0 * (k1[1] + 2.0 * (k2[1] + k3[1]) + k4[1])
+        if not (math.isfinite(q1) and math.isfinite(q2)):
+            return q1_out, q2_out, True
+        q1_out.append(q1)
+        q2_out.append(q2)
+    return q1_out, q2_out, False
+
+
 class Simulator:
     """An offline run (modes 1 and 2) that can be advanced in pieces, for animation, or run to the end.
 
@@ -388,10 +481,14 @@ class LiveSimulator:
         gain: float = DEFAULT_GAIN,
         solver: Solver = "rk4",
         elbow: Elbow = "up",
+        edge: str = "stop",
     ) -> None:
         self.arm = arm
         self.vmax = _positive("vmax", vmax, "m/s")
         self.h = _positive("h", h, "s")
+        # "stop": leaving the ring ends the run (the original); "follow": the arm tracks the
+        # nearest reachable point with damped least squares and the error is recorded honestly.
+        self.edge = _check_choice("edge", edge, EDGE_MODES)
         self.gain = _positive("gain", gain, "1/s")
         self.solver = _check_choice("solver", solver, SOLVERS)
         self.elbow = _check_choice("elbow", elbow, ELBOWS)
@@ -492,14 +589,21 @@ class LiveSimulator:
         times = self._t0 + np.arange(count - 1, last_index + 1) * self.h
         x_ref = np.interp(times, cursor[:, 0], cursor[:, 1])
         y_ref = np.interp(times, cursor[:, 0], cursor[:, 2])
-        unreachable = np.flatnonzero(~self.arm.reachable_mask(x_ref, y_ref))
+        if self.edge == "follow":
+            x_goal, y_goal = nearest_reachable(self.arm, x_ref, y_ref)
+            unreachable = np.empty(0, dtype=int)
+            step = integrate_damped
+        else:
+            x_goal, y_goal = x_ref, y_ref
+            unreachable = np.flatnonzero(~self.arm.reachable_mask(x_ref, y_ref))
+            step = integrate
         stop = len(times) if unreachable.size == 0 else int(unreachable[0])
-        vx = np.clip(np.diff(x_ref) / self.h, -self.vmax, self.vmax)
-        vy = np.clip(np.diff(y_ref) / self.h, -self.vmax, self.vmax)
+        vx = np.clip(np.diff(x_goal) / self.h, -self.vmax, self.vmax)
+        vy = np.clip(np.diff(y_goal) / self.h, -self.vmax, self.vmax)
         if stop > 1:
-            q1_new, q2_new, singular = integrate(
+            q1_new, q2_new, singular = step(
                 self.solver, self.arm, self.gain, self.h, self._q[0], self._q[1],
-                x_ref[:stop].tolist(), y_ref[:stop].tolist(), vx[:stop - 1].tolist(), vy[:stop - 1].tolist(),
+                x_goal[:stop].tolist(), y_goal[:stop].tolist(), vx[:stop - 1].tolist(), vy[:stop - 1].tolist(),
             )
             got = len(q1_new)
             if got:
@@ -550,6 +654,7 @@ class LiveSimulator:
         return RunResult(
             *columns, mode="ONLINE", l1=self.arm.l1, l2=self.arm.l2, vmax=self.vmax, h=self.h,
             gain=self.gain, solver=self.solver, elbow=self.elbow, status=status, message=message,
+            extra={"edge": self.edge},
         )
 
     # ------------------------------------------------------------- helpers
