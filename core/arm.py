@@ -146,8 +146,11 @@ class Arm:
         """
         if elbow not in ELBOWS:
             raise ArgError(f"elbow must be 'up' or 'down', got {elbow!r}.")
-        x = float(x)
-        y = float(y)
+        try:
+            x = float(x)
+            y = float(y)
+        except (TypeError, ValueError):
+            raise ArgError(f"A point is two numbers x, y; got {x!r}, {y!r}.") from None
         if not self.reachable(x, y):
             raise PointNotReachableError(
                 f"Point ({x:.4g}, {y:.4g}) at r = {math.hypot(x, y):.4g} m is outside the "

@@ -75,11 +75,34 @@ def integrate(
     Plain floats and the math module: for one arm this is several times faster than
     numpy on 2x2 matrices, and it is the loop the benchmark compares with.
     """
+    q1_out: list[float] = []
+    q2_out: list[float] = []
+    try:
+        return _integrate_into(q1_out, q2_out, solver, arm, gain, h, q1, q2, x_ref, y_ref, vx_feed, vy_feed)
+    except ValueError:
+        # math.sin/cos raise on an infinite angle (a step that overflowed, e.g. with an absurd
+        # gain): stop as at a singular point; the callers drop the non-finite tail.
+        return q1_out, q2_out, True
+
+
+def _integrate_into(
+    q1_out: list[float],
+    q2_out: list[float],
+    solver: str,
+    arm: Arm,
+    gain: float,
+    h: float,
+    q1: float,
+    q2: float,
+    x_ref: list[float],
+    y_ref: list[float],
+    vx_feed: list[float],
+    vy_feed: list[float],
+) -> tuple[list[float], list[float], bool]:
+    """The loops of :func:`integrate`, appending to ``q1_out`` and ``q2_out`` as they go."""
     l1, l2 = arm.l1, arm.l2
     tolerance = SINGULAR_TOLERANCE * l1 * l2
     sin, cos = math.sin, math.cos
-    q1_out: list[float] = []
-    q2_out: list[float] = []
     add1, add2 = q1_out.append, q2_out.append
     steps = len(x_ref) - 1
     if solver == "euler":
@@ -575,6 +598,9 @@ class LiveSimulator:
         Raises POINT_NOT_REACHABLE_ERROR (with the partial run) on reaching a reference
         point outside the ring, SINGULAR_CONFIGURATION_ERROR at a singular Jacobian.
         """
+        return self._advance(t, final=False)
+
+    def _advance(self, t: float, final: bool) -> int:
         if self.error is not None:
             raise self.error
         if not self.started:
@@ -584,6 +610,11 @@ class LiveSimulator:
         count = len(self._table)
         # Index of the last step whose time fits, with slack for rounding in t0 + k*h.
         last_index = int(math.floor((limit - self._t0) / self.h + 1e-9))
+        if not final and self._t0 + last_index * self.h > limit:
+            # That step's time rounds past the last pushed sample, where the cursor is held
+            # still; the next push would give it another value. Wait for it, so the run never
+            # depends on when advance_to was called.
+            last_index -= 1
         if last_index < count:
             return count
         times = self._t0 + np.arange(count - 1, last_index + 1) * self.h
@@ -641,7 +672,7 @@ class LiveSimulator:
         """Advance to the last pushed sample and return the run (with its error status if it failed)."""
         if self.error is None and self.started:
             try:
-                self.advance_to(float(self._cursor.view[-1, 0]))
+                self._advance(float(self._cursor.view[-1, 0]), final=True)
             except SimulationError:
                 pass
         return self.result()
