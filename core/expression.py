@@ -23,6 +23,9 @@ FUNCTIONS: dict[str, Callable[..., np.ndarray]] = {
     "min": np.minimum, "max": np.maximum, "where": np.where, "clip": np.clip,
     "heaviside": np.heaviside,
 }
+# How many arguments each non-ufunc takes; a ufunc takes exactly its ``nin``. A further
+# positional argument would be numpy's ``out`` and write into the caller's array of times.
+_ARITY: dict[str, tuple[int, ...]] = {"where": (3,), "clip": (3,), "round": (1,)}
 CONSTANTS: dict[str, float] = {"pi": math.pi, "e": math.e}
 VARIABLE = "t"
 
@@ -66,8 +69,16 @@ def parse_expression(text: str, label: str = "expression") -> ast.Expression:
         raise ExpressionError(f"{label} = {text!r} is not a valid formula{column}: {exc.msg}.") from None
     except (ValueError, RecursionError, MemoryError):
         raise ExpressionError(f"{label} = {text!r} is not a valid formula.") from None
-    _validate(tree.body, source.strip(), label)
+    try:
+        _validate(tree.body, source.strip(), label)
+    except RecursionError:
+        raise ExpressionError(f"{label} = {text!r} is nested too deeply.") from None
     return tree
+
+
+def _arity(name: str) -> tuple[int, ...]:
+    function = FUNCTIONS[name]
+    return (function.nin,) if isinstance(function, np.ufunc) else _ARITY[name]
 
 
 def _validate(node: ast.AST, text: str, label: str) -> None:
@@ -100,6 +111,11 @@ def _validate(node: ast.AST, text: str, label: str) -> None:
             raise _fail(label, text, node.func, f"'{name}' is not an allowed function")
         if node.keywords:
             raise _fail(label, text, node, "keyword arguments are not allowed")
+        arity = _arity(node.func.id)
+        if len(node.args) not in arity:
+            counts = " or ".join(map(str, arity))
+            raise _fail(label, text, node, f"{node.func.id}() takes {counts} argument(s), "
+                                            f"not {len(node.args)}")
         for argument in node.args:
             if isinstance(argument, ast.Starred):
                 raise _fail(label, text, argument, "* arguments are not allowed")

@@ -67,6 +67,16 @@ def sample_count(tmin: float, tmax: float, h: float) -> int:
     return int(math.floor(steps)) + 1
 
 
+def _time_grid(tmin: float, n: int, h: float) -> np.ndarray:
+    """``tmin + k h`` for ``k < n``; ARG_ERROR rather than a MemoryError when that is too many samples."""
+    try:
+        return tmin + np.arange(n) * h
+    except (MemoryError, ValueError):
+        raise ArgError(
+            f"{n} samples of h = {h:g} s are too many to hold in memory: raise h or shorten the time span."
+        ) from None
+
+
 def forward_difference(values: np.ndarray, h: float) -> np.ndarray:
     """The original's derivative: forward difference, backward at the last sample, 0 for one sample."""
     speed = np.zeros_like(values)
@@ -197,7 +207,7 @@ class Reference:
             1101
         """
         n = sample_count(tmin, tmax, h)
-        t = float(tmin) + np.arange(n) * float(h)
+        t = _time_grid(float(tmin), n, float(h))
         x = evaluate_expression(x_expr, t, "x(t)")
         y = evaluate_expression(y_expr, t, "y(t)")
         return cls.from_samples(x, y, h, tmin=tmin, source="expression")
@@ -225,6 +235,8 @@ class Reference:
                 f"{str(path)!r} line 1: expected the header t,x,y, found {','.join(rows[0])!r}."
             )
         values = np.empty((len(rows) - 1, 3))
+        # The file line of each value row: blank lines are skipped, so they need not be row + 2.
+        line_numbers = np.empty(len(rows) - 1, dtype=int)
         count = 0
         for line_number, row in enumerate(rows[1:], start=2):
             if not row or all(not cell.strip() for cell in row):
@@ -243,6 +255,7 @@ class Reference:
                 raise FileFormatError(
                     f"{str(path)!r} line {line_number}: values must be finite, found {','.join(row)!r}."
                 )
+            line_numbers[count] = line_number
             count += 1
         values = values[:count]
         if count < 2:
@@ -252,14 +265,21 @@ class Reference:
         t = values[:, 0]
         steps = np.diff(t)
         h = (t[-1] - t[0]) / (count - 1)
-        if h <= 0:
-            raise FileFormatError(f"{str(path)!r}: t must increase from one line to the next.")
-        off = np.flatnonzero(np.abs(steps - h) > 1e-9 * max(abs(h), np.max(np.abs(t))))
+        backwards = np.flatnonzero(steps <= 0)
+        if backwards.size:
+            k = int(backwards[0])
+            raise FileFormatError(
+                f"{str(path)!r} line {line_numbers[k + 1]}: t = {float(t[k + 1])!r} does not come after "
+                f"the previous t = {float(t[k])!r}: t must increase from one line to the next."
+            )
+        # Compare with the median step, so the line blamed is the one that breaks the rhythm.
+        typical = float(np.median(steps))
+        off = np.flatnonzero(np.abs(steps - typical) > 1e-9 * max(typical, np.max(np.abs(t))))
         if off.size:
             k = int(off[0])
             raise FileFormatError(
-                f"{str(path)!r} line {k + 3}: t = {t[k + 1]!r} breaks the uniform step "
-                f"h = {h:.9g} s (previous t = {t[k]!r}); resample the file at a constant step."
+                f"{str(path)!r} line {line_numbers[k + 1]}: t = {float(t[k + 1])!r} breaks the uniform step "
+                f"h = {typical:.9g} s (previous t = {float(t[k])!r}); resample the file at a constant step."
             )
         reference = cls(t=t, x=values[:, 1], y=values[:, 2], h=float(h), source="csv")
         return reference
@@ -314,7 +334,7 @@ class Reference:
             return cls(t=np.zeros(1), x=xs, y=ys, h=h, source="stroke")
         # Enough samples to reach the end of the stroke; the last one holds the final point.
         n = int(math.ceil(times[-1] / h - _GRID_TOLERANCE)) + 1
-        t = np.arange(n) * h
+        t = _time_grid(0.0, n, h)
         return cls(t=t, x=np.interp(t, times, xs), y=np.interp(t, times, ys), h=h, source="stroke")
 
     # ------------------------------------------------------------------ checks
