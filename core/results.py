@@ -8,7 +8,7 @@ import os
 import tempfile
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Iterable, Sequence
+from typing import Iterable
 
 import numpy as np
 
@@ -17,6 +17,8 @@ from core.errors import FileError, FileFormatError
 COLUMNS: tuple[str, ...] = ("t", "q1", "q2", "x", "y", "dx", "dy")
 CSV_HEADER: tuple[str, ...] = ("run",) + COLUMNS
 STATUS_OK = "ok"
+# Rows formatted by one %-operation: a few thousand keeps the text small and the call count low.
+_CSV_BLOCK_ROWS = 2048
 
 
 def _frozen(values) -> np.ndarray:
@@ -103,11 +105,6 @@ class RunResult:
         return cls(*(np.empty(0) for _ in COLUMNS), **metadata)
 
 
-def _format_row(run_number: int, row: Sequence[float]) -> str:
-    # repr() gives the shortest text that reads back to the identical float.
-    return f"{run_number}," + ",".join(map(repr, row)) + "\n"
-
-
 def write_csv(path: str | Path, runs: Iterable[RunResult]) -> Path:
     """Write ``runs`` as CSV (``run,t,q1,q2,x,y,dx,dy``, full precision), atomically.
 
@@ -127,10 +124,17 @@ def write_csv(path: str | Path, runs: Iterable[RunResult]) -> Path:
         with os.fdopen(descriptor, "w", encoding="utf-8", newline="") as handle:
             handle.write(",".join(CSV_HEADER) + "\n")
             for run_number, run in enumerate(runs, start=1):
-                block = run.columns().tolist()
-                # Join in slices: one write per block keeps memory bounded for long runs.
-                for start in range(0, len(block), 65536):
-                    handle.write("".join(_format_row(run_number, row) for row in block[start:start + 65536]))
+                table = run.columns()
+                # %r is repr(): the shortest text that reads back to the identical float.
+                row_format = f"{run_number}," + ",".join(["%r"] * len(COLUMNS)) + "\n"
+                block_format = row_format * _CSV_BLOCK_ROWS
+                # Block by block: memory stays bounded for long runs, and each block is one
+                # formatting call instead of one per float.
+                for start in range(0, len(table), _CSV_BLOCK_ROWS):
+                    values = table[start:start + _CSV_BLOCK_ROWS].ravel().tolist()
+                    rows = len(values) // len(COLUMNS)
+                    template = block_format if rows == _CSV_BLOCK_ROWS else row_format * rows
+                    handle.write(template % tuple(values))
             handle.flush()
             os.fsync(handle.fileno())
         if path.exists():

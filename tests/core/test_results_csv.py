@@ -1,0 +1,190 @@
+"""RunResult and the results CSV: exact round trip, atomic writes that leave old files intact, FILE_ERROR paths."""
+
+from __future__ import annotations
+
+import os
+import stat
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from core import (
+    COLUMNS,
+    Arm,
+    FileError,
+    FileFormatError,
+    PointNotReachableError,
+    Reference,
+    RunResult,
+    read_csv,
+    simulate,
+    write_csv,
+)
+from core.results import CSV_HEADER
+
+ARM = Arm(1.0, 0.8)
+OLD_CONTENT = "run,t,q1,q2,x,y,dx,dy\n1,0.0,0.0,0.0,1.8,0.0,0.0,0.0\n"
+
+
+def example_run() -> RunResult:
+    return simulate(ARM, Reference.from_expression("0.6*cos(t)", "0.6*sin(t)", -0.1, 1, 0.001), vmax=1.0)
+
+
+def partial_run() -> RunResult:
+    reference = Reference.from_expression("1.205 + t", "0.1*t", 0.0, 1.0, 0.01)
+    with pytest.raises(PointNotReachableError) as caught:
+        simulate(ARM, reference, vmax=10.0, solver="euler")
+    assert caught.value.partial is not None
+    return caught.value.partial
+
+
+def awkward_run() -> RunResult:
+    values = np.array([0.1, -0.0, 5e-324, 1e300, -2.2250738585072014e-308, 1 / 3, 123456789.12345678])
+    return RunResult(*(np.roll(values, shift) for shift in range(7)))
+
+
+def bits(array: np.ndarray) -> np.ndarray:
+    return np.ascontiguousarray(array, dtype=np.float64).view(np.int64)
+
+
+def test_round_trip_is_exact_bit_for_bit(tmp_path: Path) -> None:
+    runs = [example_run(), partial_run(), awkward_run()]
+    path = write_csv(tmp_path / "runs.csv", runs)
+    assert path == tmp_path / "runs.csv"
+    back = read_csv(path)
+    assert len(back) == 3
+    for original, copy in zip(runs, back):
+        assert len(copy) == len(original)
+        for name in COLUMNS:
+            np.testing.assert_array_equal(bits(getattr(copy, name)), bits(getattr(original, name)), err_msg=name)
+
+
+def test_file_layout(tmp_path: Path) -> None:
+    path = write_csv(tmp_path / "runs.csv", [example_run(), partial_run()])
+    lines = path.read_text(encoding="utf-8").splitlines()
+    assert lines[0] == "run,t,q1,q2,x,y,dx,dy" == ",".join(CSV_HEADER)
+    assert len(lines) == 1 + 1101 + 60
+    assert lines[1].startswith("1,-0.1,") and lines[-1].startswith("2,0.59")
+    assert all(len(line.split(",")) == 8 for line in lines)
+
+
+def test_empty_run_writes_only_the_header(tmp_path: Path) -> None:
+    path = write_csv(tmp_path / "empty.csv", [RunResult.empty()])
+    assert path.read_text(encoding="utf-8") == "run,t,q1,q2,x,y,dx,dy\n"
+    assert read_csv(path) == []
+
+
+class ExplodingRun(RunResult):
+    """A run whose data cannot be produced: the write fails after the first run was written."""
+
+    def columns(self) -> np.ndarray:
+        raise RuntimeError("disk on fire")
+
+
+def temporary_files(folder: Path) -> list[str]:
+    return sorted(name for name in os.listdir(folder) if name.endswith(".tmp"))
+
+
+def test_failure_mid_write_leaves_the_old_file(tmp_path: Path) -> None:
+    path = tmp_path / "runs.csv"
+    path.write_text(OLD_CONTENT, encoding="utf-8")
+    broken = ExplodingRun(*(np.zeros(3) for _ in COLUMNS))
+    with pytest.raises(RuntimeError, match="disk on fire"):
+        write_csv(path, [example_run(), broken])
+    assert path.read_text(encoding="utf-8") == OLD_CONTENT
+    assert temporary_files(tmp_path) == []
+
+
+def test_failed_rename_is_file_error_and_leaves_the_old_file(tmp_path: Path,
+                                                               monkeypatch: pytest.MonkeyPatch) -> None:
+    path = tmp_path / "runs.csv"
+    path.write_text(OLD_CONTENT, encoding="utf-8")
+
+    def refuse(source: str, target: str) -> None:
+        raise PermissionError(13, "Permission denied")
+
+    monkeypatch.setattr(os, "replace", refuse)
+    with pytest.raises(FileError) as caught:
+        write_csv(path, [example_run()])
+    assert str(path) in caught.value.message and "Nothing was overwritten" in caught.value.message
+    assert path.read_text(encoding="utf-8") == OLD_CONTENT
+    assert temporary_files(tmp_path) == []
+
+
+def test_interrupted_generator_leaves_the_old_file(tmp_path: Path) -> None:
+    path = tmp_path / "runs.csv"
+    path.write_text(OLD_CONTENT, encoding="utf-8")
+
+    def runs():
+        yield example_run()
+        raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        write_csv(path, runs())
+    assert path.read_text(encoding="utf-8") == OLD_CONTENT
+    assert temporary_files(tmp_path) == []
+
+
+def test_overwrite_keeps_the_file_mode(tmp_path: Path) -> None:
+    path = tmp_path / "runs.csv"
+    path.write_text(OLD_CONTENT, encoding="utf-8")
+    path.chmod(0o640)
+    write_csv(path, [awkward_run()])
+    assert stat.S_IMODE(path.stat().st_mode) == 0o640
+    assert len(read_csv(path)[0]) == 7
+
+
+def test_missing_folder_is_file_error(tmp_path: Path) -> None:
+    target = tmp_path / "missing" / "runs.csv"
+    with pytest.raises(FileError) as caught:
+        write_csv(target, [awkward_run()])
+    assert str(target) in caught.value.message
+    assert not (tmp_path / "missing").exists()
+
+
+def test_parent_that_is_a_file_is_file_error(tmp_path: Path) -> None:
+    (tmp_path / "plain").write_text("not a folder", encoding="utf-8")
+    with pytest.raises(FileError):
+        write_csv(tmp_path / "plain" / "runs.csv", [awkward_run()])
+
+
+def test_target_that_is_a_folder_is_file_error(tmp_path: Path) -> None:
+    (tmp_path / "runs.csv").mkdir()
+    with pytest.raises(FileError, match="Nothing was overwritten"):
+        write_csv(tmp_path / "runs.csv", [awkward_run()])
+    assert temporary_files(tmp_path) == []
+    assert (tmp_path / "runs.csv").is_dir()
+
+
+def test_read_errors(tmp_path: Path) -> None:
+    with pytest.raises(FileError, match="does not exist"):
+        read_csv(tmp_path / "nothing.csv")
+    bad_header = tmp_path / "header.csv"
+    bad_header.write_text("t,x,y\n0,1,0\n", encoding="utf-8")
+    with pytest.raises(FileFormatError, match="line 1"):
+        read_csv(bad_header)
+    short_row = tmp_path / "short.csv"
+    short_row.write_text(OLD_CONTENT + "1,0.1,0.0\n", encoding="utf-8")
+    with pytest.raises(FileFormatError, match="line 3: expected 8 values, found 3"):
+        read_csv(short_row)
+    not_numbers = tmp_path / "words.csv"
+    not_numbers.write_text(OLD_CONTENT + "\n1,a,b,c,d,e,f,g\n", encoding="utf-8")
+    with pytest.raises(FileFormatError, match="line 4"):
+        read_csv(not_numbers)
+
+
+def test_run_result_basics() -> None:
+    run = partial_run()
+    assert not run.ok and run.status == "POINT_NOT_REACHABLE_ERROR"
+    assert run.duration == pytest.approx(0.59)
+    np.testing.assert_allclose(run.error_norm, np.hypot(run.dx, run.dy))
+    assert run.max_error == pytest.approx(float(np.max(np.hypot(run.dx, run.dy))))
+    assert run.columns().shape == (60, 7)
+    assert run.with_status("ok", "").ok
+    with pytest.raises(ValueError):
+        run.q1[0] = 1.0
+    with pytest.raises(ValueError):
+        RunResult(np.zeros(2), np.zeros(3), *(np.zeros(2) for _ in range(5)))
+    empty = RunResult.empty(mode="ONLINE")
+    assert len(empty) == 0 and empty.max_error == 0.0 and empty.duration == 0.0
