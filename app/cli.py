@@ -91,6 +91,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except SystemExit as exit_request:
         return int(exit_request.code or 0)
     if args.command == "simulate":
-        return _run_simulate(args, parser)
+        try:
+            return _run_simulate(args, parser)
+        except SystemExit as exit_request:  # parser.error() on a bad combination of options
+            return int(exit_request.code or 0)
     parser.print_help()
     return EXIT_USAGE

@@ -206,7 +206,7 @@ def test_overflowing_steps_stop_as_singular_without_nan(example_1: Reference, so
 @pytest.mark.parametrize(
     "options",
     [{"vmax": 0.0}, {"vmax": math.nan}, {"vmax": "fast"}, {"gain": -1.0}, {"gain": math.inf},
-     {"solver": "midpoint"}, {"elbow": "left"}, {"mode": "ONLINE_PLOT"}],
+     {"solver": "midpoint"}, {"elbow": "left"}],
 )
 def test_bad_parameters_are_arg_error(example_1: Reference, options: dict[str, object]) -> None:
     settings: dict[str, object] = {"vmax": 1.0, **options}

@@ -1,0 +1,115 @@
+"""`twolink simulate` end to end: exit codes 0, 2 and 3, the summary line, and the CSV it writes (partial runs too)."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from app.cli import main
+from core import COLUMNS, Arm, Reference, read_csv, simulate
+
+ROOT = Path(__file__).resolve().parents[2]
+EXAMPLE_1 = ["--x", "0.6*cos(t)", "--y", "0.6*sin(t)", "--tmin", "-0.1", "--tmax", "1", "--h", "0.001",
+             "--vmax", "1", "--l1", "1", "--l2", "0.8"]
+
+
+def twolink(*arguments: str, cwd: Path) -> subprocess.CompletedProcess[str]:
+    """Run `python -m app ...` as a user would, in its own process."""
+    return subprocess.run(
+        [sys.executable, "-m", "app", *arguments], cwd=cwd, capture_output=True, text=True, timeout=120,
+        env={"PYTHONPATH": str(ROOT), "PATH": "/usr/bin:/bin", "QT_QPA_PLATFORM": "offscreen"},
+    )
+
+
+def test_success_exit_0_and_the_csv_matches_the_api(tmp_path: Path) -> None:
+    out = tmp_path / "example1.csv"
+    done = twolink("simulate", *EXAMPLE_1, "--out", str(out), cwd=tmp_path)
+    assert done.returncode == 0, done.stderr
+    assert done.stderr == ""
+    summary = done.stdout.strip().splitlines()
+    assert len(summary) == 1 and summary[0].startswith("1101 samples, max |dx| ")
+    assert "status ok" in summary[0] and summary[0].endswith(" ms")
+    (run,) = read_csv(out)
+    reference = Reference.from_expression("0.6*cos(t)", "0.6*sin(t)", -0.1, 1, 0.001)
+    expected = simulate(Arm(1.0, 0.8), reference, vmax=1.0)
+    for name in COLUMNS:
+        np.testing.assert_array_equal(getattr(run, name), getattr(expected, name), err_msg=name)
+
+
+def test_reference_file_input(tmp_path: Path) -> None:
+    reference = tmp_path / "ref.csv"
+    t = np.arange(101) * 0.01
+    lines = ["t,x,y"] + [f"{ti!r},{1.0 + 0.1 * ti!r},{0.2 * ti!r}" for ti in t.tolist()]
+    reference.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    out = tmp_path / "out.csv"
+    assert main(["simulate", "--reference", str(reference), "--solver", "euler", "--elbow", "down",
+                 "--out", str(out)]) == 0
+    (run,) = read_csv(out)
+    assert len(run) == 101 and run.q2[0] > 0
+
+
+@pytest.mark.parametrize(
+    "arguments",
+    [
+        ["simulate"],
+        ["simulate", "--x", "t", "--y", "t"],  # no --tmax
+        ["simulate", "--x", "t", "--y", "t", "--tmax", "1", "--reference", "ref.csv"],
+        ["simulate", "--x", "t", "--y", "t", "--tmax", "soon"],
+        ["simulate", "--x", "t", "--y", "t", "--tmax", "1", "--solver", "midpoint"],
+        ["simulate", "--bogus"],
+    ],
+)
+def test_bad_usage_exit_2(arguments: list[str], tmp_path: Path) -> None:
+    done = twolink(*arguments, cwd=tmp_path)
+    assert done.returncode == 2
+    assert "usage:" in done.stderr
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_bad_usage_returns_2_in_process(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["simulate", "--x", "t", "--y", "t"]) == 2
+    assert main(["simulate", "--x", "t", "--y", "t", "--tmax", "1", "--reference", "r.csv"]) == 2
+    assert "--reference" in capsys.readouterr().err
+
+
+def test_simulation_error_exit_3_writes_the_partial_run(tmp_path: Path) -> None:
+    out = tmp_path / "partial.csv"
+    done = twolink("simulate", "--x", "1.205 + t", "--y", "0*t", "--tmax", "1", "--h", "0.01",
+                   "--vmax", "10", "--out", str(out), cwd=tmp_path)
+    assert done.returncode == 3
+    assert done.stderr.startswith("twolink: POINT_NOT_REACHABLE_ERROR: Point (1.805, 0.000) at t = 0.6 s")
+    assert "60 samples" in done.stdout and "status POINT_NOT_REACHABLE_ERROR" in done.stdout
+    (run,) = read_csv(out)
+    assert len(run) == 60 and run.t[-1] == pytest.approx(0.59)
+    assert np.all(np.isfinite(run.columns()))
+
+
+@pytest.mark.parametrize(
+    "arguments, code",
+    [
+        (["--x", "2.1 + 0*t", "--y", "0*t", "--tmax", "1"], "FIRST_POINT_NOT_REACHABLE_ERROR"),
+        (["--x", "1 + 0.5*t**2", "--y", "0*t", "--tmax", "1", "--vmax", "0.5"], "MAX_SPEED_EXCEEDED_ERROR"),
+        (["--x", "__import__('os').system('touch pwned')", "--y", "t", "--tmax", "1"], "EXPRESSION_ERROR"),
+        (["--x", "log(t)", "--y", "t", "--tmax", "1"], "INFINITE_SIGNAL_ERROR"),
+        (["--x", "t", "--y", "t", "--tmax", "1", "--h", "0"], "ARG_ERROR"),
+        (["--x", "t", "--y", "t", "--tmax", "1", "--l1", "-1"], "ARG_ERROR"),
+        (["--reference", "missing.csv"], "FILE_ERROR"),
+        (["--x", "1 + 0*t", "--y", "0*t", "--tmax", "1", "--out", "no/such/folder/out.csv"], "FILE_ERROR"),
+    ],
+)
+def test_error_codes_exit_3(arguments: list[str], code: str, tmp_path: Path) -> None:
+    done = twolink("simulate", *arguments, cwd=tmp_path)
+    assert done.returncode == 3, done.stderr
+    assert done.stderr.startswith(f"twolink: {code}: ")
+    assert not (tmp_path / "pwned").exists()
+
+
+def test_reference_file_format_error_names_the_line(tmp_path: Path) -> None:
+    (tmp_path / "ref.csv").write_text("t,x,y\n0,1,0\n0.1,1,zero\n", encoding="utf-8")
+    done = twolink("simulate", "--reference", "ref.csv", cwd=tmp_path)
+    assert done.returncode == 3
+    assert "FILE_FORMAT_ERROR" in done.stderr and "line 3" in done.stderr

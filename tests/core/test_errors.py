@@ -1,0 +1,81 @@
+"""Every error code the core raises, each provoked by a real bad input, with a message a user can act on."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from pathlib import Path
+
+import pytest
+
+from core import (
+    ERROR_CLASSES,
+    Arm,
+    LiveSimulator,
+    Reference,
+    SimulationError,
+    read_csv,
+    simulate,
+    write_csv,
+)
+
+ARM = Arm(1.0, 0.8)
+
+
+def live_leaving_the_ring() -> None:
+    live = LiveSimulator(ARM, vmax=10.0, h=0.001)
+    live.start(0.0, 1.0, 0.0)
+    live.push(0.5, 2.5, 0.0)
+    live.advance_to(0.5)
+
+
+def bad_csv(tmp_path: Path) -> None:
+    path = tmp_path / "ref.csv"
+    path.write_text("t,x,y\n0,1,0\n0.1,1\n", encoding="utf-8")
+    Reference.from_csv(path)
+
+
+CASES: dict[str, Callable[[Path], object]] = {
+    "ARG_ERROR": lambda tmp: Reference.from_expression("t", "t", 0.0, 1.0, -0.1),
+    "FIRST_POINT_NOT_REACHABLE_ERROR": lambda tmp: simulate(
+        ARM, Reference.from_samples([2.1, 1.0], [0.0, 0.0], h=0.1), vmax=100.0),
+    "INFINITE_SIGNAL_ERROR": lambda tmp: Reference.from_samples([1.0, math.inf], [0.0, 0.0], h=0.1),
+    "INVALID_INPUT_SIZE_ERROR": lambda tmp: Reference.from_samples([1.0] * 3, [0.0] * 3, h=0.1, tmax=0.3),
+    "POINT_NOT_REACHABLE_ERROR": lambda tmp: live_leaving_the_ring(),
+    "MAX_SPEED_EXCEEDED_ERROR": lambda tmp: simulate(
+        ARM, Reference.from_expression("0.6*cos(t)", "0.6*sin(t)", -0.1, 1, 0.001), vmax=0.5),
+    "SINGULAR_CONFIGURATION_ERROR": lambda tmp: simulate(
+        ARM, Reference.from_samples([0.2, 0.25], [0.0, 0.0], h=0.1), vmax=1.0),
+    "EXPRESSION_ERROR": lambda tmp: Reference.from_expression("().__class__", "t", 0.0, 1.0, 0.1),
+    "FILE_FORMAT_ERROR": bad_csv,
+    "FILE_ERROR": lambda tmp: write_csv(tmp / "missing" / "out.csv", []),
+}
+
+
+@pytest.mark.parametrize("code", sorted(CASES))
+def test_each_code_from_a_real_bad_input(code: str, tmp_path: Path) -> None:
+    with pytest.raises(SimulationError) as caught:
+        CASES[code](tmp_path)
+    error = caught.value
+    assert error.code == code
+    assert type(error) is ERROR_CLASSES[code]
+    assert str(error) == f"{code}: {error.message}"
+    assert error.message.rstrip().endswith(".")
+    assert len(error.message) > 30  # a sentence, not a bare code
+
+
+def test_read_csv_missing_is_file_error(tmp_path: Path) -> None:
+    with pytest.raises(SimulationError) as caught:
+        read_csv(tmp_path / "none.csv")
+    assert caught.value.code == "FILE_ERROR"
+
+
+def test_every_code_has_its_class() -> None:
+    expected = {
+        "ARG_ERROR", "MODE_ERROR", "PLOT_MODE_ERROR", "FIRST_POINT_NOT_REACHABLE_ERROR", "INFINITE_SIGNAL_ERROR",
+        "INVALID_INPUT_SIZE_ERROR", "POINT_NOT_REACHABLE_ERROR", "MAX_SPEED_EXCEEDED_ERROR",
+        "SINGULAR_CONFIGURATION_ERROR", "EXPRESSION_ERROR", "FILE_FORMAT_ERROR", "FILE_ERROR",
+    }
+    assert expected <= set(ERROR_CLASSES)
+    for code, cls in ERROR_CLASSES.items():
+        assert cls.code == code and issubclass(cls, SimulationError)
