@@ -335,15 +335,19 @@ class Simulator:
         end = min(target, self._stop)
         if end > self._count:
             start = self._count
+            if start == 1 and end == n:  # the whole run at once: no need to copy the lists
+                lists = self._x_ref, self._y_ref, self._vx, self._vy
+            else:
+                lists = (self._x_ref[start - 1:end], self._y_ref[start - 1:end],
+                         self._vx[start - 1:end - 1], self._vy[start - 1:end - 1])
             q1_new, q2_new, singular = integrate(
                 self.solver, self.arm, self.gain, self.reference.h,
-                float(self._q1[start - 1]), float(self._q2[start - 1]),
-                self._x_ref[start - 1:end], self._y_ref[start - 1:end],
-                self._vx[start - 1:end - 1], self._vy[start - 1:end - 1],
+                float(self._q1[start - 1]), float(self._q2[start - 1]), *lists,
             )
             got = len(q1_new)
-            self._q1[start:start + got] = q1_new
-            self._q2[start:start + got] = q2_new
+            # fromiter reads a list of floats faster than slice assignment does.
+            self._q1[start:start + got] = np.fromiter(q1_new, float, got)
+            self._q2[start:start + got] = np.fromiter(q2_new, float, got)
             self._count = start + got
             if singular:
                 # Keep only finite samples so results never hold NaN or inf.
