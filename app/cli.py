@@ -1,4 +1,4 @@
-"""The headless command line: `twolink simulate`. Imports no Qt, so it starts fast and runs anywhere."""
+"""The headless command line: `twolink simulate` and `twolink replay`. Imports no Qt, so it starts fast and runs anywhere."""
 
 from __future__ import annotations
 
@@ -42,7 +42,52 @@ def build_parser() -> argparse.ArgumentParser:
     arm.add_argument("--solver", choices=SOLVERS, default="rk4", help="integration (default rk4)")
     arm.add_argument("--elbow", choices=("up", "down"), default="up", help="start pose branch (default up)")
     run.add_argument("--out", metavar="CSV", help="write the results here (run,t,q1,q2,x,y,dx,dy)")
+    replay = commands.add_parser(
+        "replay",
+        help="re-run every run of a saved session headless and write the results as CSV",
+        description="Re-run every run of a session file (File > Save session in the app), without a window.",
+    )
+    replay.add_argument("session", metavar="SESSION.json", help="a session saved by the app")
+    replay.add_argument("--out", metavar="CSV", help="write every replayed run here (run,t,q1,q2,x,y,dx,dy)")
     return parser
+
+
+def _run_replay(args: argparse.Namespace) -> int:
+    # Imported here so `twolink simulate` does not pay for the session module.
+    from core.session import load_session, replay_run
+
+    try:
+        session = load_session(args.session)
+    except SimulationError as error:
+        print(f"twolink: {error.code}: {error.message}", file=sys.stderr)
+        return EXIT_SIMULATION_ERROR
+    replayed = []
+    for number, record in enumerate(session.runs, start=1):
+        started = time.perf_counter()
+        run_result = replay_run(record)
+        elapsed = time.perf_counter() - started
+        replayed.append(run_result)
+        print(
+            f"run {number}: {record.mode}, {len(run_result)} samples, {run_result.duration:.6g} s, "
+            f"max |d| {run_result.max_error:.3g} m, status {run_result.status}, {elapsed * 1e3:.1f} ms"
+        )
+        # A replay that differs from the recorded run means it no longer reproduces: say so loudly.
+        if record.summary is not None and not record.summary.matches(run_result):
+            recorded = record.summary
+            print(
+                f"twolink: warning: run {number} differs from the recorded run ({recorded.samples} samples, "
+                f"max |d| {recorded.max_error!r} m, status {recorded.status}).",
+                file=sys.stderr,
+            )
+    if not session.runs:
+        print("The session holds no runs.")
+    if args.out:
+        try:
+            write_csv(args.out, replayed)
+        except SimulationError as error:
+            print(f"twolink: {error.code}: {error.message}", file=sys.stderr)
+            return EXIT_SIMULATION_ERROR
+    return EXIT_OK
 
 
 def _run_simulate(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
@@ -95,5 +140,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             return _run_simulate(args, parser)
         except SystemExit as exit_request:  # parser.error() on a bad combination of options
             return int(exit_request.code or 0)
+    if args.command == "replay":
+        return _run_replay(args)
     parser.print_help()
     return EXIT_USAGE

@@ -1,0 +1,1 @@
+"""Tests of the scripting API app.api and the report examples."""

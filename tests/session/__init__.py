@@ -1,0 +1,1 @@
+"""Tests of sessions: save, load, replay, and the replay command."""
