@@ -1,0 +1,336 @@
+"""The arm canvas: the reachable ring, reference curves, the end-effector trace, the links, and strokes drawn with the mouse."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Callable, Sequence
+
+import numpy as np
+from PySide6.QtCore import QPoint, QPointF, Qt, Signal
+from PySide6.QtGui import QBrush, QColor, QMouseEvent, QPainterPath, QPen
+from PySide6.QtWidgets import QGraphicsPathItem, QGraphicsView, QWidget
+import pyqtgraph as pg
+
+from app.decimation import DecimatedSeries, GrowingColumns
+from app.runner import Samples
+from core import Arm, RunResult
+
+# The original draws references in red and the arm in blue; the ring in black.
+REFERENCE_COLOR = QColor(220, 20, 20)
+TRACE_COLOR = QColor(40, 90, 255)
+LINK_COLOR = QColor(0, 0, 170)
+RING_COLOR = QColor(0, 0, 0)
+RING_FILL = QColor(236, 242, 252)
+WARNING_COLOR = QColor(240, 130, 0)
+# The view shows a little beyond the outer circle so the ring's edge stays visible.
+RANGE_MARGIN = 1.08
+CIRCLE_POINTS = 721
+# A finished run is drawn from at most this many points per curve (longer ones are thinned).
+STATIC_POINTS_PER_RUN = 40_000
+# While a run goes, the trace keeps at most this many points (the stride doubles beyond).
+LIVE_TRACE_POINTS = 30_000
+
+
+@dataclass(frozen=True)
+class Stroke:
+    """A freehand stroke: every point the mouse reported, with its time on the window's clock (s)."""
+
+    t: np.ndarray
+    x: np.ndarray
+    y: np.ndarray
+
+    def __len__(self) -> int:
+        return int(self.t.size)
+
+
+def _circle(radius: float) -> tuple[np.ndarray, np.ndarray]:
+    angle = np.linspace(0.0, 2.0 * math.pi, CIRCLE_POINTS)
+    return radius * np.cos(angle), radius * np.sin(angle)
+
+
+def _thin(values: np.ndarray, limit: int) -> np.ndarray:
+    """Every n-th value so at most about ``limit`` remain, always keeping the last one."""
+    if values.size <= limit:
+        return values
+    stride = int(math.ceil(values.size / limit))
+    thinned = values[::stride]
+    if (values.size - 1) % stride:
+        thinned = np.append(thinned, values[-1])
+    return thinned
+
+
+def _joined(curves: Sequence[tuple[np.ndarray, np.ndarray]]) -> tuple[np.ndarray, np.ndarray]:
+    """Several curves as one pair of arrays separated by NaN, for one plot item with connect='finite'."""
+    if not curves:
+        return np.empty(0), np.empty(0)
+    xs: list[np.ndarray] = []
+    ys: list[np.ndarray] = []
+    for x, y in curves:
+        if xs:
+            xs.append(np.array([math.nan]))
+            ys.append(np.array([math.nan]))
+        xs.append(_thin(np.asarray(x, dtype=float), STATIC_POINTS_PER_RUN))
+        ys.append(_thin(np.asarray(y, dtype=float), STATIC_POINTS_PER_RUN))
+    return np.concatenate(xs), np.concatenate(ys)
+
+
+class ArmCanvas(pg.PlotWidget):
+    """The workspace view. It never pans or zooms: its range follows the arm's size.
+
+    With drawing enabled, a left-button drag records a stroke (time from ``clock``)
+    and emits ``stroke_started``, ``stroke_extended`` and ``stroke_finished``; a slot
+    connected to ``stroke_started`` may refuse the stroke with :meth:`cancel_stroke`.
+    """
+
+    stroke_started = Signal(float, float, float)
+    stroke_extended = Signal(float, float, float)
+    stroke_finished = Signal(object)
+
+    def __init__(self, clock: Callable[[], float], parent: QWidget | None = None) -> None:
+        super().__init__(parent, background="w")
+        self.setObjectName("armCanvas")
+        self._clock = clock
+        self._arm = Arm(1.0, 0.8)
+        self._drawing_enabled = False
+        self._stroke = GrowingColumns(3)
+        self._stroke_active = False
+        self._stroke_cancelled = False
+        self._trace_buffer = DecimatedSeries(2, LIVE_TRACE_POINTS)
+        self._show_links = True
+
+        # A short moving item and a long trace change together: repaint only their bounds.
+        self.setViewportUpdateMode(QGraphicsView.ViewportUpdateMode.BoundingRectViewportUpdate)
+        plot = self.getPlotItem()
+        plot.setMenuEnabled(False)
+        plot.hideButtons()
+        plot.showGrid(x=True, y=True, alpha=0.25)
+        plot.setLabel("bottom", "x", units="m")
+        plot.setLabel("left", "y", units="m")
+        for name in ("bottom", "left"):
+            axis = plot.getAxis(name)
+            axis.setPen(pg.mkPen("k"))
+            axis.setTextPen(pg.mkPen("k"))
+        view = plot.getViewBox()
+        view.setMouseEnabled(x=False, y=False)
+        view.setAspectLocked(True, ratio=1.0)
+        view.disableAutoRange()
+        view.setDefaultPadding(0.0)
+
+        self._ring_fill = QGraphicsPathItem()
+        self._ring_fill.setPen(QPen(Qt.PenStyle.NoPen))
+        self._ring_fill.setBrush(QBrush(RING_FILL))
+        self._ring_fill.setZValue(-20)
+        plot.addItem(self._ring_fill)
+        ring_pen = pg.mkPen(RING_COLOR, width=1)
+        self.outer_circle = pg.PlotDataItem(pen=ring_pen)
+        self.inner_circle = pg.PlotDataItem(pen=ring_pen)
+        self._base = pg.PlotDataItem(
+            [0.0], [0.0], pen=None, symbol="s", symbolSize=11, symbolBrush=pg.mkBrush("k"), symbolPen=None
+        )
+        self.pending_references = pg.PlotDataItem(pen=pg.mkPen(REFERENCE_COLOR, width=1.5), connect="finite")
+        self.run_references = pg.PlotDataItem(pen=pg.mkPen(REFERENCE_COLOR, width=1.5), connect="finite")
+        self.stroke_curve = pg.PlotDataItem(pen=pg.mkPen(REFERENCE_COLOR, width=1.5))
+        self.trace = pg.PlotDataItem(pen=pg.mkPen(TRACE_COLOR, width=1), connect="finite")
+        self.links = pg.PlotDataItem(
+            pen=pg.mkPen(LINK_COLOR, width=3), symbol="o", symbolSize=9,
+            symbolBrush=pg.mkBrush(LINK_COLOR), symbolPen=None,
+        )
+        self.target = pg.PlotDataItem(
+            pen=None, symbol="o", symbolSize=7, symbolBrush=pg.mkBrush(REFERENCE_COLOR), symbolPen=None
+        )
+        self.violation_marker = pg.PlotDataItem(
+            pen=None, symbol="x", symbolSize=16, symbolBrush=pg.mkBrush(WARNING_COLOR),
+            symbolPen=pg.mkPen(WARNING_COLOR, width=1),
+        )
+        for z, item in enumerate((
+            self.outer_circle, self.inner_circle, self.pending_references, self.run_references,
+            self.stroke_curve, self.trace, self.links, self._base, self.target, self.violation_marker,
+        )):
+            item.setZValue(z)
+            plot.addItem(item)
+        self.trace.setSkipFiniteCheck(True)
+        self.stroke_curve.setSkipFiniteCheck(True)
+        self.set_arm(self._arm)
+
+    # ------------------------------------------------------------ geometry
+    @property
+    def arm(self) -> Arm:
+        """The arm whose workspace is drawn."""
+        return self._arm
+
+    def set_arm(self, arm: Arm) -> None:
+        """Redraw the reachable ring for ``arm`` and fit the view to it."""
+        self._arm = arm
+        outer, inner = arm.outer_radius, arm.inner_radius
+        self.outer_circle.setData(*_circle(outer))
+        # With l1 == l2 the inner circle is the base itself: draw one circle only.
+        if inner > 0.0:
+            self.inner_circle.setData(*_circle(inner))
+            self.inner_circle.show()
+        else:
+            self.inner_circle.setData([], [])
+            self.inner_circle.hide()
+        ring = QPainterPath()
+        ring.setFillRule(Qt.FillRule.OddEvenFill)
+        ring.addEllipse(QPointF(0.0, 0.0), outer, outer)
+        if inner > 0.0:
+            ring.addEllipse(QPointF(0.0, 0.0), inner, inner)
+        self._ring_fill.setPath(ring)
+        extent = RANGE_MARGIN * outer
+        self.getPlotItem().getViewBox().setRange(
+            xRange=(-extent, extent), yRange=(-extent, extent), padding=0.0
+        )
+
+    def data_point(self, viewport_position: QPoint) -> tuple[float, float]:
+        """Data coordinates (m) of a point of the viewport (pixels)."""
+        scene_point = self.mapToScene(viewport_position)
+        view_point = self.getPlotItem().getViewBox().mapSceneToView(scene_point)
+        return float(view_point.x()), float(view_point.y())
+
+    def viewport_point(self, x: float, y: float) -> QPoint:
+        """Viewport pixel of the data point ``(x, y)``: where to click to draw there."""
+        scene_point = self.getPlotItem().getViewBox().mapViewToScene(QPointF(x, y))
+        return self.mapFromScene(scene_point)
+
+    def pixel_size(self) -> float:
+        """Size of one viewport pixel in metres."""
+        a = self.data_point(QPoint(0, 0))
+        b = self.data_point(QPoint(100, 0))
+        return abs(b[0] - a[0]) / 100.0
+
+    # ------------------------------------------------------------- drawing
+    def set_drawing_enabled(self, enabled: bool) -> None:
+        """Let left-button drags draw strokes (Draw and Live modes), or not."""
+        self._drawing_enabled = enabled
+        self.setCursor(Qt.CursorShape.CrossCursor if enabled else Qt.CursorShape.ArrowCursor)
+        if not enabled and self._stroke_active:
+            self.cancel_stroke()
+
+    @property
+    def drawing_enabled(self) -> bool:
+        """True when drags draw strokes."""
+        return self._drawing_enabled
+
+    @property
+    def is_drawing(self) -> bool:
+        """True while the button is held on an accepted stroke."""
+        return self._stroke_active and not self._stroke_cancelled
+
+    def cancel_stroke(self, keep_drawn: bool = False) -> None:
+        """Refuse the stroke being drawn: later moves are ignored until the button is released."""
+        if self._stroke_active:
+            self._stroke_cancelled = True
+        if not keep_drawn:
+            self.stroke_curve.setData([], [])
+
+    def mousePressEvent(self, event: QMouseEvent) -> None:
+        if self._drawing_enabled and event.button() == Qt.MouseButton.LeftButton:
+            event.accept()
+            self._stroke.clear()
+            self._stroke_active = True
+            self._stroke_cancelled = False
+            t, x, y = self._sample(event)
+            self._stroke.append(t, x, y)
+            self.stroke_curve.setData([x], [y])
+            self.stroke_started.emit(t, x, y)
+            return
+        super().mousePressEvent(event)
+
+    def mouseMoveEvent(self, event: QMouseEvent) -> None:
+        if self._stroke_active:
+            event.accept()
+            if self._stroke_cancelled or not event.buttons() & Qt.MouseButton.LeftButton:
+                return
+            t, x, y = self._sample(event)
+            self._stroke.append(t, x, y)
+            self.stroke_curve.setData(self._stroke.column(1), self._stroke.column(2))
+            self.stroke_extended.emit(t, x, y)
+            return
+        super().mouseMoveEvent(event)
+
+    def mouseReleaseEvent(self, event: QMouseEvent) -> None:
+        if self._stroke_active and event.button() == Qt.MouseButton.LeftButton:
+            event.accept()
+            cancelled = self._stroke_cancelled
+            if not cancelled:
+                t, x, y = self._sample(event)
+                last = self._stroke.column(1)[-1], self._stroke.column(2)[-1]
+                # Release usually repeats the last move's position; keep it only if it moved.
+                if (x, y) != last:
+                    self._stroke.append(t, x, y)
+            self._stroke_active = False
+            self._stroke_cancelled = False
+            if not cancelled:
+                stroke = Stroke(*self._stroke.copy_columns())
+                self.stroke_curve.setData([], [])
+                self.stroke_finished.emit(stroke)
+            return
+        super().mouseReleaseEvent(event)
+
+    def _sample(self, event: QMouseEvent) -> tuple[float, float, float]:
+        x, y = self.data_point(event.position().toPoint())
+        return self._clock(), x, y
+
+    # ------------------------------------------------------------- content
+    def show_pending_references(self, curves: Sequence[tuple[np.ndarray, np.ndarray]]) -> None:
+        """The references waiting for Run (a given signal's preview, drawn strokes), in red."""
+        self.pending_references.setData(*_joined(curves), connect="finite")
+
+    def mark_violation(self, point: tuple[float, float] | None) -> None:
+        """Mark where a reference breaks a rule (first unreachable or too fast sample), or clear the mark."""
+        if point is None:
+            self.violation_marker.setData([], [])
+        else:
+            self.violation_marker.setData([point[0]], [point[1]])
+
+    def show_runs(self, runs: Sequence[RunResult], show_links: bool = True) -> None:
+        """Finished runs: their references in red and traces in blue, the arm at the end of the last one."""
+        self._trace_buffer.clear()
+        self.run_references.setData(
+            *_joined([(run.x - run.dx, run.y - run.dy) for run in runs if len(run)]), connect="finite"
+        )
+        self.trace.setData(*_joined([(run.x, run.y) for run in runs if len(run)]), connect="finite")
+        self.target.setData([], [])
+        last = next((run for run in reversed(runs) if len(run)), None)
+        if last is not None and show_links:
+            self.show_pose(float(last.q1[-1]), float(last.q2[-1]))
+        else:
+            self.hide_pose()
+
+    def begin_run(self, show_links: bool) -> None:
+        """Clear the previous run's drawing before a new run's samples arrive."""
+        self._trace_buffer.clear()
+        self._show_links = show_links
+        self.run_references.setData([], [])
+        self.trace.setData([], [])
+        self.target.setData([], [])
+        self.hide_pose()
+
+    def append_run(self, samples: Samples) -> None:
+        """Draw the samples of the running run computed since the last frame."""
+        if not len(samples):
+            return
+        self._trace_buffer.append(samples.x, samples.y)
+        self.trace.setData(self._trace_buffer.column(0), self._trace_buffer.column(1))
+        if self._show_links:
+            self.show_pose(float(samples.q1[-1]), float(samples.q2[-1]))
+        self.target.setData([float(samples.reference_x[-1])], [float(samples.reference_y[-1])])
+
+    def show_pose(self, q1: float, q2: float) -> None:
+        """Draw both links as one three-point curve: base, elbow, tip."""
+        elbow_x, elbow_y = self._arm.elbow_position(q1)
+        tip_x, tip_y = self._arm.forward(q1, q2)
+        self.links.setData([0.0, elbow_x, tip_x], [0.0, elbow_y, tip_y])
+        self.links.show()
+
+    def hide_pose(self) -> None:
+        """Hide the links."""
+        self.links.hide()
+
+    def clear_content(self) -> None:
+        """Remove references, traces, links and marks (the ring stays)."""
+        self.cancel_stroke()
+        self.show_pending_references([])
+        self.mark_violation(None)
+        self.begin_run(self._show_links)

@@ -1,0 +1,424 @@
+"""The side panel: mode, arm and controller parameters, the given signal, playback speed and the run buttons."""
+
+from __future__ import annotations
+
+import math
+
+from PySide6.QtCore import QSettings, QSignalBlocker, Signal
+from PySide6.QtGui import QStandardItemModel
+from PySide6.QtWidgets import (
+    QAbstractSpinBox,
+    QComboBox,
+    QDoubleSpinBox,
+    QFormLayout,
+    QGridLayout,
+    QGroupBox,
+    QLabel,
+    QLineEdit,
+    QPushButton,
+    QSizePolicy,
+    QVBoxLayout,
+    QWidget,
+)
+
+from app.parameters import (
+    CUSTOM_PRESET,
+    FILE_PRESET,
+    MODES,
+    PLOT_MODES,
+    PRESETS,
+    PRESETS_BY_KEY,
+    SPEEDS,
+    Parameters,
+)
+
+INVALID_STYLE = "border: 1px solid #d00000; background: #fff3f3;"
+MODE_HINTS = {
+    "OFFLINE_GIVEN": "Type x(t) and y(t) or pick a preset, then Run (F5).",
+    "OFFLINE_MANUAL": "Drag with the left button inside the ring to draw strokes; Run simulates each at the "
+                      "speed it was drawn.",
+    "ONLINE": "Press and drag inside the ring: the arm follows the cursor in real time until you release.",
+}
+SETTINGS_GROUP = "parameters"
+
+
+def _spin(name: str, minimum: float, maximum: float, decimals: int, step: float, suffix: str,
+          tooltip: str) -> QDoubleSpinBox:
+    spin = QDoubleSpinBox()
+    spin.setObjectName(name)
+    spin.setRange(minimum, maximum)
+    spin.setDecimals(decimals)
+    spin.setSingleStep(step)
+    spin.setSuffix(suffix)
+    spin.setToolTip(tooltip)
+    spin.setAccelerated(True)
+    spin.setSizePolicy(QSizePolicy.Policy.Expanding, QSizePolicy.Policy.Fixed)
+    return spin
+
+
+def _combo(name: str, items, tooltip: str) -> QComboBox:
+    combo = QComboBox()
+    combo.setObjectName(name)
+    for data, label in items:
+        combo.addItem(label, data)
+    combo.setToolTip(tooltip)
+    return combo
+
+
+def _select_data(combo: QComboBox, data) -> bool:
+    index = combo.findData(data)
+    if index < 0:
+        return False
+    combo.setCurrentIndex(index)
+    return True
+
+
+class ControlsPanel(QWidget):
+    """All parameters with tooltips and units; marks invalid fields and locks itself while a run goes.
+
+    ``parameters_changed`` is emitted once for every user change (and once after a
+    programmatic batch such as a preset).
+    """
+
+    parameters_changed = Signal()
+
+    def __init__(self, parent: QWidget | None = None) -> None:
+        super().__init__(parent)
+        self.setObjectName("controlsPanel")
+        self._tooltips: dict[str, str] = {}
+        self._applying = False
+
+        self.mode_combo = _combo("modeCombo", MODES, "What gives the reference: a formula or file, strokes you "
+                                 "draw, or the cursor followed live")
+        self.plot_mode_combo = _combo("plotModeCombo", PLOT_MODES, "What is drawn while a run goes. "
+                                      "\"No plot\" computes at once and shows the result (not in Live follow)")
+        self.l1_spin = _spin("l1Spin", 0.01, 100.0, 3, 0.1, " m", "Length of link 1, from the base to the elbow (m)")
+        self.l2_spin = _spin("l2Spin", 0.01, 100.0, 3, 0.1, " m", "Length of link 2, from the elbow to the tip (m)")
+        self.vmax_spin = _spin("vmaxSpin", 0.001, 1.0e6, 3, 0.5, " m/s",
+                               "Largest speed of the tip on each axis (m/s). Offline runs stop when the reference "
+                               "is faster; in Live follow the arm moves at most this fast and falls behind")
+        self.h_spin = _spin("hStepSpin", 1e-5, 0.1, 5, 0.001, " s",
+                            "Simulation step h (s), down to 0.00001. Given signals are sampled on tmin:h:tmax")
+        self.h_spin.setStepType(QAbstractSpinBox.StepType.AdaptiveDecimalStepType)
+        self.gain_spin = _spin("gainSpin", 0.01, 10000.0, 2, 1.0, " 1/s",
+                               "Gain K of the control law (1/s): the error decays like exp(-K t)")
+        self.solver_combo = _combo("solverCombo", (("rk4", "RK4"), ("euler", "Euler")),
+                                   "RK4 integrates the continuous control law (error ~1e-10); Euler is the "
+                                   "discrete law q[k+1] = q[k] + h·qdot[k]")
+        self.elbow_combo = _combo("elbowCombo", (("up", "Elbow up (q2 ≤ 0)"), ("down", "Elbow down (q2 ≥ 0)")),
+                                  "Which of the two arm poses that reach the first point the run starts from")
+        self.speed_combo = _combo("speedCombo", SPEEDS, "Playback speed of offline runs, relative to real time")
+
+        self.preset_combo = QComboBox()
+        self.preset_combo.setObjectName("presetCombo")
+        self.preset_combo.addItem("Custom", CUSTOM_PRESET)
+        for preset in PRESETS:
+            self.preset_combo.addItem(preset.label, preset.key)
+        self.preset_combo.setToolTip("Ready-made signals; the report's examples also set l1, l2, vmax and h")
+        self.load_reference_button = QPushButton("Load reference CSV…")
+        self.load_reference_button.setObjectName("loadReferenceButton")
+        self.load_reference_button.setToolTip("Use samples from a CSV file with header t,x,y and a uniform t")
+        self.x_edit = QLineEdit()
+        self.x_edit.setObjectName("xExprEdit")
+        self.y_edit = QLineEdit()
+        self.y_edit.setObjectName("yExprEdit")
+        for edit, axis in ((self.x_edit, "x"), (self.y_edit, "y")):
+            edit.setToolTip(f"{axis}*(t) in metres, a formula in t: numbers, + - * / **, sin, cos, sqrt, exp, "
+                            "abs, minimum, where, pi, e …")
+            edit.setPlaceholderText("a formula in t")
+        self.tmin_spin = _spin("tminSpin", -1.0e5, 1.0e5, 4, 0.1, " s", "Start time of the given signal (s)")
+        self.tmax_spin = _spin("tmaxSpin", -1.0e5, 1.0e5, 4, 0.1, " s", "End time of the given signal (s), "
+                               "included when (tmax − tmin)/h is whole")
+        self.reference_info = QLabel()
+        self.reference_info.setObjectName("referenceInfoLabel")
+        self.reference_info.setWordWrap(True)
+
+        self.run_button = QPushButton("Run")
+        self.run_button.setObjectName("runButton")
+        self.pause_button = QPushButton("Pause")
+        self.pause_button.setObjectName("pauseButton")
+        self.pause_button.setCheckable(True)
+        self.stop_button = QPushButton("Stop")
+        self.stop_button.setObjectName("stopButton")
+        self.clear_button = QPushButton("Clear")
+        self.clear_button.setObjectName("clearButton")
+        self.hint_label = QLabel()
+        self.hint_label.setObjectName("modeHintLabel")
+        self.hint_label.setWordWrap(True)
+
+        self._build_layout()
+        self._fields: dict[str, QWidget] = {
+            widget.objectName(): widget
+            for widget in (self.l1_spin, self.l2_spin, self.vmax_spin, self.h_spin, self.gain_spin,
+                           self.tmin_spin, self.tmax_spin, self.x_edit, self.y_edit)
+        }
+        self._tooltips = {name: widget.toolTip() for name, widget in self._fields.items()}
+        self.set_parameters(Parameters(), preset="example1")
+        self._connect()
+
+    # --------------------------------------------------------------- layout
+    def _build_layout(self) -> None:
+        layout = QVBoxLayout(self)
+        layout.setContentsMargins(6, 6, 6, 6)
+
+        mode_group = QGroupBox("Mode")
+        mode_form = QFormLayout(mode_group)
+        mode_form.addRow("Reference", self.mode_combo)
+        mode_form.addRow("Plot", self.plot_mode_combo)
+        layout.addWidget(mode_group)
+
+        arm_group = QGroupBox("Arm and controller")
+        arm_form = QFormLayout(arm_group)
+        arm_form.addRow("l1", self.l1_spin)
+        arm_form.addRow("l2", self.l2_spin)
+        arm_form.addRow("vmax", self.vmax_spin)
+        arm_form.addRow("h", self.h_spin)
+        arm_form.addRow("gain K", self.gain_spin)
+        arm_form.addRow("Solver", self.solver_combo)
+        arm_form.addRow("Start pose", self.elbow_combo)
+        layout.addWidget(arm_group)
+
+        self.given_group = QGroupBox("Given signal")
+        self.given_group.setObjectName("givenGroup")
+        given_form = QFormLayout(self.given_group)
+        given_form.addRow("Preset", self.preset_combo)
+        given_form.addRow(self.load_reference_button)
+        given_form.addRow("x*(t)", self.x_edit)
+        given_form.addRow("y*(t)", self.y_edit)
+        given_form.addRow("tmin", self.tmin_spin)
+        given_form.addRow("tmax", self.tmax_spin)
+        given_form.addRow(self.reference_info)
+        layout.addWidget(self.given_group)
+
+        self.playback_group = QGroupBox("Playback")
+        playback_form = QFormLayout(self.playback_group)
+        playback_form.addRow("Speed", self.speed_combo)
+        layout.addWidget(self.playback_group)
+
+        buttons = QGridLayout()
+        buttons.addWidget(self.run_button, 0, 0)
+        buttons.addWidget(self.pause_button, 0, 1)
+        buttons.addWidget(self.stop_button, 1, 0)
+        buttons.addWidget(self.clear_button, 1, 1)
+        layout.addLayout(buttons)
+        layout.addWidget(self.hint_label)
+        layout.addStretch(1)
+
+    def _connect(self) -> None:
+        for spin in (self.l1_spin, self.l2_spin, self.vmax_spin, self.h_spin, self.gain_spin):
+            spin.valueChanged.connect(self._changed)
+        for spin in (self.tmin_spin, self.tmax_spin):
+            spin.valueChanged.connect(self._signal_edited)
+        for edit in (self.x_edit, self.y_edit):
+            edit.textChanged.connect(self._signal_edited)
+        for combo in (self.plot_mode_combo, self.solver_combo, self.elbow_combo, self.speed_combo):
+            combo.currentIndexChanged.connect(self._changed)
+        self.mode_combo.currentIndexChanged.connect(self._mode_changed)
+        self.preset_combo.currentIndexChanged.connect(self._preset_chosen)
+
+    # ---------------------------------------------------------------- values
+    def parameters(self) -> Parameters:
+        """The panel's values."""
+        return Parameters(
+            mode=self.mode_combo.currentData(),
+            plot_mode=self.plot_mode_combo.currentData(),
+            l1=self.l1_spin.value(),
+            l2=self.l2_spin.value(),
+            vmax=self.vmax_spin.value(),
+            h=self.h_spin.value(),
+            gain=self.gain_spin.value(),
+            tmin=self.tmin_spin.value(),
+            tmax=self.tmax_spin.value(),
+            x_expr=self.x_edit.text(),
+            y_expr=self.y_edit.text(),
+            solver=self.solver_combo.currentData(),
+            elbow=self.elbow_combo.currentData(),
+            speed=float(self.speed_combo.currentData()),
+        )
+
+    @property
+    def preset_key(self) -> str:
+        """The chosen preset: a key of ``PRESETS_BY_KEY``, ``"custom"`` or ``"file"`` (a loaded CSV)."""
+        return str(self.preset_combo.currentData())
+
+    def set_parameters(self, parameters: Parameters, preset: str = CUSTOM_PRESET) -> None:
+        """Show ``parameters`` (and ``preset`` in the preset selector); emits ``parameters_changed`` once."""
+        self._applying = True
+        try:
+            blockers = [QSignalBlocker(widget) for widget in self.findChildren(QWidget)]
+            _select_data(self.mode_combo, parameters.mode)
+            _select_data(self.plot_mode_combo, parameters.plot_mode)
+            self.l1_spin.setValue(parameters.l1)
+            self.l2_spin.setValue(parameters.l2)
+            self.vmax_spin.setValue(parameters.vmax)
+            self.h_spin.setValue(parameters.h)
+            self.gain_spin.setValue(parameters.gain)
+            self.tmin_spin.setValue(parameters.tmin)
+            self.tmax_spin.setValue(parameters.tmax)
+            self.x_edit.setText(parameters.x_expr)
+            self.y_edit.setText(parameters.y_expr)
+            _select_data(self.solver_combo, parameters.solver)
+            _select_data(self.elbow_combo, parameters.elbow)
+            speed_index = next((i for i, (value, _) in enumerate(SPEEDS) if value == parameters.speed), 1)
+            self.speed_combo.setCurrentIndex(speed_index)
+            if not _select_data(self.preset_combo, preset):
+                _select_data(self.preset_combo, CUSTOM_PRESET)
+            del blockers
+        finally:
+            self._applying = False
+        self._mode_changed()
+
+    def apply_preset(self, key: str) -> None:
+        """Fill the given-signal fields (and, for the report's examples, l1, l2, vmax) from a preset."""
+        preset = PRESETS_BY_KEY[key]
+        current = self.parameters()
+        self.set_parameters(
+            Parameters(
+                mode=current.mode, plot_mode=current.plot_mode,
+                l1=preset.l1 if preset.l1 is not None else current.l1,
+                l2=preset.l2 if preset.l2 is not None else current.l2,
+                vmax=preset.vmax if preset.vmax is not None else current.vmax,
+                h=preset.h, gain=current.gain, tmin=preset.tmin, tmax=preset.tmax,
+                x_expr=preset.x_expr, y_expr=preset.y_expr,
+                solver=current.solver, elbow=current.elbow, speed=current.speed,
+            ),
+            preset=key,
+        )
+
+    def show_loaded_reference(self, label: str | None, h: float | None = None) -> None:
+        """Offer a loaded CSV reference in the preset selector and select it (``None``: remove it)."""
+        index = self.preset_combo.findData(FILE_PRESET)
+        with QSignalBlocker(self.preset_combo):
+            if label is None:
+                if index >= 0:
+                    if self.preset_combo.currentIndex() == index:
+                        self.preset_combo.setCurrentIndex(0)
+                    self.preset_combo.removeItem(index)
+            else:
+                if index < 0:
+                    self.preset_combo.addItem(label, FILE_PRESET)
+                    index = self.preset_combo.count() - 1
+                else:
+                    self.preset_combo.setItemText(index, label)
+                self.preset_combo.setCurrentIndex(index)
+                if h is not None:
+                    with QSignalBlocker(self.h_spin):
+                        self.h_spin.setValue(h)
+        self._mode_changed()
+
+    def set_reference_info(self, text: str) -> None:
+        """A line under the given signal: samples, duration, or what is wrong with it."""
+        self.reference_info.setText(text)
+
+    # ------------------------------------------------------------- feedback
+    def set_problems(self, problems: dict[str, str]) -> None:
+        """Mark the fields named in ``problems`` (red frame, the reason as tooltip); clear the others."""
+        for name, widget in self._fields.items():
+            reason = problems.get(name)
+            widget.setProperty("invalid", reason is not None)
+            widget.setStyleSheet(INVALID_STYLE if reason else "")
+            widget.setToolTip(f"<b>Invalid:</b> {reason}<br><br>{self._tooltips[name]}" if reason
+                              else self._tooltips[name])
+
+    def field(self, name: str) -> QWidget:
+        """The field widget with objectName ``name``."""
+        return self._fields[name]
+
+    def set_locked(self, locked: bool) -> None:
+        """Freeze the parameters while a run goes (the run uses the values it started with)."""
+        for group in self.findChildren(QGroupBox):
+            group.setEnabled(not locked)
+
+    # -------------------------------------------------------------- reacting
+    def _changed(self) -> None:
+        if not self._applying:
+            self.parameters_changed.emit()
+
+    def _signal_edited(self) -> None:
+        if self._applying:
+            return
+        # Editing a preset's formula makes it the user's own signal.
+        if self.preset_key != CUSTOM_PRESET:
+            with QSignalBlocker(self.preset_combo):
+                _select_data(self.preset_combo, CUSTOM_PRESET)
+            self._update_given_fields()
+        self.parameters_changed.emit()
+
+    def _preset_chosen(self) -> None:
+        if self._applying:
+            return
+        key = self.preset_key
+        if key in PRESETS_BY_KEY:
+            self.apply_preset(key)
+        else:
+            self._mode_changed()
+
+    def _mode_changed(self) -> None:
+        mode = self.mode_combo.currentData()
+        live = mode == "ONLINE"
+        model = self.plot_mode_combo.model()
+        if isinstance(model, QStandardItemModel):
+            no_plot_item = model.item(self.plot_mode_combo.findData("NO_PLOT"))
+            no_plot_item.setEnabled(not live)
+            no_plot_item.setToolTip("Not in Live follow: the original refused ONLINE with NO_PLOT (MODE_ERROR)"
+                                    if live else "")
+        if live and self.plot_mode_combo.currentData() == "NO_PLOT":
+            with QSignalBlocker(self.plot_mode_combo):
+                _select_data(self.plot_mode_combo, "PLOT_WITH_LINKS")
+        self.given_group.setVisible(mode == "OFFLINE_GIVEN")
+        self.playback_group.setEnabled(not live)
+        self.pause_button.setVisible(not live)
+        self.hint_label.setText(MODE_HINTS.get(mode, ""))
+        self._update_given_fields()
+        if not self._applying:
+            self.parameters_changed.emit()
+
+    def _update_given_fields(self) -> None:
+        from_file = self.preset_key == FILE_PRESET
+        for widget in (self.x_edit, self.y_edit, self.tmin_spin, self.tmax_spin):
+            widget.setEnabled(not from_file)
+        # A file's samples fix the step.
+        self.h_spin.setEnabled(not (from_file and self.mode_combo.currentData() == "OFFLINE_GIVEN"))
+
+    # ----------------------------------------------------------- persistence
+    def save(self, settings: QSettings) -> None:
+        """Store every value under ``parameters/``."""
+        parameters = self.parameters()
+        settings.beginGroup(SETTINGS_GROUP)
+        for name in ("mode", "plot_mode", "l1", "l2", "vmax", "h", "gain", "tmin", "tmax",
+                     "x_expr", "y_expr", "solver", "elbow"):
+            settings.setValue(name, getattr(parameters, name))
+        settings.setValue("speed_index", self.speed_combo.currentIndex())
+        preset = self.preset_key
+        settings.setValue("preset", CUSTOM_PRESET if preset == FILE_PRESET else preset)
+        settings.endGroup()
+
+    def restore(self, settings: QSettings) -> None:
+        """Show the values stored by :meth:`save`; missing or unreadable ones keep their defaults."""
+        defaults = Parameters()
+        settings.beginGroup(SETTINGS_GROUP)
+        try:
+            if not settings.contains("mode"):
+                return
+            values = {}
+            for name in ("l1", "l2", "vmax", "h", "gain", "tmin", "tmax"):
+                try:
+                    value = float(settings.value(name, getattr(defaults, name)))
+                except (TypeError, ValueError):
+                    value = getattr(defaults, name)
+                values[name] = value if math.isfinite(value) else getattr(defaults, name)
+            for name in ("mode", "plot_mode", "x_expr", "y_expr", "solver", "elbow"):
+                values[name] = str(settings.value(name, getattr(defaults, name)))
+            try:
+                speed_index = int(settings.value("speed_index", 1))
+            except (TypeError, ValueError):
+                speed_index = 1
+            values["speed"] = SPEEDS[speed_index][0] if 0 <= speed_index < len(SPEEDS) else 1.0
+            preset = str(settings.value("preset", CUSTOM_PRESET))
+        finally:
+            settings.endGroup()
+        if values["mode"] not in dict(MODES):
+            values["mode"] = defaults.mode
+        if values["plot_mode"] not in dict(PLOT_MODES):
+            values["plot_mode"] = defaults.plot_mode
+        self.set_parameters(Parameters(**values), preset=preset)

@@ -1,0 +1,54 @@
+"""Start the desktop app: the QApplication, the main window, and a last-resort handler that keeps tracebacks from the user."""
+
+from __future__ import annotations
+
+import os
+import sys
+from typing import Sequence
+
+# pyqtgraph must bind to PySide6 whatever else is installed.
+os.environ.setdefault("PYQTGRAPH_QT_LIB", "PySide6")
+
+from PySide6.QtCore import QSettings  # noqa: E402  (PySide6 before pyqtgraph)
+from PySide6.QtWidgets import QApplication  # noqa: E402
+
+import core  # noqa: E402
+
+ORGANIZATION = "twolink"
+APPLICATION = "twolink"
+
+
+def create_application(arguments: Sequence[str] = ()) -> QApplication:
+    """The QApplication (reused if one exists), named so QSettings finds this app's settings."""
+    application = QApplication.instance()
+    if application is None:
+        application = QApplication([sys.argv[0] if sys.argv else "twolink", *arguments])
+    application.setOrganizationName(ORGANIZATION)
+    application.setApplicationName(APPLICATION)
+    application.setApplicationVersion(core.__version__)
+    return application
+
+
+def create_main_window(settings: QSettings | None = None):
+    """The main window, with every unhandled exception shown as a message instead of a traceback."""
+    from app.main_window import MainWindow
+
+    window = MainWindow(settings=settings)
+    previous_hook = sys.excepthook
+
+    def show_instead_of_traceback(exception_type, exception, trace) -> None:
+        if issubclass(exception_type, KeyboardInterrupt):
+            previous_hook(exception_type, exception, trace)
+            return
+        window.messages.unexpected(exception.with_traceback(trace))
+
+    sys.excepthook = show_instead_of_traceback
+    return window
+
+
+def main(arguments: Sequence[str] = ()) -> int:
+    """Open the window and run the event loop; returns the exit code."""
+    application = create_application(arguments)
+    window = create_main_window()
+    window.show()
+    return application.exec()

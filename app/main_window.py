@@ -1,0 +1,658 @@
+"""The main window: wires the panel, canvas, time plots and runs table to the core through the frame loop."""
+
+from __future__ import annotations
+
+import math
+import time
+from pathlib import Path
+
+from PySide6.QtCore import QByteArray, QItemSelection, QItemSelectionModel, QSettings, Qt
+from PySide6.QtGui import QAction, QCloseEvent, QKeySequence
+from PySide6.QtWidgets import (
+    QAbstractItemView,
+    QDockWidget,
+    QFileDialog,
+    QHeaderView,
+    QMainWindow,
+    QMessageBox,
+    QPushButton,
+    QScrollArea,
+    QSplitter,
+    QTableView,
+    QVBoxLayout,
+    QWidget,
+)
+
+import core
+from app.canvas import ArmCanvas, Stroke
+from app.controls import ControlsPanel
+from app.messages import ErrorBanner, MessageCenter
+from app.parameters import FILE_PRESET, Parameters, Validation, validate
+from app.plots import TimePlots
+from app.runner import (
+    NO_PLOT_COMPUTE_BUDGET,
+    STATUS_STOPPED,
+    Clock,
+    LiveJob,
+    PlaybackJob,
+    Runner,
+    Samples,
+)
+from app.runs_model import RunsModel
+from core import LiveSimulator, Reference, RunResult, SimulationError, Simulator
+
+WINDOW_TITLE = "twolink — planar two-link arm"
+# The status bar shows the running time every this many frames (about 6 times a second).
+STATUS_EVERY_FRAMES = 10
+ABOUT_TEXT = """
+<h3>twolink {version}</h3>
+<p>A simulator of a planar robot arm with two links under resolved-rate control,
+after the 2019 MATLAB/Simulink package "Planar 2-links robot simulator".</p>
+<p><b>Control law</b>: q̇ = J(q)<sup>−1</sup> (ẋ*(t) − K (x(q) − x*(t))), K = gain · I.
+The arm starts at the inverse kinematics of the first reference point, so the error starts at zero
+and decays like e<sup>−K t</sup>.</p>
+<p><b>Given signal</b>: x*(t), y*(t) typed as formulas (or loaded from a CSV file) are sampled on
+tmin:h:tmax and simulated. <b>Draw, then simulate</b>: each stroke drawn inside the ring is replayed at
+the speed it was drawn. <b>Live follow</b>: press inside the ring and the arm follows the cursor in real
+time, at most vmax on each axis, until you release.</p>
+<p>Offline runs stop with an error when the reference leaves the ring or moves faster than vmax;
+every run, finished or not, can be exported as CSV.</p>
+"""
+
+
+class MainWindow(QMainWindow):
+    """The twolink window. ``settings`` and ``clock`` are injectable so tests neither touch the user's
+    settings nor depend on real time."""
+
+    def __init__(
+        self,
+        settings: QSettings | None = None,
+        clock: Clock = time.perf_counter,
+        parent: QWidget | None = None,
+    ) -> None:
+        super().__init__(parent)
+        self.setObjectName("mainWindow")
+        self.setWindowTitle(WINDOW_TITLE)
+        self.settings = settings if settings is not None else QSettings()
+        self.clock = clock
+
+        self.runner = Runner(clock, self)
+        self.canvas = ArmCanvas(clock)
+        self.time_plots = TimePlots()
+        self.banner = ErrorBanner()
+        self.messages = MessageCenter(self.statusBar(), self.banner, self)
+        self.controls = ControlsPanel()
+        self.runs_model = RunsModel(self)
+        self.runs_table = QTableView()
+        self.runs_table.setObjectName("runsTable")
+
+        self._validation = Validation()
+        self._loaded_reference: Reference | None = None
+        self._pending_strokes: list[Stroke] = []
+        self._queue: list[Reference] = []
+        self._batch_rows: list[int] = []
+        self._run_parameters = Parameters()
+        self._frames_since_status = 0
+
+        self._build_actions()
+        self._build_layout()
+        self._build_menus()
+        self._connect()
+        self.resize(1360, 880)
+        self._restore_settings()
+        self._revalidate()
+        self.messages.info(self._mode_hint())
+
+    # ================================================================ building
+    def _action(self, name: str, text: str, tip: str, shortcut: QKeySequence | str | None = None) -> QAction:
+        action = QAction(text, self)
+        action.setObjectName(name)
+        if shortcut is not None:
+            action.setShortcut(QKeySequence(shortcut))
+            tip = f"{tip} ({QKeySequence(shortcut).toString(QKeySequence.SequenceFormat.NativeText)})"
+        action.setToolTip(tip)
+        action.setStatusTip(tip)
+        self.addAction(action)
+        return action
+
+    def _build_actions(self) -> None:
+        self.open_reference_action = self._action(
+            "openReferenceAction", "Load reference CSV…", "Use a reference from a CSV file with header t,x,y")
+        self.export_csv_action = self._action(
+            "exportCsvAction", "Export results CSV…", "Write the selected runs (or all) as CSV", "Ctrl+E")
+        self.quit_action = self._action("quitAction", "Quit", "Close twolink", "Ctrl+Q")
+        self.run_action = self._action("runAction", "Run", "Simulate the reference", "F5")
+        self.pause_action = self._action("pauseAction", "Pause", "Pause or resume the playback", "Space")
+        self.pause_action.setCheckable(True)
+        self.stop_action = self._action("stopAction", "Stop", "End the run now, keeping what was computed", "Esc")
+        self.clear_action = self._action("clearAction", "Clear", "Forget drawn strokes and clear the canvas")
+        self.delete_runs_action = QAction("Delete selected runs", self)
+        self.delete_runs_action.setObjectName("deleteRunsAction")
+        self.delete_runs_action.setShortcut(QKeySequence(QKeySequence.StandardKey.Delete))
+        self.delete_runs_action.setShortcutContext(Qt.ShortcutContext.WidgetShortcut)
+        self.about_action = self._action("aboutAction", "About twolink", "Version, modes and the control law")
+
+    def _build_layout(self) -> None:
+        central = QWidget()
+        layout = QVBoxLayout(central)
+        layout.setContentsMargins(4, 4, 4, 0)
+        layout.addWidget(self.banner)
+        self.splitter = QSplitter(Qt.Orientation.Vertical)
+        self.splitter.setObjectName("canvasSplitter")
+        self.splitter.addWidget(self.canvas)
+        self.splitter.addWidget(self.time_plots)
+        self.splitter.setStretchFactor(0, 3)
+        self.splitter.setStretchFactor(1, 1)
+        self.splitter.setSizes([600, 260])
+        layout.addWidget(self.splitter, 1)
+        self.setCentralWidget(central)
+
+        scroll = QScrollArea()
+        scroll.setWidgetResizable(True)
+        scroll.setWidget(self.controls)
+        scroll.setHorizontalScrollBarPolicy(Qt.ScrollBarPolicy.ScrollBarAlwaysOff)
+        self.parameters_dock = QDockWidget("Parameters", self)
+        self.parameters_dock.setObjectName("parametersDock")
+        self.parameters_dock.setWidget(scroll)
+        self.parameters_dock.setFeatures(QDockWidget.DockWidgetFeature.DockWidgetMovable
+                                         | QDockWidget.DockWidgetFeature.DockWidgetFloatable)
+        self.addDockWidget(Qt.DockWidgetArea.RightDockWidgetArea, self.parameters_dock)
+
+        table = self.runs_table
+        table.setModel(self.runs_model)
+        table.setSelectionBehavior(QAbstractItemView.SelectionBehavior.SelectRows)
+        table.setSelectionMode(QAbstractItemView.SelectionMode.ExtendedSelection)
+        table.setEditTriggers(QAbstractItemView.EditTrigger.NoEditTriggers)
+        table.verticalHeader().hide()
+        table.horizontalHeader().setSectionResizeMode(QHeaderView.ResizeMode.ResizeToContents)
+        table.horizontalHeader().setStretchLastSection(True)
+        table.setContextMenuPolicy(Qt.ContextMenuPolicy.ActionsContextMenu)
+        table.addAction(self.export_csv_action)
+        table.addAction(self.delete_runs_action)
+        table.setToolTip("Runs: select one or more to show them; Ctrl+E exports the selection (or all)")
+        self.runs_dock = QDockWidget("Runs", self)
+        self.runs_dock.setObjectName("runsDock")
+        self.runs_dock.setWidget(table)
+        self.runs_dock.setFeatures(self.parameters_dock.features())
+        self.addDockWidget(Qt.DockWidgetArea.RightDockWidgetArea, self.runs_dock)
+        self.splitDockWidget(self.parameters_dock, self.runs_dock, Qt.Orientation.Vertical)
+
+        self.controls.load_reference_button.clicked.connect(self.open_reference_action.trigger)
+        for button, action in ((self.controls.run_button, self.run_action),
+                               (self.controls.pause_button, self.pause_action),
+                               (self.controls.stop_button, self.stop_action),
+                               (self.controls.clear_button, self.clear_action)):
+            self._bind_button(button, action)
+
+    def _bind_button(self, button: QPushButton, action: QAction) -> None:
+        button.setToolTip(action.toolTip())
+        button.clicked.connect(action.trigger)
+
+        def mirror() -> None:
+            button.setEnabled(action.isEnabled())
+            if action.isCheckable():
+                button.setChecked(action.isChecked())
+                button.setText(action.text())
+
+        action.changed.connect(mirror)
+        mirror()
+
+    def _build_menus(self) -> None:
+        file_menu = self.menuBar().addMenu("&File")
+        file_menu.addAction(self.open_reference_action)
+        file_menu.addAction(self.export_csv_action)
+        file_menu.addSeparator()
+        file_menu.addAction(self.quit_action)
+        simulation_menu = self.menuBar().addMenu("&Simulation")
+        for action in (self.run_action, self.pause_action, self.stop_action, self.clear_action):
+            simulation_menu.addAction(action)
+        simulation_menu.addSeparator()
+        simulation_menu.addAction(self.delete_runs_action)
+        help_menu = self.menuBar().addMenu("&Help")
+        help_menu.addAction(self.about_action)
+
+    def _connect(self) -> None:
+        self.open_reference_action.triggered.connect(self.load_reference)
+        self.export_csv_action.triggered.connect(self.export_results)
+        self.quit_action.triggered.connect(self.close)
+        self.run_action.triggered.connect(self.run)
+        self.pause_action.triggered.connect(self._pause_toggled)
+        self.stop_action.triggered.connect(self.stop)
+        self.clear_action.triggered.connect(self.clear)
+        self.delete_runs_action.triggered.connect(self.delete_selected_runs)
+        self.about_action.triggered.connect(self.show_about)
+        self.controls.parameters_changed.connect(self._revalidate)
+        self.controls.mode_combo.currentIndexChanged.connect(lambda _: self.messages.info(self._mode_hint()))
+        self.runner.frame_ready.connect(self._on_frame)
+        self.runner.run_ended.connect(self._on_run_ended)
+        self.canvas.stroke_started.connect(self._on_stroke_started)
+        self.canvas.stroke_extended.connect(self._on_stroke_extended)
+        self.canvas.stroke_finished.connect(self._on_stroke_finished)
+        self.runs_table.selectionModel().selectionChanged.connect(self._show_selection)
+        self.runs_model.rowsRemoved.connect(lambda *_: self._update_state())
+
+    # ============================================================== settings
+    def _restore_settings(self) -> None:
+        self.controls.restore(self.settings)
+        geometry = self.settings.value("window/geometry")
+        if isinstance(geometry, QByteArray) and not geometry.isEmpty():
+            self.restoreGeometry(geometry)
+        state = self.settings.value("window/state")
+        if isinstance(state, QByteArray) and not state.isEmpty():
+            self.restoreState(state)
+        splitter = self.settings.value("window/splitter")
+        if isinstance(splitter, QByteArray) and not splitter.isEmpty():
+            self.splitter.restoreState(splitter)
+
+    def save_settings(self) -> None:
+        """Store the parameters and the window layout for the next launch."""
+        self.controls.save(self.settings)
+        self.settings.setValue("window/geometry", self.saveGeometry())
+        self.settings.setValue("window/state", self.saveState())
+        self.settings.setValue("window/splitter", self.splitter.saveState())
+        self.settings.sync()
+
+    # ============================================================ parameters
+    @property
+    def parameters(self) -> Parameters:
+        """The panel's current values."""
+        return self.controls.parameters()
+
+    def _mode_hint(self) -> str:
+        mode = self.parameters.mode
+        if mode == "ONLINE":
+            return "Live follow: press and drag inside the ring"
+        if mode == "OFFLINE_MANUAL":
+            count = len(self._pending_strokes)
+            if count:
+                return f"Draw, then simulate: {count} stroke{'s' if count > 1 else ''} drawn — Run (F5) simulates them"
+            return "Draw, then simulate: drag inside the ring to draw strokes, then Run (F5)"
+        return "Given signal: Run (F5) simulates x*(t), y*(t)"
+
+    def _revalidate(self) -> None:
+        parameters = self.parameters
+        loaded = self._loaded_reference if self.controls.preset_key == FILE_PRESET else None
+        validation = validate(parameters, loaded)
+        self._validation = validation
+        self.controls.set_problems(validation.problems)
+        if validation.arm is not None and validation.arm != self.canvas.arm:
+            self.canvas.set_arm(validation.arm)
+        if not self.runner.is_running:
+            self._show_pending()
+        self._describe_reference()
+        self._update_state()
+
+    def _describe_reference(self) -> None:
+        validation = self._validation
+        reference = validation.reference
+        if self.parameters.mode != "OFFLINE_GIVEN":
+            return
+        if reference is None:
+            self.controls.set_reference_info("Fix the marked fields to see the reference." if validation.problems
+                                             else "")
+            return
+        text = f"{len(reference):,} samples over {reference.tmax - reference.tmin:.4g} s, h = {reference.h:g} s."
+        if validation.violation is not None:
+            text += f"\n⚠ {validation.violation.code}: {validation.violation.message}"
+        self.controls.set_reference_info(text)
+
+    def _show_pending(self) -> None:
+        mode = self.parameters.mode
+        if mode == "OFFLINE_GIVEN":
+            reference = self._validation.reference
+            self.canvas.show_pending_references([] if reference is None else [(reference.x, reference.y)])
+            violation = self._validation.violation
+            self.canvas.mark_violation(None if violation is None else (violation.x, violation.y))
+        elif mode == "OFFLINE_MANUAL":
+            self.canvas.show_pending_references([(stroke.x, stroke.y) for stroke in self._pending_strokes])
+            self.canvas.mark_violation(None)
+        else:
+            self.canvas.show_pending_references([])
+            self.canvas.mark_violation(None)
+
+    def _update_state(self) -> None:
+        running = self.runner.is_running
+        mode = self.parameters.mode
+        playback = running and isinstance(self.runner.job, PlaybackJob)
+        can_run = (not running and self._validation.ok and mode != "ONLINE"
+                   and (mode != "OFFLINE_MANUAL" or bool(self._pending_strokes)))
+        self.run_action.setEnabled(can_run)
+        if mode == "ONLINE":
+            self.run_action.setToolTip("In Live follow a run starts when you press inside the ring")
+        elif not self._validation.ok:
+            self.run_action.setToolTip("Fix the fields marked in red first")
+        elif mode == "OFFLINE_MANUAL" and not self._pending_strokes:
+            self.run_action.setToolTip("Draw a stroke inside the ring first")
+        else:
+            self.run_action.setToolTip("Simulate the reference (F5)")
+        self.controls.run_button.setToolTip(self.run_action.toolTip())
+        self.pause_action.setEnabled(playback)
+        if not playback and self.pause_action.isChecked():
+            self.pause_action.setChecked(False)
+        self.pause_action.setText("Resume" if self.pause_action.isChecked() else "Pause")
+        self.stop_action.setEnabled(running)
+        self.clear_action.setEnabled(not running)
+        self.open_reference_action.setEnabled(not running)
+        self.export_csv_action.setEnabled(self.runs_model.rowCount() > 0)
+        self.delete_runs_action.setEnabled(not running and self.runs_model.rowCount() > 0)
+        self.controls.set_locked(running)
+        self.canvas.set_drawing_enabled(mode in ("OFFLINE_MANUAL", "ONLINE") and not playback)
+
+    # ================================================================ running
+    def run(self) -> None:
+        """Run (F5): simulate the given signal, or each drawn stroke in turn."""
+        if self.runner.is_running:
+            return
+        self._revalidate()
+        if not self._validation.ok:
+            self.messages.info("Fix the fields marked in red, then Run.")
+            return
+        parameters = self.parameters
+        self._run_parameters = parameters
+        self.messages.dismiss()
+        self._batch_rows = []
+        if parameters.mode == "OFFLINE_GIVEN":
+            if self._validation.reference is None:
+                return
+            self._queue = [self._validation.reference]
+        elif parameters.mode == "OFFLINE_MANUAL":
+            self._queue = []
+            for stroke in self._pending_strokes:
+                try:
+                    self._queue.append(Reference.from_stroke(stroke.t, stroke.x, stroke.y, parameters.h))
+                except SimulationError as error:
+                    self.messages.error(error)
+            self._pending_strokes = []
+            self.canvas.show_pending_references([(reference.x, reference.y) for reference in self._queue])
+        else:
+            self.messages.info(self._mode_hint())
+            return
+        self._start_next()
+
+    def _start_next(self) -> None:
+        parameters = self._run_parameters
+        arm = self._validation.arm
+        while self._queue and arm is not None:
+            reference = self._queue.pop(0)
+            try:
+                simulator = Simulator(arm, reference, parameters.vmax, parameters.gain, parameters.solver,
+                                      parameters.elbow, parameters.mode)
+            except SimulationError as error:
+                self.messages.error(error)
+                if error.partial is not None and len(error.partial):
+                    self._record(error.partial)
+                continue
+            no_plot = parameters.plot_mode == "NO_PLOT"
+            job = PlaybackJob(simulator, math.inf if no_plot else parameters.speed)
+            self.canvas.begin_run(show_links=parameters.plot_mode == "PLOT_WITH_LINKS")
+            self.time_plots.begin_run(reference.tmin, reference.tmax)
+            self._frames_since_status = 0
+            if no_plot:
+                self.runner.start(job, compute_budget=NO_PLOT_COMPUTE_BUDGET)
+            else:
+                self.runner.start(job)
+            self.messages.info(f"Run {self.runs_model.next_number} running…")
+            self._update_state()
+            return
+        self._finish_batch()
+
+    def _finish_batch(self) -> None:
+        self._update_state()
+        if self._batch_rows:
+            self._select_rows(self._batch_rows)
+        else:
+            self._show_pending()
+
+    def _on_frame(self, samples: Samples) -> None:
+        job = self.runner.job
+        if job is None:
+            return
+        if self._run_parameters.plot_mode != "NO_PLOT":
+            self.canvas.append_run(samples)
+            self.time_plots.append(samples)
+        self._frames_since_status += 1
+        if self._frames_since_status >= STATUS_EVERY_FRAMES:
+            self._frames_since_status = 0
+            behind = " (computing slower than the playback speed)" if getattr(job, "fell_behind", False) else ""
+            self.messages.info(f"Run {self.runs_model.next_number}: t = {float(samples.t[-1]):.3f} s{behind}")
+
+    def _on_run_ended(self, result: RunResult, error: SimulationError | None) -> None:
+        live = result.mode == "ONLINE"
+        if live:
+            # A run that ended while the button is still held must not grow from later moves.
+            self.canvas.cancel_stroke()
+        if live and len(result) < 2 and error is None:
+            self.messages.info("Live follow: press and drag inside the ring (a click alone records nothing)")
+        elif len(result):
+            number = self.runs_model.next_number
+            self._record(result)
+            if error is not None:
+                self.messages.error(error)
+            elif result.status == STATUS_STOPPED:
+                self.messages.info(f"Run {number} stopped: {len(result):,} samples kept, "
+                                   f"max |δ| {result.max_error:.2g} m")
+            else:
+                self.messages.info(f"Run {number} finished: {len(result):,} samples, "
+                                   f"max |δ| {result.max_error:.2g} m")
+        elif error is not None:
+            self.messages.error(error)
+        if result.status == STATUS_STOPPED:
+            self._queue = []
+        if self._queue:
+            self._start_next()
+        else:
+            self._finish_batch()
+
+    def _record(self, result: RunResult) -> None:
+        self._batch_rows.append(self.runs_model.add_run(result))
+
+    def stop(self) -> None:
+        """Stop (Esc): end the run now, keeping its samples; strokes still queued are not simulated."""
+        if not self.runner.is_running:
+            return
+        self._queue = []
+        self.runner.stop()
+
+    def _pause_toggled(self, checked: bool) -> None:
+        if checked:
+            self.runner.pause()
+            self.messages.info("Paused — Space resumes")
+        else:
+            self.runner.resume()
+            self.messages.info("Resumed")
+        self._update_state()
+
+    def clear(self) -> None:
+        """Clear: forget drawn strokes and clear the canvas and the time plots (runs stay in the table)."""
+        if self.runner.is_running:
+            return
+        self._pending_strokes = []
+        with_signals_blocked = self.runs_table.selectionModel().blockSignals(True)
+        self.runs_table.clearSelection()
+        self.runs_table.selectionModel().blockSignals(with_signals_blocked)
+        self.canvas.clear_content()
+        self.time_plots.show_run(None)
+        self.messages.dismiss()
+        self._show_pending()
+        self._update_state()
+        self.messages.info(self._mode_hint())
+
+    # ============================================================ the mouse
+    def _on_stroke_started(self, t: float, x: float, y: float) -> None:
+        parameters = self.parameters
+        arm = self._validation.arm
+        if arm is None or not self._validation.ok:
+            self.canvas.cancel_stroke()
+            self.messages.info("Fix the fields marked in red before drawing.")
+            return
+        if parameters.mode == "ONLINE":
+            self._start_live(t, x, y, parameters, arm)
+        elif parameters.mode == "OFFLINE_MANUAL":
+            violation = Reference.from_stroke([0.0], [x], [y], parameters.h).check(arm, parameters.vmax)
+            if violation is not None and violation.code == core.FirstPointNotReachableError.code:
+                self.canvas.cancel_stroke()
+                self.messages.error(violation.to_error())
+        else:
+            self.canvas.cancel_stroke()
+
+    def _start_live(self, t: float, x: float, y: float, parameters: Parameters, arm: core.Arm) -> None:
+        if self.runner.is_running:
+            self.canvas.cancel_stroke()
+            self.messages.info("Live follow: the previous run is still catching up — press again in a moment")
+            return
+        try:
+            job = LiveJob(LiveSimulator(arm, parameters.vmax, parameters.h, parameters.gain,
+                                        parameters.solver, parameters.elbow))
+            job.begin(t, x, y)
+        except SimulationError as error:
+            self.canvas.cancel_stroke()
+            self.messages.error(error)
+            return
+        self._run_parameters = parameters
+        self._batch_rows = []
+        self._queue = []
+        self.messages.dismiss()
+        self.canvas.begin_run(show_links=parameters.plot_mode == "PLOT_WITH_LINKS")
+        self.time_plots.begin_run(0.0, None)
+        self._frames_since_status = 0
+        self.runner.start(job)
+        self.messages.info(f"Run {self.runs_model.next_number}: following the cursor — release to end")
+        self._update_state()
+
+    def _on_stroke_extended(self, t: float, x: float, y: float) -> None:
+        job = self.runner.job
+        if isinstance(job, LiveJob):
+            job.cursor_moved(t, x, y)
+
+    def _on_stroke_finished(self, stroke: Stroke) -> None:
+        mode = self.parameters.mode
+        job = self.runner.job
+        if isinstance(job, LiveJob):
+            job.release(float(stroke.t[-1]), float(stroke.x[-1]), float(stroke.y[-1]))
+            # End at once when the arm has caught up; otherwise the timer finishes it.
+            self.runner.tick()
+            return
+        if mode != "OFFLINE_MANUAL":
+            return
+        if len(stroke) < 2 or stroke.t[-1] <= stroke.t[0]:
+            self.messages.info("A click is not a stroke: press and drag inside the ring.")
+            return
+        self._pending_strokes.append(stroke)
+        self._show_pending()
+        self._update_state()
+        self.messages.info(self._mode_hint())
+
+    @property
+    def pending_strokes(self) -> tuple[Stroke, ...]:
+        """Strokes drawn and not yet simulated."""
+        return tuple(self._pending_strokes)
+
+    # ============================================================= the table
+    def _selected_rows(self) -> list[int]:
+        return sorted({index.row() for index in self.runs_table.selectionModel().selectedRows()})
+
+    def _select_rows(self, rows: list[int]) -> None:
+        selection = QItemSelection()
+        last_column = self.runs_model.columnCount() - 1
+        for row in rows:
+            selection.select(self.runs_model.index(row, 0), self.runs_model.index(row, last_column))
+        model = self.runs_table.selectionModel()
+        model.select(selection, QItemSelectionModel.SelectionFlag.ClearAndSelect)
+        if rows:
+            model.setCurrentIndex(self.runs_model.index(rows[-1], 0), QItemSelectionModel.SelectionFlag.NoUpdate)
+            self.runs_table.scrollTo(self.runs_model.index(rows[-1], 0))
+        self._show_selection()
+
+    def _show_selection(self, *_: object) -> None:
+        if self.runner.is_running:
+            return
+        rows = self._selected_rows()
+        results = self.runs_model.results(rows)
+        show_links = self.parameters.plot_mode != "PLOT_NO_LINKS"
+        self.canvas.show_runs(results, show_links=show_links)
+        current = self.runs_table.selectionModel().currentIndex()
+        focus = current.row() if current.isValid() and current.row() in rows else (rows[-1] if rows else None)
+        self.time_plots.show_run(self.runs_model.record(focus).result if focus is not None else None)
+        self._update_state()
+
+    def delete_selected_runs(self) -> None:
+        """Remove the selected runs from the table."""
+        if self.runner.is_running:
+            return
+        self.runs_model.remove_rows(self._selected_rows())
+        self._show_selection()
+
+    # ================================================================ files
+    def load_reference(self) -> None:
+        """File → Load reference CSV…: use a file's samples as the given signal."""
+        folder = str(self.settings.value("files/reference_folder", str(Path.home())))
+        path, _ = QFileDialog.getOpenFileName(self, "Load reference CSV", folder,
+                                              "CSV files (*.csv);;All files (*)")
+        if not path:
+            return
+        try:
+            reference = Reference.from_csv(path)
+        except SimulationError as error:
+            self.messages.error(error)
+            return
+        self.settings.setValue("files/reference_folder", str(Path(path).parent))
+        self._loaded_reference = reference
+        index = self.controls.mode_combo.findData("OFFLINE_GIVEN")
+        self.controls.mode_combo.setCurrentIndex(index)
+        self.controls.show_loaded_reference(f"File: {Path(path).name}", reference.h)
+        self.messages.info(f"Loaded {Path(path).name}: {len(reference):,} samples, h = {reference.h:g} s")
+
+    def export_results(self) -> bool:
+        """File → Export results CSV… (Ctrl+E): the selected runs, or all; returns True when written."""
+        rows = self._selected_rows() or list(range(self.runs_model.rowCount()))
+        if not rows:
+            self.messages.info("No runs to export yet: Run something first.")
+            return False
+        folder = Path(str(self.settings.value("files/export_folder", str(Path.home()))))
+        path, _ = QFileDialog.getSaveFileName(self, "Export results CSV", str(folder / "twolink-results.csv"),
+                                              "CSV files (*.csv);;All files (*)")
+        if not path:
+            return False
+        results = self.runs_model.results(rows)
+        try:
+            written = core.write_csv(path, results)
+        except SimulationError as error:
+            self.messages.error(error)
+            return False
+        self.settings.setValue("files/export_folder", str(Path(path).parent))
+        self.runs_model.mark_exported(rows)
+        samples = sum(len(result) for result in results)
+        self.messages.info(f"Exported {len(results)} run{'s' if len(results) > 1 else ''} "
+                           f"({samples:,} rows) to {written}")
+        return True
+
+    # ================================================================= misc
+    def show_about(self) -> None:
+        """Help → About."""
+        QMessageBox.about(self, "About twolink", ABOUT_TEXT.format(version=core.__version__))
+
+    def closeEvent(self, event: QCloseEvent) -> None:
+        if self.runner.is_running:
+            self.stop()
+        unexported = self.runs_model.unexported_count()
+        if unexported:
+            answer = QMessageBox.question(
+                self, "Quit twolink",
+                f"{unexported} run{'s were' if unexported > 1 else ' was'} never exported. "
+                "Export before quitting?",
+                QMessageBox.StandardButton.Save | QMessageBox.StandardButton.Discard
+                | QMessageBox.StandardButton.Cancel,
+                QMessageBox.StandardButton.Save,
+            )
+            if answer == QMessageBox.StandardButton.Cancel:
+                event.ignore()
+                return
+            if answer == QMessageBox.StandardButton.Save:
+                self.runs_table.clearSelection()
+                if not self.export_results():
+                    event.ignore()
+                    return
+        self.save_settings()
+        self.runner.shutdown()
+        event.accept()
+

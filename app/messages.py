@@ -1,0 +1,96 @@
+"""The one path for what the user is told: status bar text, and a non-modal banner naming the error code."""
+
+from __future__ import annotations
+
+import traceback
+
+from PySide6.QtCore import QObject, Qt, Signal
+from PySide6.QtWidgets import QFrame, QHBoxLayout, QLabel, QStatusBar, QToolButton, QWidget
+
+from core import SimulationError
+
+INTERNAL_ERROR = "INTERNAL_ERROR"
+
+
+class ErrorBanner(QFrame):
+    """A dismissable strip above the canvas: the error code in bold, then what to do about it."""
+
+    def __init__(self, parent: QWidget | None = None) -> None:
+        super().__init__(parent)
+        self.setObjectName("errorBanner")
+        self.setFrameShape(QFrame.Shape.StyledPanel)
+        self.setStyleSheet(
+            "#errorBanner { background: #fdecea; border: 1px solid #e0a0a0; border-radius: 3px; }"
+            "#errorBannerText { color: #611a15; }"
+        )
+        layout = QHBoxLayout(self)
+        layout.setContentsMargins(8, 4, 4, 4)
+        self.text_label = QLabel(self)
+        self.text_label.setObjectName("errorBannerText")
+        self.text_label.setWordWrap(True)
+        self.text_label.setTextFormat(Qt.TextFormat.RichText)
+        self.text_label.setTextInteractionFlags(Qt.TextInteractionFlag.TextSelectableByMouse)
+        layout.addWidget(self.text_label, 1)
+        self.close_button = QToolButton(self)
+        self.close_button.setObjectName("errorBannerClose")
+        self.close_button.setText("✕")
+        self.close_button.setToolTip("Dismiss this message")
+        self.close_button.setAutoRaise(True)
+        self.close_button.clicked.connect(self.hide)
+        layout.addWidget(self.close_button, 0, Qt.AlignmentFlag.AlignTop)
+        self.code = ""
+        self.message = ""
+        self.hide()
+
+    def show_error(self, code: str, message: str) -> None:
+        """Show ``code`` and ``message`` until dismissed or replaced."""
+        self.code = code
+        self.message = message
+        self.text_label.setText(f"<b>{_escape(code)}</b> — {_escape(message)}")
+        self.show()
+
+
+def _escape(text: str) -> str:
+    return text.replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;")
+
+
+class MessageCenter(QObject):
+    """Everything the user is told goes through here; nothing else shows errors.
+
+    ``error_reported`` carries ``(code, message)`` for each error shown.
+    """
+
+    error_reported = Signal(str, str)
+
+    def __init__(self, status_bar: QStatusBar, banner: ErrorBanner, parent: QObject | None = None) -> None:
+        super().__init__(parent)
+        self._status_bar = status_bar
+        self._banner = banner
+        self.last_code = ""
+        self.last_message = ""
+
+    def info(self, text: str, timeout_ms: int = 0) -> None:
+        """Say what is happening, in the status bar (until the next message, or for ``timeout_ms``)."""
+        self._status_bar.showMessage(text, timeout_ms)
+
+    def error(self, error: SimulationError) -> None:
+        """Show a simulation error: status bar and banner, both naming the code."""
+        self._show(error.code, error.message)
+
+    def unexpected(self, exception: BaseException) -> None:
+        """Show a bug as a short message (its traceback goes to stderr for a report, never to the user's eyes)."""
+        traceback.print_exception(type(exception), exception, exception.__traceback__)
+        text = str(exception) or type(exception).__name__
+        self._show(INTERNAL_ERROR, f"Something went wrong inside twolink ({type(exception).__name__}: {text}). "
+                                   "The window keeps working; please report this.")
+
+    def dismiss(self) -> None:
+        """Hide the banner (a new run or action starts afresh)."""
+        self._banner.hide()
+
+    def _show(self, code: str, message: str) -> None:
+        self.last_code = code
+        self.last_message = message
+        self._status_bar.showMessage(f"{code}: {message}")
+        self._banner.show_error(code, message)
+        self.error_reported.emit(code, message)

@@ -1,0 +1,162 @@
+"""What the user set in the side panel, the presets, and which fields are invalid and why (no Qt)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from core import Arm, Reference, SimulationError, Violation, sample_count
+from core.expression import evaluate_expression
+
+MODES: tuple[tuple[str, str], ...] = (
+    ("OFFLINE_GIVEN", "Given signal"),
+    ("OFFLINE_MANUAL", "Draw, then simulate"),
+    ("ONLINE", "Live follow"),
+)
+PLOT_MODES: tuple[tuple[str, str], ...] = (
+    ("NO_PLOT", "No plot"),
+    ("PLOT_NO_LINKS", "Trace only"),
+    ("PLOT_WITH_LINKS", "Trace and links"),
+)
+SPEEDS: tuple[tuple[float, str], ...] = (
+    (0.25, "0.25×"), (1.0, "1×"), (2.0, "2×"), (5.0, "5×"), (math.inf, "As fast as possible"),
+)
+# Beyond this many samples a run would need gigabytes; the field says so instead.
+MAX_SAMPLES = 2_000_000
+
+
+@dataclass(frozen=True)
+class Preset:
+    """A ready-made given signal; the report's examples also set the arm and vmax they used."""
+
+    key: str
+    label: str
+    x_expr: str
+    y_expr: str
+    tmin: float
+    tmax: float
+    h: float
+    vmax: float | None = None
+    l1: float | None = None
+    l2: float | None = None
+
+
+PRESETS: tuple[Preset, ...] = (
+    Preset("example1", "Example 1 (report): circle r = 0.6", "0.6*cos(t)", "0.6*sin(t)",
+           -0.1, 1.0, 0.001, vmax=1.0, l1=1.0, l2=0.8),
+    Preset("benchmark", "Benchmark (report): r = 0.7 at 10 rad/s", "0.7*cos(10*t)", "0.7*sin(10*t) + 0.01",
+           0.0, 6.0, 0.001, vmax=100.0, l1=1.0, l2=0.8),
+    Preset("figure8", "Figure eight", "1.1 + 0.4*sin(t)", "0.3*sin(2*t)", 0.0, 6.2832, 0.001),
+    Preset("line", "Straight line", "0.5 + 0.25*t", "0.8 - 0.4*t", 0.0, 4.0, 0.001),
+)
+PRESETS_BY_KEY = {preset.key: preset for preset in PRESETS}
+CUSTOM_PRESET = "custom"
+FILE_PRESET = "file"
+
+
+@dataclass(frozen=True)
+class Parameters:
+    """Every value of the side panel, as plain Python values."""
+
+    mode: str = "OFFLINE_GIVEN"
+    plot_mode: str = "PLOT_WITH_LINKS"
+    l1: float = 1.0
+    l2: float = 0.8
+    vmax: float = 1.0
+    h: float = 0.001
+    gain: float = 10.0
+    tmin: float = -0.1
+    tmax: float = 1.0
+    x_expr: str = "0.6*cos(t)"
+    y_expr: str = "0.6*sin(t)"
+    solver: str = "rk4"
+    elbow: str = "up"
+    speed: float = 1.0
+
+
+@dataclass
+class Validation:
+    """The outcome of checking the panel: problems by field objectName, and what could be built."""
+
+    problems: dict[str, str] = field(default_factory=dict)
+    arm: Arm | None = None
+    reference: Reference | None = None
+    violation: Violation | None = None
+
+    @property
+    def ok(self) -> bool:
+        """True when no field is invalid (a run may still fail on its reference)."""
+        return not self.problems
+
+
+def validate(parameters: Parameters, loaded_reference: Reference | None = None) -> Validation:
+    """Check each field and, for a given signal, build its reference and find its first violation.
+
+    Problems are keyed by the objectName of the field to mark, with the reason as a
+    sentence. A reference that leaves the ring or is too fast is not a field problem:
+    the run is allowed and stops with the error, as the original did.
+    """
+    validation = Validation()
+    problems = validation.problems
+    try:
+        validation.arm = Arm(parameters.l1, parameters.l2)
+    except SimulationError as error:
+        field_name = "l1Spin" if "l1" in error.message else "l2Spin"
+        problems[field_name] = error.message
+    for name, value, unit in (("vmaxSpin", parameters.vmax, "m/s"), ("hStepSpin", parameters.h, "s"),
+                              ("gainSpin", parameters.gain, "1/s")):
+        if not (math.isfinite(value) and value > 0):
+            problems[name] = f"Must be a number greater than 0 {unit}."
+    if parameters.mode != "OFFLINE_GIVEN":
+        return validation
+    if loaded_reference is not None:
+        validation.reference = loaded_reference
+    else:
+        validation.reference = _given_reference(parameters, problems)
+    if validation.reference is not None and validation.arm is not None and "vmaxSpin" not in problems:
+        validation.violation = validation.reference.check(validation.arm, parameters.vmax)
+    return validation
+
+
+def _given_reference(parameters: Parameters, problems: dict[str, str]) -> Reference | None:
+    if "hStepSpin" in problems:
+        return None
+    try:
+        count = sample_count(parameters.tmin, parameters.tmax, parameters.h)
+    except SimulationError as error:
+        problems["tmaxSpin"] = error.message
+        return None
+    if count > MAX_SAMPLES:
+        problems["hStepSpin"] = (
+            f"tmin:h:tmax has {count:,} samples, more than the {MAX_SAMPLES:,} one run may hold: "
+            "raise h or shorten tmin..tmax."
+        )
+        return None
+    t = parameters.tmin + np.arange(count) * parameters.h
+    signals = {}
+    for name, text, label in (("xExprEdit", parameters.x_expr, "x(t)"), ("yExprEdit", parameters.y_expr, "y(t)")):
+        try:
+            values = evaluate_expression(text, t, label)
+        except SimulationError as error:
+            problems[name] = error.message
+            continue
+        bad = np.flatnonzero(~np.isfinite(values))
+        if bad.size:
+            k = int(bad[0])
+            problems[name] = (
+                f"{label} = {text!r} is not finite ({values[k]}) at t = {t[k]:.6g} s: "
+                "every sample must be a finite number."
+            )
+            continue
+        signals[name] = values
+    if len(signals) < 2:
+        return None
+    try:
+        return Reference.from_samples(
+            signals["xExprEdit"], signals["yExprEdit"], parameters.h, tmin=parameters.tmin, source="expression"
+        )
+    except SimulationError as error:
+        problems["xExprEdit"] = error.message
+        return None

@@ -1,0 +1,83 @@
+"""Fixtures for the app tests: a window with its own settings file and clock, real mouse events, no timers left."""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+from typing import Callable
+
+import pytest
+from PySide6.QtCore import QSettings, QTimer
+from PySide6.QtWidgets import QApplication, QMessageBox
+import pyqtgraph as pg
+
+from app.main_window import MainWindow
+
+# The offscreen platform cannot resize native windows to their layout's size hints and says so
+# whenever a window's minimum size changes; on a real screen (xcb, cocoa, windows) it is silent.
+# Only that one message is tolerated: every other Qt warning still fails the test.
+OFFSCREEN_SIZE_HINTS_NOTE = r"^This plugin does not support propagateSizeHints\(\)$"
+
+
+def pytest_collection_modifyitems(items) -> None:
+    here = Path(__file__).parent
+    for item in items:
+        if here in Path(str(item.path)).parents:
+            item.add_marker(pytest.mark.qt_log_ignore(OFFSCREEN_SIZE_HINTS_NOTE))
+
+
+@pytest.fixture(autouse=True)
+def no_mouse_rate_limit():
+    """pyqtgraph drops mouse moves beyond a rate; tests send them fast."""
+    previous = pg.getConfigOption("mouseRateLimit")
+    pg.setConfigOption("mouseRateLimit", -1)
+    yield
+    pg.setConfigOption("mouseRateLimit", previous)
+
+
+@pytest.fixture
+def settings(tmp_path) -> QSettings:
+    """Settings in a file of this test's own, never the user's."""
+    return QSettings(str(tmp_path / "twolink.ini"), QSettings.Format.IniFormat)
+
+
+@pytest.fixture
+def quit_questions(monkeypatch) -> list[str]:
+    """Replace the quit question (a modal box) with a recorder that answers Discard."""
+    asked: list[str] = []
+
+    def answer(parent, title, text, *args, **kwargs):
+        asked.append(text)
+        return QMessageBox.StandardButton.Discard
+
+    monkeypatch.setattr(QMessageBox, "question", staticmethod(answer))
+    return asked
+
+
+@pytest.fixture
+def make_window(qtbot, settings, quit_questions) -> Callable[..., MainWindow]:
+    """Build shown windows; on teardown close them and check no timer is left running."""
+    windows: list[MainWindow] = []
+
+    def make(clock: Callable[[], float] = time.perf_counter, window_settings: QSettings | None = None) -> MainWindow:
+        window = MainWindow(settings=window_settings if window_settings is not None else settings, clock=clock)
+        window.resize(1200, 860)
+        window.show()
+        qtbot.waitExposed(window)
+        windows.append(window)
+        return window
+
+    yield make
+    for window in windows:
+        window.close()
+        QApplication.processEvents()
+        running = [timer.objectName() or repr(timer) for timer in window.findChildren(QTimer) if timer.isActive()]
+        assert not running, f"timers still running after the test: {running}"
+        window.deleteLater()
+    QApplication.processEvents()
+
+
+@pytest.fixture
+def window(make_window) -> MainWindow:
+    """A window on the real clock."""
+    return make_window()

@@ -1,0 +1,49 @@
+"""Helpers for the app tests: a clock driven by hand, and real mouse events sent to the canvas viewport."""
+
+from __future__ import annotations
+
+from PySide6.QtCore import QEvent, QPoint, QPointF, Qt
+from PySide6.QtGui import QMouseEvent
+from PySide6.QtWidgets import QApplication
+
+
+class DrivenClock:
+    """A clock the test moves by hand: the window and its frame loop read time only from it."""
+
+    def __init__(self, start: float = 1000.0) -> None:
+        self.now = start
+
+    def __call__(self) -> float:
+        return self.now
+
+    def advance(self, seconds: float) -> None:
+        self.now += seconds
+
+
+def _send(canvas, kind: QEvent.Type, point: QPoint, button: Qt.MouseButton, buttons: Qt.MouseButton) -> None:
+    viewport = canvas.viewport()
+    local = QPointF(point)
+    global_point = QPointF(viewport.mapToGlobal(point))
+    event = QMouseEvent(kind, local, global_point, button, buttons, Qt.KeyboardModifier.NoModifier)
+    QApplication.sendEvent(viewport, event)
+
+
+def press(canvas, x: float, y: float) -> QPoint:
+    """Left-button press at data point (x, y) of the canvas; returns the pixel used."""
+    point = canvas.viewport_point(x, y)
+    _send(canvas, QEvent.Type.MouseButtonPress, point, Qt.MouseButton.LeftButton, Qt.MouseButton.LeftButton)
+    return point
+
+
+def drag_to(canvas, x: float, y: float) -> QPoint:
+    """A move with the left button held (qtbot.mouseMove carries no button)."""
+    point = canvas.viewport_point(x, y)
+    _send(canvas, QEvent.Type.MouseMove, point, Qt.MouseButton.NoButton, Qt.MouseButton.LeftButton)
+    return point
+
+
+def release(canvas, x: float, y: float) -> QPoint:
+    """Left-button release at data point (x, y)."""
+    point = canvas.viewport_point(x, y)
+    _send(canvas, QEvent.Type.MouseButtonRelease, point, Qt.MouseButton.LeftButton, Qt.MouseButton.NoButton)
+    return point

@@ -1,0 +1,125 @@
+"""Drawing strokes on the canvas with real mouse events, and simulating them."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from tests.app.helpers import DrivenClock, drag_to, press, release
+
+
+def set_mode(window, mode: str) -> None:
+    combo = window.controls.mode_combo
+    combo.setCurrentIndex(combo.findData(mode))
+
+
+def draw(window, clock: DrivenClock, points, seconds_per_point: float = 0.01) -> None:
+    """Press at the first point, drag through the others, release at the last, the clock moving between."""
+    canvas = window.canvas
+    press(canvas, *points[0])
+    for point in points[1:]:
+        clock.advance(seconds_per_point)
+        drag_to(canvas, *point)
+    release(canvas, *points[-1])
+
+
+def run_to_end(window) -> None:
+    """Run (F5), then drive the frame loop until every queued run has ended."""
+    window.run_action.trigger()
+    while window.runner.is_running:
+        window.runner.tick()
+
+
+def test_a_stroke_drawn_with_the_mouse_is_kept_with_its_data_points(make_window):
+    clock = DrivenClock()
+    window = make_window(clock)
+    set_mode(window, "OFFLINE_MANUAL")
+    canvas = window.canvas
+    angles = np.linspace(0.0, 1.5, 16)
+    points = [(1.2 * math.cos(a), 1.2 * math.sin(a)) for a in angles]
+    view_before = canvas.getPlotItem().getViewBox().viewRange()
+
+    draw(window, clock, points)
+
+    assert len(window.pending_strokes) == 1
+    stroke = window.pending_strokes[0]
+    assert len(stroke) == len(points)
+    # Each point maps back to the data point drawn, within a pixel.
+    pixel = canvas.pixel_size()
+    assert np.max(np.abs(stroke.x - [p[0] for p in points])) <= pixel
+    assert np.max(np.abs(stroke.y - [p[1] for p in points])) <= pixel
+    np.testing.assert_allclose(np.diff(stroke.t), 0.01, rtol=1e-9)
+    # Drawing never pans or zooms the view.
+    assert canvas.getPlotItem().getViewBox().viewRange() == view_before
+    # The stroke is shown in red as a pending reference.
+    shown_x, shown_y = canvas.pending_references.getData()
+    np.testing.assert_array_equal(shown_x, stroke.x)
+    assert window.run_action.isEnabled()
+
+
+def test_a_stroke_starting_outside_the_ring_is_refused_with_the_code_shown(make_window, qtbot):
+    clock = DrivenClock()
+    window = make_window(clock)
+    set_mode(window, "OFFLINE_MANUAL")
+    with qtbot.waitSignal(window.messages.error_reported) as reported:
+        draw(window, clock, [(1.9, 0.0), (1.5, 0.0), (1.0, 0.0)])
+    assert reported.args[0] == "FIRST_POINT_NOT_REACHABLE_ERROR"
+    assert window.pending_strokes == ()
+    assert window.banner.isVisible()
+    assert "FIRST_POINT_NOT_REACHABLE_ERROR" in window.banner.text_label.text()
+    assert "FIRST_POINT_NOT_REACHABLE_ERROR" in window.statusBar().currentMessage()
+    assert not window.run_action.isEnabled()
+    # Inside the base's hole is outside the ring too.
+    with qtbot.waitSignal(window.messages.error_reported):
+        draw(window, clock, [(0.05, 0.0), (0.5, 0.0)])
+    assert window.pending_strokes == ()
+
+
+def test_draw_then_simulate_two_strokes_gives_two_runs(make_window, qtbot):
+    clock = DrivenClock()
+    window = make_window(clock)
+    set_mode(window, "OFFLINE_MANUAL")
+    window.controls.speed_combo.setCurrentIndex(window.controls.speed_combo.count() - 1)  # as fast as possible
+    first = [(1.0, 0.1 * k) for k in range(8)]
+    second = [(-0.5 - 0.1 * k, 0.6) for k in range(6)]
+    draw(window, clock, first, seconds_per_point=0.2)
+    draw(window, clock, second, seconds_per_point=0.2)
+    assert len(window.pending_strokes) == 2
+
+    ended = []
+    window.runner.run_ended.connect(lambda result, error: ended.append(result))
+    run_to_end(window)
+    assert len(ended) == 2
+
+    model = window.runs_model
+    assert model.rowCount() == 2
+    for row, points in enumerate((first, second)):
+        result = model.record(row).result
+        assert result.mode == "OFFLINE_MANUAL"
+        assert result.status == "ok"
+        # Replayed at the speed drawn: 0.2 s per point, sampled at h.
+        assert result.duration == pytest.approx(0.2 * (len(points) - 1), abs=1e-3)
+        assert result.x[0] == pytest.approx(points[0][0], abs=window.canvas.pixel_size())
+        assert result.max_error < 1e-6
+    assert window.pending_strokes == ()
+    # Both runs are selected and drawn.
+    assert sorted(index.row() for index in window.runs_table.selectionModel().selectedRows()) == [0, 1]
+    trace_x, _ = window.canvas.trace.getData()
+    assert np.isnan(trace_x).sum() == 1
+
+
+def test_a_stroke_leaving_the_ring_runs_until_there_and_keeps_its_partial_data(make_window, qtbot):
+    clock = DrivenClock()
+    window = make_window(clock)
+    set_mode(window, "OFFLINE_MANUAL")
+    window.controls.speed_combo.setCurrentIndex(window.controls.speed_combo.count() - 1)
+    draw(window, clock, [(1.0 + 0.1 * k, 0.0) for k in range(11)], seconds_per_point=0.2)
+    with qtbot.waitSignal(window.messages.error_reported, timeout=5000) as reported:
+        run_to_end(window)
+    assert reported.args[0] == "POINT_NOT_REACHABLE_ERROR"
+    result = window.runs_model.record(0).result
+    assert result.status == "POINT_NOT_REACHABLE_ERROR"
+    assert len(result) > 100
+    assert np.all(np.hypot(result.x - result.dx, result.y - result.dy) < 1.8)

@@ -1,0 +1,139 @@
+"""Live follow with a scripted mouse path on a clock the test drives."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from tests.app.helpers import DrivenClock, drag_to, press, release
+
+FRAME = 1 / 60
+
+
+@pytest.fixture
+def live_window(make_window):
+    clock = DrivenClock()
+    window = make_window(clock)
+    combo = window.controls.mode_combo
+    combo.setCurrentIndex(combo.findData("ONLINE"))
+    window.controls.vmax_spin.setValue(1.0)
+    return window, clock
+
+
+def frame(window, clock, to=None) -> float:
+    """One display frame: time passes, the cursor may move (button held), the loop ticks; returns |δ| now."""
+    clock.advance(FRAME)
+    if to is not None:
+        drag_to(window.canvas, *to)
+    window.runner.tick()
+    job = window.runner.job
+    latest = job.simulator.latest()
+    return math.hypot(latest[5], latest[6])
+
+
+def test_live_follow_lags_behind_a_fast_drag_then_converges(live_window):
+    window, clock = live_window
+    canvas = window.canvas
+    assert not window.run_action.isEnabled()
+    assert "press and drag inside the ring" in window.statusBar().currentMessage()
+
+    press(canvas, 1.0, 0.0)
+    assert window.runner.is_running and window.runner.timer.isActive()
+    pixel = canvas.pixel_size()
+    # Slowly (0.3 m/s, under vmax): the arm stays on the cursor.
+    slow_errors = [frame(window, clock, (1.0, 0.005 * k)) for k in range(1, 31)]
+    assert max(slow_errors) < 1e-6
+    # The cursor rests: frames keep pushing it, and the arm stays put on it.
+    for _ in range(5):
+        assert frame(window, clock) < 1e-6
+    # A jump of 0.45 m in one frame (27 m/s): the arm, clipped at vmax, falls behind...
+    start_y = window.runner.job.simulator.latest()[4]
+    jump_errors = [frame(window, clock, (1.0, 0.6))]
+    jump_errors += [frame(window, clock) for _ in range(89)]
+    assert jump_errors[0] > 0.3
+    tip_y = window.runner.job.simulator.rows(0)[:, 4]
+    # ...moving at most vmax (plus the gain's pull), and then catches up.
+    assert np.max(np.diff(tip_y)) / window.parameters.h < 1.0 + 10.0 * 0.46
+    assert tip_y[-1] > start_y + 0.4
+    assert jump_errors[-1] < 1e-5
+    assert all(later <= earlier + 1e-12 for earlier, later in zip(jump_errors[10:], jump_errors[11:]))
+    # The canvas shows the cursor path in red and the arm following it.
+    stroke_x, stroke_y = canvas.stroke_curve.getData()
+    assert stroke_y[-1] == pytest.approx(0.6, abs=pixel)
+    links_x, links_y = canvas.links.getData()
+    assert links_y[-1] == pytest.approx(0.6, abs=pixel + 1e-5)
+
+    release(canvas, 1.0, 0.6)
+    assert not window.runner.is_running
+    assert not window.runner.timer.isActive()
+    record = window.runs_model.record(0)
+    result = record.result
+    assert result.mode == "ONLINE" and result.status == "ok"
+    assert result.t[0] == 0.0
+    assert result.duration == pytest.approx(125 * FRAME, abs=window.parameters.h)
+    assert "Run 1 finished" in window.statusBar().currentMessage()
+    # The run is shown: its reference (the cursor path) and its trace.
+    reference_y = window.canvas.run_references.getData()[1]
+    assert reference_y[-1] == pytest.approx(0.6, abs=pixel)
+
+
+def test_a_drag_out_of_the_ring_ends_the_run_with_the_code_and_keeps_the_data(live_window, qtbot):
+    window, clock = live_window
+    canvas = window.canvas
+    press(canvas, 1.0, 0.5)
+    with qtbot.waitSignal(window.messages.error_reported) as reported:
+        for k in range(1, 200):
+            clock.advance(FRAME)
+            drag_to(canvas, 1.0 + 0.01 * k, 0.5)
+            window.runner.tick()
+            if not window.runner.is_running:
+                break
+    assert reported.args[0] == "POINT_NOT_REACHABLE_ERROR"
+    assert not window.runner.is_running and not window.runner.timer.isActive()
+    result = window.runs_model.record(0).result
+    assert result.status == "POINT_NOT_REACHABLE_ERROR"
+    assert len(result) > 100
+    reference_r = np.hypot(result.x - result.dx, result.y - result.dy)
+    assert reference_r[-1] < 1.8 and reference_r[-1] > 1.75
+    assert "POINT_NOT_REACHABLE_ERROR" in window.banner.text_label.text()
+    # Moves and the release after the end change nothing.
+    drag_to(canvas, 1.9, 0.5)
+    release(canvas, 1.9, 0.5)
+    assert window.runs_model.rowCount() == 1
+    # Press again for the next run.
+    clock.advance(1.0)
+    press(canvas, 0.8, 0.8)
+    assert window.runner.is_running
+    frame(window, clock, (0.8, 0.81))
+    release(canvas, 0.8, 0.81)
+    assert window.runs_model.rowCount() == 2
+    assert window.runs_model.record(1).result.ok
+
+
+def test_a_press_outside_the_ring_starts_nothing(live_window, qtbot):
+    window, clock = live_window
+    with qtbot.waitSignal(window.messages.error_reported) as reported:
+        press(window.canvas, 1.85, 0.0)
+    assert reported.args[0] == "FIRST_POINT_NOT_REACHABLE_ERROR"
+    assert not window.runner.is_running
+    drag_to(window.canvas, 1.0, 0.0)
+    release(window.canvas, 1.0, 0.0)
+    assert window.runs_model.rowCount() == 0
+
+
+def test_live_follow_at_h_1e_5_keeps_up_with_euler(live_window):
+    window, clock = live_window
+    window.controls.h_spin.setValue(1e-5)
+    window.controls.solver_combo.setCurrentIndex(window.controls.solver_combo.findData("euler"))
+    press(window.canvas, 1.0, 0.0)
+    for k in range(1, 31):
+        frame(window, clock, (1.0, 0.004 * k))
+    job = window.runner.job
+    assert job.simulated_time == pytest.approx(30 * FRAME, abs=1e-4)
+    release(window.canvas, 1.0, 0.12)
+    result = window.runs_model.record(0).result
+    assert len(result) == pytest.approx(30 * FRAME / 1e-5 + 1, abs=2)
+    # What was drawn stays bounded however many samples the run has.
+    assert len(window.canvas.trace.getData()[0]) <= 40_001
