@@ -252,10 +252,13 @@ def integrate_damped(
             half = 0.5 * h
             x1, y1 = x_ref[j + 1], y_ref[j + 1]
             xm, ym = 0.5 * (x0 + x1), 0.5 * (y0 + y1)
-            k1 = rate(q1, q2, x0, y0, vx, vy)
-            k2 = rate(q1 + half * k1[0], q2 + half * k1[1], xm, ym, vx, vy)
-            k3 = rate(q1 + half * k2[0], q2 + half * k2[1], xm, ym, vx, vy)
-            k4 = rate(q1 + h * k3[0], q2 + h * k3[1], x1, y1, vx, vy)
+            try:
+                k1 = rate(q1, q2, x0, y0, vx, vy)
+                k2 = rate(q1 + half * k1[0], q2 + half * k1[1], xm, ym, vx, vy)
+                k3 = rate(q1 + half * k2[0], q2 + half * k2[1], xm, ym, vx, vy)
+                k4 = rate(q1 + h * k3[0], q2 + h * k3[1], x1, y1, vx, vy)
+            except ValueError:  # math.sin of an infinite stage angle (an overflowing step)
+                return q1_out, q2_out, True
             q1 += h / 6.0 * (k1[0] + 2.0 * (k2[0] + k3[0]) + k4[0])
             q2 += h / 6.0 * (k1[1] + 2.0 * (k2[1] + k3[1]) + k4[1])
         if not (math.isfinite(q1) and math.isfinite(q2)):

@@ -229,3 +229,17 @@ def test_follow_edge_keeps_running_outside_the_ring() -> None:
     assert np.all(np.isfinite(result.columns()))
     assert np.all(np.hypot(result.x, result.y) < ARM.outer_radius)
     assert result.dx[-1] < -0.6  # the error to the real cursor is recorded, not hidden
+
+
+@pytest.mark.parametrize("edge", ["stop", "follow"])
+@pytest.mark.parametrize("solver", ["rk4", "euler"])
+def test_absurd_gain_never_escapes_as_value_error(edge: str, solver: str) -> None:
+    live = LiveSimulator(ARM, vmax=1.0, h=0.001, gain=1e308, edge=edge, solver=solver)
+    live.start(0.0, 1.0, 0.0)
+    live.push(0.5, 1.2, 0.3)
+    try:
+        live.advance_to(0.5)
+    except SingularConfigurationError as error:
+        assert error.partial is not None
+    result = live.finish()
+    assert np.all(np.isfinite(result.columns()))
