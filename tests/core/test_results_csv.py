@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 import stat
+from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
@@ -116,7 +117,7 @@ def test_interrupted_generator_leaves_the_old_file(tmp_path: Path) -> None:
     path = tmp_path / "runs.csv"
     path.write_text(OLD_CONTENT, encoding="utf-8")
 
-    def runs():
+    def runs() -> Iterator[RunResult]:
         yield example_run()
         raise KeyboardInterrupt
 
