@@ -111,6 +111,7 @@ class ArmCanvas(pg.PlotWidget):
             axis = plot.getAxis(name)
             axis.setPen(pg.mkPen("k"))
             axis.setTextPen(pg.mkPen("k"))
+            axis.enableAutoSIPrefix(False)
         view = plot.getViewBox()
         view.setMouseEnabled(x=False, y=False)
         view.setAspectLocked(True, ratio=1.0)

@@ -4,18 +4,20 @@ from __future__ import annotations
 
 import math
 
-from PySide6.QtCore import QSettings, QSignalBlocker, Signal
+from PySide6.QtCore import QSettings, QSignalBlocker, Qt, Signal
 from PySide6.QtGui import QStandardItemModel
 from PySide6.QtWidgets import (
     QAbstractSpinBox,
     QComboBox,
     QDoubleSpinBox,
     QFormLayout,
+    QFrame,
     QGridLayout,
     QGroupBox,
     QLabel,
     QLineEdit,
     QPushButton,
+    QScrollArea,
     QSizePolicy,
     QVBoxLayout,
     QWidget,
@@ -158,13 +160,19 @@ class ControlsPanel(QWidget):
 
     # --------------------------------------------------------------- layout
     def _build_layout(self) -> None:
-        layout = QVBoxLayout(self)
+        # The parameters scroll when the window is short; the buttons below them never do.
+        outer = QVBoxLayout(self)
+        outer.setContentsMargins(0, 0, 0, 4)
+        groups = QWidget()
+        groups.setObjectName("parameterGroups")
+        layout = QVBoxLayout(groups)
         layout.setContentsMargins(6, 6, 6, 6)
 
         mode_group = QGroupBox("Mode")
         mode_form = QFormLayout(mode_group)
         mode_form.addRow("Reference", self.mode_combo)
         mode_form.addRow("Plot", self.plot_mode_combo)
+        mode_form.addRow("Speed", self.speed_combo)
         layout.addWidget(mode_group)
 
         arm_group = QGroupBox("Arm and controller")
@@ -190,19 +198,22 @@ class ControlsPanel(QWidget):
         given_form.addRow(self.reference_info)
         layout.addWidget(self.given_group)
 
-        self.playback_group = QGroupBox("Playback")
-        playback_form = QFormLayout(self.playback_group)
-        playback_form.addRow("Speed", self.speed_combo)
-        layout.addWidget(self.playback_group)
+
+        layout.addStretch(1)
+        scroll = QScrollArea()
+        scroll.setWidgetResizable(True)
+        scroll.setFrameShape(QFrame.Shape.NoFrame)
+        scroll.setHorizontalScrollBarPolicy(Qt.ScrollBarPolicy.ScrollBarAlwaysOff)
+        scroll.setWidget(groups)
+        outer.addWidget(scroll, 1)
 
         buttons = QGridLayout()
-        buttons.addWidget(self.run_button, 0, 0)
-        buttons.addWidget(self.pause_button, 0, 1)
-        buttons.addWidget(self.stop_button, 1, 0)
-        buttons.addWidget(self.clear_button, 1, 1)
-        layout.addLayout(buttons)
-        layout.addWidget(self.hint_label)
-        layout.addStretch(1)
+        buttons.setContentsMargins(6, 0, 6, 0)
+        for column, button in enumerate((self.run_button, self.pause_button, self.stop_button, self.clear_button)):
+            buttons.addWidget(button, 0, column)
+        outer.addLayout(buttons)
+        self.hint_label.setContentsMargins(6, 0, 6, 0)
+        outer.addWidget(self.hint_label)
 
     def _connect(self) -> None:
         for spin in (self.l1_spin, self.l2_spin, self.vmax_spin, self.h_spin, self.gain_spin):
@@ -366,7 +377,7 @@ class ControlsPanel(QWidget):
             with QSignalBlocker(self.plot_mode_combo):
                 _select_data(self.plot_mode_combo, "PLOT_WITH_LINKS")
         self.given_group.setVisible(mode == "OFFLINE_GIVEN")
-        self.playback_group.setEnabled(not live)
+        self.speed_combo.setEnabled(not live)
         self.pause_button.setVisible(not live)
         self.hint_label.setText(MODE_HINTS.get(mode, ""))
         self._update_given_fields()

@@ -16,7 +16,6 @@ from PySide6.QtWidgets import (
     QMainWindow,
     QMessageBox,
     QPushButton,
-    QScrollArea,
     QSplitter,
     QTableView,
     QVBoxLayout,
@@ -147,13 +146,9 @@ class MainWindow(QMainWindow):
         layout.addWidget(self.splitter, 1)
         self.setCentralWidget(central)
 
-        scroll = QScrollArea()
-        scroll.setWidgetResizable(True)
-        scroll.setWidget(self.controls)
-        scroll.setHorizontalScrollBarPolicy(Qt.ScrollBarPolicy.ScrollBarAlwaysOff)
         self.parameters_dock = QDockWidget("Parameters", self)
         self.parameters_dock.setObjectName("parametersDock")
-        self.parameters_dock.setWidget(scroll)
+        self.parameters_dock.setWidget(self.controls)
         self.parameters_dock.setFeatures(QDockWidget.DockWidgetFeature.DockWidgetMovable
                                          | QDockWidget.DockWidgetFeature.DockWidgetFloatable)
         self.addDockWidget(Qt.DockWidgetArea.RightDockWidgetArea, self.parameters_dock)
@@ -164,8 +159,14 @@ class MainWindow(QMainWindow):
         table.setSelectionMode(QAbstractItemView.SelectionMode.ExtendedSelection)
         table.setEditTriggers(QAbstractItemView.EditTrigger.NoEditTriggers)
         table.verticalHeader().hide()
-        table.horizontalHeader().setSectionResizeMode(QHeaderView.ResizeMode.ResizeToContents)
-        table.horizontalHeader().setStretchLastSection(True)
+        header = table.horizontalHeader()
+        header.setSectionResizeMode(QHeaderView.ResizeMode.Interactive)
+        header.setStretchLastSection(True)
+        # Widths from the longest text a column shows: sizing to contents elides short words on some styles.
+        metrics = header.fontMetrics()
+        for column, widest in enumerate(("999", "Drawn", "100,000", "Duration (s)", "max |δ| (m)")):
+            label = str(self.runs_model.headerData(column, Qt.Orientation.Horizontal))
+            header.resizeSection(column, max(metrics.horizontalAdvance(widest), metrics.horizontalAdvance(label)) + 12)
         table.setContextMenuPolicy(Qt.ContextMenuPolicy.ActionsContextMenu)
         table.addAction(self.export_csv_action)
         table.addAction(self.delete_runs_action)
@@ -176,6 +177,8 @@ class MainWindow(QMainWindow):
         self.runs_dock.setFeatures(self.parameters_dock.features())
         self.addDockWidget(Qt.DockWidgetArea.RightDockWidgetArea, self.runs_dock)
         self.splitDockWidget(self.parameters_dock, self.runs_dock, Qt.Orientation.Vertical)
+        self.resizeDocks([self.parameters_dock], [460], Qt.Orientation.Horizontal)
+        self.resizeDocks([self.parameters_dock, self.runs_dock], [640, 200], Qt.Orientation.Vertical)
 
         self.controls.load_reference_button.clicked.connect(self.open_reference_action.trigger)
         for button, action in ((self.controls.run_button, self.run_action),

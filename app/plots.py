@@ -56,6 +56,10 @@ class TimePlots(pg.GraphicsLayoutWidget):
         self.error_plot.setLabel("left", "δ", units="m")
         self.joint_plot.setLabel("left", "q", units="rad")
         self.joint_plot.setLabel("bottom", "t", units="s")
+        # Both plots share t: the same tick labels on both, in seconds, never "ms" on one only.
+        for plot in (self.error_plot, self.joint_plot):
+            plot.getAxis("bottom").enableAutoSIPrefix(False)
+        self.joint_plot.getAxis("left").enableAutoSIPrefix(False)
         for plot in (self.error_plot, self.joint_plot):
             plot.showGrid(x=True, y=True, alpha=0.25)
             plot.setMenuEnabled(False)

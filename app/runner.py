@@ -22,6 +22,11 @@ FRAME_COMPUTE_BUDGET = 0.010
 NO_PLOT_COMPUTE_BUDGET = 0.040
 # Work is done in chunks of this many steps, checking the budget between chunks.
 CHUNK_STEPS = 1000
+# A held cursor with no move event for this long is resting. Mice report every 1-17 ms
+# while moving; claiming "still here" at every frame instead would squeeze each move into
+# the few milliseconds between the frame and the next event, a false burst of speed that
+# vmax clips (about 1.5 cm of lag at 0.6 m/s with a 125 Hz mouse).
+REST_AFTER = 0.05
 STATUS_STOPPED = "stopped"
 
 
@@ -176,7 +181,7 @@ class PlaybackJob:
 
 
 class LiveJob:
-    """A live-follow run: the cursor is pushed as it moves and once per frame, and the arm is advanced to the clock."""
+    """A live-follow run: the cursor is pushed as it moves (and while it rests), and the arm is advanced to the clock."""
 
     mode = "ONLINE"
 
@@ -189,7 +194,7 @@ class LiveJob:
         self._handed_over = 0
         self._result: RunResult | None = None
         self.max_lag = 0.0
-        """Largest delay, in seconds, of the simulated time behind the clock at the end of a frame."""
+        """Largest delay, in seconds, of the simulated time behind the clock at the end of a frame while held."""
 
     @property
     def finished(self) -> bool:
@@ -214,12 +219,14 @@ class LiveJob:
         self._origin = now
         self._cursor = (x, y)
         self._last_push = 0.0
+        self._last_event = 0.0
 
     def cursor_moved(self, t: float, x: float, y: float) -> None:
         """A cursor sample from a mouse event."""
         if self.finished or self.released:
             return
         self._push(t, x, y)
+        self._last_event = self._last_push
 
     def release(self, t: float, x: float, y: float) -> None:
         """The button was released at ``(x, y)``: the run ends once the arm has been advanced to ``t``."""
@@ -236,12 +243,17 @@ class LiveJob:
         self._last_push = t
 
     def advance(self, now: float, clock: Clock, budget: float) -> None:
-        """Push where the cursor is now (it may be still) and step the arm up to ``now``; raises SimulationError."""
+        """Step the arm up to the cursor's latest sample, first pushing a resting cursor at ``now``; raises SimulationError.
+
+        The core steps only up to the last pushed time, so a cursor at rest is pushed
+        where it is at every frame: the arm keeps catching up while the hand is still.
+        """
         if self.finished:
             return
+        elapsed = now - self._origin
         if self._release_time is None:
-            # Without this push the core would stop at the last mouse event while the cursor rests.
-            self._push(now, *self._cursor)
+            if elapsed - self._last_event >= REST_AFTER:
+                self._push(now, *self._cursor)
             target = self._last_push
         else:
             target = self._release_time
@@ -254,7 +266,8 @@ class LiveJob:
             # The core rounds times to its grid; no progress means no whole step is left.
             if len(simulator) == before or clock() >= deadline:
                 break
-        self.max_lag = max(self.max_lag, target - simulator.time)
+        # Behind the clock (while held) or behind the release (while catching up).
+        self.max_lag = max(self.max_lag, (target if self.released else elapsed) - simulator.time)
         if self._release_time is not None and self._whole_steps_until(target) < 1:
             self._result = simulator.finish()
 

@@ -137,3 +137,27 @@ def test_live_follow_at_h_1e_5_keeps_up_with_euler(live_window):
     assert len(result) == pytest.approx(30 * FRAME / 1e-5 + 1, abs=2)
     # What was drawn stays bounded however many samples the run has.
     assert len(window.canvas.trace.getData()[0]) <= 40_001
+
+
+def test_a_steady_drag_under_vmax_is_tracked_exactly_between_frames(live_window):
+    """Mouse events (125 Hz) and frames (60 Hz) interleave; a drag at 0.6 m/s must not look faster than it is."""
+    window, clock = live_window
+    canvas = window.canvas
+    pixel = canvas.pixel_size()
+    start = clock.now
+    press(canvas, 1.0, 0.0)
+    next_event, next_frame = 0.008, FRAME
+    while min(next_event, next_frame) < 1.0:
+        if next_event <= next_frame:
+            clock.now = start + next_event
+            # Whole pixels, as a real mouse reports: 0.6 m/s along y.
+            drag_to(canvas, 1.0, round(0.6 * next_event / pixel) * pixel)
+            next_event += 0.008
+        else:
+            clock.now = start + next_frame
+            window.runner.tick()
+            next_frame += FRAME
+    rows = window.runner.job.simulator.rows(0)
+    # Pixel steps make the speed uneven, but it stays well under vmax: the arm is never clipped behind.
+    assert np.max(np.hypot(rows[:, 5], rows[:, 6])) < 1e-6
+    assert window.runner.job.max_lag < 0.010
