@@ -96,6 +96,8 @@ class ArmCanvas(pg.PlotWidget):
         self._stroke = GrowingColumns(3)
         self._stroke_active = False
         self._stroke_cancelled = False
+        self._stamp_offset: float | None = None
+        self._last_sample_time = 0.0
         self._trace_buffer = DecimatedSeries(2, LIVE_TRACE_POINTS)
         self._show_links = True
 
@@ -144,9 +146,14 @@ class ArmCanvas(pg.PlotWidget):
             pen=None, symbol="x", symbolSize=16, symbolBrush=pg.mkBrush(WARNING_COLOR),
             symbolPen=pg.mkPen(WARNING_COLOR, width=1),
         )
+        self.stop_markers = pg.PlotDataItem(
+            pen=None, symbol="x", symbolSize=16, symbolBrush=pg.mkBrush(WARNING_COLOR),
+            symbolPen=pg.mkPen(WARNING_COLOR, width=1),
+        )
         for z, item in enumerate((
             self.outer_circle, self.inner_circle, self.pending_references, self.run_references,
             self.stroke_curve, self.trace, self.links, self._base, self.target, self.violation_marker,
+            self.stop_markers,
         )):
             item.setZValue(z)
             plot.addItem(item)
@@ -231,7 +238,7 @@ class ArmCanvas(pg.PlotWidget):
             self._stroke.clear()
             self._stroke_active = True
             self._stroke_cancelled = False
-            t, x, y = self._sample(event)
+            t, x, y = self._sample(event, first=True)
             self._stroke.append(t, x, y)
             self.stroke_curve.setData([x], [y])
             self.stroke_started.emit(t, x, y)
@@ -269,9 +276,27 @@ class ArmCanvas(pg.PlotWidget):
             return
         super().mouseReleaseEvent(event)
 
-    def _sample(self, event: QMouseEvent) -> tuple[float, float, float]:
+    def _sample(self, event: QMouseEvent, first: bool = False) -> tuple[float, float, float]:
+        """The event as ``(t, x, y)``, ``t`` on the window's clock.
+
+        When the event loop is busy, several moves are handled in a burst; stamping them
+        with the clock would squeeze them into a millisecond (a false burst of speed). The
+        windowing system's own timestamps (ms) keep their real spacing, so later events
+        are placed by those, shifted onto the clock at the press, never ahead of the clock.
+        """
         x, y = self.data_point(event.position().toPoint())
-        return self._clock(), x, y
+        now = self._clock()
+        stamp = event.timestamp() / 1000.0
+        if first:
+            self._stamp_offset = now - stamp if stamp > 0 else None
+            self._last_sample_time = now
+            return now, x, y
+        if self._stamp_offset is not None and stamp > 0:
+            t = min(now, max(self._last_sample_time, stamp + self._stamp_offset))
+        else:
+            t = now
+        self._last_sample_time = t
+        return t, x, y
 
     # ------------------------------------------------------------- content
     def show_pending_references(self, curves: Sequence[tuple[np.ndarray, np.ndarray]]) -> None:
@@ -279,20 +304,40 @@ class ArmCanvas(pg.PlotWidget):
         self.pending_references.setData(*_joined(curves), connect="finite")
 
     def mark_violation(self, point: tuple[float, float] | None) -> None:
-        """Mark where a reference breaks a rule (first unreachable or too fast sample), or clear the mark."""
+        """Mark where the reference waiting for Run breaks a rule (unreachable or too fast), or clear the mark."""
         if point is None:
             self.violation_marker.setData([], [])
         else:
             self.violation_marker.setData([point[0]], [point[1]])
 
-    def show_runs(self, runs: Sequence[RunResult], show_links: bool = True) -> None:
-        """Finished runs: their references in red and traces in blue, the arm at the end of the last one."""
+    def show_runs(
+        self,
+        runs: Sequence[RunResult],
+        references: Sequence[tuple[np.ndarray, np.ndarray] | None] | None = None,
+        show_links: bool = True,
+    ) -> None:
+        """Finished runs: references in red, traces in blue, the arm at the end of the last one.
+
+        ``references`` (one per run, or ``None``) are the whole references the runs were
+        given, so a run that stopped early still shows the curve it did not finish; without
+        them, the reference up to where the run stopped is drawn. A run ended by an error
+        is marked where it stopped.
+        """
         self._trace_buffer.clear()
-        self.run_references.setData(
-            *_joined([(run.x - run.dx, run.y - run.dy) for run in runs if len(run)]), connect="finite"
-        )
+        references = list(references) if references is not None else [None] * len(runs)
+        curves = []
+        stops = []
+        for run, reference in zip(runs, references):
+            if reference is not None:
+                curves.append(reference)
+            elif len(run):
+                curves.append((run.x - run.dx, run.y - run.dy))
+            if len(run) and not run.ok and run.status != "stopped":
+                stops.append((float(run.x[-1] - run.dx[-1]), float(run.y[-1] - run.dy[-1])))
+        self.run_references.setData(*_joined(curves), connect="finite")
         self.trace.setData(*_joined([(run.x, run.y) for run in runs if len(run)]), connect="finite")
         self.target.setData([], [])
+        self.stop_markers.setData([p[0] for p in stops], [p[1] for p in stops])
         last = next((run for run in reversed(runs) if len(run)), None)
         if last is not None and show_links:
             self.show_pose(float(last.q1[-1]), float(last.q2[-1]))
@@ -306,6 +351,7 @@ class ArmCanvas(pg.PlotWidget):
         self.run_references.setData([], [])
         self.trace.setData([], [])
         self.target.setData([], [])
+        self.stop_markers.setData([], [])
         self.hide_pose()
 
     def append_run(self, samples: Samples) -> None:

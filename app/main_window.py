@@ -91,6 +91,8 @@ class MainWindow(QMainWindow):
         self._queue: list[Reference] = []
         self._batch_rows: list[int] = []
         self._run_parameters = Parameters()
+        self._running_reference: tuple | None = None
+        self._live_job: LiveJob | None = None
         self._frames_since_status = 0
 
         self._build_actions()
@@ -353,6 +355,7 @@ class MainWindow(QMainWindow):
         parameters = self.parameters
         self._run_parameters = parameters
         self.messages.dismiss()
+        self._clear_selection()
         self._batch_rows = []
         if parameters.mode == "OFFLINE_GIVEN":
             if self._validation.reference is None:
@@ -383,8 +386,10 @@ class MainWindow(QMainWindow):
             except SimulationError as error:
                 self.messages.error(error)
                 if error.partial is not None and len(error.partial):
-                    self._record(error.partial)
+                    self._record(error.partial, (reference.x, reference.y))
                 continue
+            self._running_reference = (reference.x, reference.y)
+            self._live_job = None
             no_plot = parameters.plot_mode == "NO_PLOT"
             job = PlaybackJob(simulator, math.inf if no_plot else parameters.speed)
             self.canvas.begin_run(show_links=parameters.plot_mode == "PLOT_WITH_LINKS")
@@ -400,11 +405,12 @@ class MainWindow(QMainWindow):
         self._finish_batch()
 
     def _finish_batch(self) -> None:
+        self._running_reference = None
+        self._live_job = None
         self._update_state()
+        self._show_pending()
         if self._batch_rows:
             self._select_rows(self._batch_rows)
-        else:
-            self._show_pending()
 
     def _on_frame(self, samples: Samples) -> None:
         job = self.runner.job
@@ -428,7 +434,7 @@ class MainWindow(QMainWindow):
             self.messages.info("Live follow: press and drag inside the ring (a click alone records nothing)")
         elif len(result):
             number = self.runs_model.next_number
-            self._record(result)
+            self._record(result, self._reference_of_ended_run())
             if error is not None:
                 self.messages.error(error)
             elif result.status == STATUS_STOPPED:
@@ -446,8 +452,14 @@ class MainWindow(QMainWindow):
         else:
             self._finish_batch()
 
-    def _record(self, result: RunResult) -> None:
-        self._batch_rows.append(self.runs_model.add_run(result))
+    def _reference_of_ended_run(self) -> tuple | None:
+        if self._live_job is not None:
+            cursor = self._live_job.simulator.cursor_samples
+            return cursor[:, 1].copy(), cursor[:, 2].copy()
+        return self._running_reference
+
+    def _record(self, result: RunResult, reference: tuple | None = None) -> None:
+        self._batch_rows.append(self.runs_model.add_run(result, reference))
 
     def stop(self) -> None:
         """Stop (Esc): end the run now, keeping its samples; strokes still queued are not simulated."""
@@ -470,9 +482,7 @@ class MainWindow(QMainWindow):
         if self.runner.is_running:
             return
         self._pending_strokes = []
-        with_signals_blocked = self.runs_table.selectionModel().blockSignals(True)
-        self.runs_table.clearSelection()
-        self.runs_table.selectionModel().blockSignals(with_signals_blocked)
+        self._clear_selection()
         self.canvas.clear_content()
         self.time_plots.show_run(None)
         self.messages.dismiss()
@@ -495,6 +505,9 @@ class MainWindow(QMainWindow):
             if violation is not None and violation.code == core.FirstPointNotReachableError.code:
                 self.canvas.cancel_stroke()
                 self.messages.error(violation.to_error())
+            elif self._selected_rows():
+                # New strokes are drawn on a clean canvas, not over the runs being looked at.
+                self._clear_selection()
         else:
             self.canvas.cancel_stroke()
 
@@ -514,7 +527,10 @@ class MainWindow(QMainWindow):
         self._run_parameters = parameters
         self._batch_rows = []
         self._queue = []
+        self._live_job = job
+        self._running_reference = None
         self.messages.dismiss()
+        self._clear_selection()
         self.canvas.begin_run(show_links=parameters.plot_mode == "PLOT_WITH_LINKS")
         self.time_plots.begin_run(0.0, None)
         self._frames_since_status = 0
@@ -566,13 +582,23 @@ class MainWindow(QMainWindow):
             self.runs_table.scrollTo(self.runs_model.index(rows[-1], 0))
         self._show_selection()
 
+    def _clear_selection(self) -> None:
+        """Deselect every run and take them off the canvas and the time plots."""
+        model = self.runs_table.selectionModel()
+        was_blocked = model.blockSignals(True)
+        model.clearSelection()
+        model.blockSignals(was_blocked)
+        self.canvas.show_runs([])
+        self.time_plots.show_run(None)
+
     def _show_selection(self, *_: object) -> None:
         if self.runner.is_running:
             return
         rows = self._selected_rows()
-        results = self.runs_model.results(rows)
+        records = [self.runs_model.record(row) for row in rows]
         show_links = self.parameters.plot_mode != "PLOT_NO_LINKS"
-        self.canvas.show_runs(results, show_links=show_links)
+        self.canvas.show_runs([record.result for record in records],
+                              [record.reference for record in records], show_links=show_links)
         current = self.runs_table.selectionModel().currentIndex()
         focus = current.row() if current.isValid() and current.row() in rows else (rows[-1] if rows else None)
         self.time_plots.show_run(self.runs_model.record(focus).result if focus is not None else None)

@@ -132,7 +132,8 @@ class TimePlots(pg.GraphicsLayoutWidget):
         for curve, values in zip(self._curves, (run.dx, run.dy, run.q1, run.q2)):
             curve.setData(run.t, values)
         self._fixed_end = None
-        self.error_plot.setXRange(float(run.t[0]), float(max(run.t[-1], run.t[0] + 1e-9)), padding=0.02)
+        # A run that stopped at its first sample still gets a readable time axis.
+        self.error_plot.setXRange(float(run.t[0]), float(max(run.t[-1], run.t[0] + 0.1)), padding=0.02)
         for plot, series in ((self.error_plot, (run.dx, run.dy)), (self.joint_plot, (run.q1, run.q2))):
             span = _GrowingRange()
             shown = span.include(float(min(s.min() for s in series)), float(max(s.max() for s in series)))

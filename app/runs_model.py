@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, Iterable, Sequence
 
+import numpy as np
 from PySide6.QtCore import QAbstractTableModel, QModelIndex, QPersistentModelIndex, Qt
 
 from core import RunResult
@@ -25,10 +26,15 @@ Index = QModelIndex | QPersistentModelIndex
 
 @dataclass
 class RunRecord:
-    """A run in the table: its number, its result, and whether it has been exported."""
+    """A run in the table: its number, its result, the whole reference it was given, and whether it was exported.
+
+    ``reference`` is ``(x*, y*)`` of every sample the run was asked to follow (the
+    cursor path for live runs), or ``None``; the result only holds the part computed.
+    """
 
     number: int
     result: RunResult
+    reference: tuple[np.ndarray, np.ndarray] | None = None
     exported: bool = False
 
 
@@ -93,11 +99,11 @@ class RunsModel(QAbstractTableModel):
         return True
 
     # ---------------------------------------------------------- our own API
-    def add_run(self, result: RunResult) -> int:
-        """Append a run; returns its row."""
+    def add_run(self, result: RunResult, reference: tuple[np.ndarray, np.ndarray] | None = None) -> int:
+        """Append a run (with the whole reference it was given, if known); returns its row."""
         row = len(self._records)
         self.beginInsertRows(QModelIndex(), row, row)
-        self._records.append(RunRecord(self._next_number, result))
+        self._records.append(RunRecord(self._next_number, result, reference))
         self._next_number += 1
         self.endInsertRows()
         return row

@@ -20,30 +20,33 @@ class DrivenClock:
         self.now += seconds
 
 
-def _send(canvas, kind: QEvent.Type, point: QPoint, button: Qt.MouseButton, buttons: Qt.MouseButton) -> None:
+def _send(canvas, kind: QEvent.Type, point: QPoint, button: Qt.MouseButton, buttons: Qt.MouseButton,
+          timestamp_ms: int | None = None) -> None:
     viewport = canvas.viewport()
     local = QPointF(point)
     global_point = QPointF(viewport.mapToGlobal(point))
     event = QMouseEvent(kind, local, global_point, button, buttons, Qt.KeyboardModifier.NoModifier)
+    if timestamp_ms is not None:
+        event.setTimestamp(timestamp_ms)  # the windowing system's time of the event
     QApplication.sendEvent(viewport, event)
 
 
-def press(canvas, x: float, y: float) -> QPoint:
+def press(canvas, x: float, y: float, timestamp_ms: int | None = None) -> QPoint:
     """Left-button press at data point (x, y) of the canvas; returns the pixel used."""
     point = canvas.viewport_point(x, y)
-    _send(canvas, QEvent.Type.MouseButtonPress, point, Qt.MouseButton.LeftButton, Qt.MouseButton.LeftButton)
+    _send(canvas, QEvent.Type.MouseButtonPress, point, Qt.MouseButton.LeftButton, Qt.MouseButton.LeftButton, timestamp_ms)
     return point
 
 
-def drag_to(canvas, x: float, y: float) -> QPoint:
+def drag_to(canvas, x: float, y: float, timestamp_ms: int | None = None) -> QPoint:
     """A move with the left button held (qtbot.mouseMove carries no button)."""
     point = canvas.viewport_point(x, y)
-    _send(canvas, QEvent.Type.MouseMove, point, Qt.MouseButton.NoButton, Qt.MouseButton.LeftButton)
+    _send(canvas, QEvent.Type.MouseMove, point, Qt.MouseButton.NoButton, Qt.MouseButton.LeftButton, timestamp_ms)
     return point
 
 
-def release(canvas, x: float, y: float) -> QPoint:
+def release(canvas, x: float, y: float, timestamp_ms: int | None = None) -> QPoint:
     """Left-button release at data point (x, y)."""
     point = canvas.viewport_point(x, y)
-    _send(canvas, QEvent.Type.MouseButtonRelease, point, Qt.MouseButton.LeftButton, Qt.MouseButton.NoButton)
+    _send(canvas, QEvent.Type.MouseButtonRelease, point, Qt.MouseButton.LeftButton, Qt.MouseButton.NoButton, timestamp_ms)
     return point

@@ -123,3 +123,24 @@ def test_a_stroke_leaving_the_ring_runs_until_there_and_keeps_its_partial_data(m
     assert result.status == "POINT_NOT_REACHABLE_ERROR"
     assert len(result) > 100
     assert np.all(np.hypot(result.x - result.dx, result.y - result.dy) < 1.8)
+    # The whole stroke stays on view, with a mark where the run stopped.
+    reference_x, _ = window.canvas.run_references.getData()
+    assert reference_x.max() == pytest.approx(2.0, abs=window.canvas.pixel_size())
+    stop_x, _ = window.canvas.stop_markers.getData()
+    assert stop_x[0] == pytest.approx(result.x[-1] - result.dx[-1])
+
+
+def test_moves_handled_in_a_burst_keep_the_times_the_windowing_system_gave_them(make_window):
+    """A busy event loop delivers several moves at once; their own timestamps keep the drawing speed honest."""
+    clock = DrivenClock(1.0)
+    window = make_window(clock)
+    set_mode(window, "OFFLINE_MANUAL")
+    canvas = window.canvas
+    press(canvas, 1.0, 0.0, timestamp_ms=1000)
+    clock.advance(0.2)  # the loop was busy: ten moves made 20 ms apart arrive now, together
+    for k in range(1, 11):
+        drag_to(canvas, 1.0, 0.01 * k, timestamp_ms=1000 + 20 * k)
+    release(canvas, 1.0, 0.1, timestamp_ms=1200)
+    stroke = window.pending_strokes[0]
+    np.testing.assert_allclose(np.diff(stroke.t), 0.02, atol=1e-9)
+    assert stroke.t[-1] <= clock.now
