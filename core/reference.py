@@ -5,6 +5,7 @@ from __future__ import annotations
 import csv
 import math
 from dataclasses import dataclass, field
+from functools import cached_property
 from pathlib import Path
 from typing import Sequence
 
@@ -135,6 +136,11 @@ class Reference:
 
     def __len__(self) -> int:
         return int(self.t.size)
+
+    @cached_property
+    def as_lists(self) -> tuple[list[float], list[float], list[float], list[float]]:
+        """``x, y, vx, vy`` as Python lists, made once: the simulator's scalar loop reads these."""
+        return self.x.tolist(), self.y.tolist(), self.vx.tolist(), self.vy.tolist()
 
     @property
     def tmin(self) -> float:
@@ -354,6 +360,17 @@ class Reference:
         At one sample, reachability is checked before speed.
         """
         vmax = _positive_parameter("vmax", vmax, "m/s")
+        # A reference is immutable, so the answer for one (arm, vmax) never changes; the GUI
+        # checks before a run and the run checks again.
+        cache = self.__dict__.setdefault("_check_cache", {})
+        key = (arm.l1, arm.l2, vmax)
+        if key not in cache:
+            if len(cache) > 16:
+                cache.clear()
+            cache[key] = self._first_violation(arm, vmax)
+        return cache[key]
+
+    def _first_violation(self, arm: Arm, vmax: float) -> Violation | None:
         unreachable = self.unreachable_mask(arm)
         too_fast = self.too_fast_mask(vmax)
         bad = np.flatnonzero(unreachable | too_fast)

@@ -22,6 +22,15 @@ _CSV_BLOCK_ROWS = 2048
 
 
 def _frozen(values) -> np.ndarray:
+    # A read-only float64 vector is already frozen: share it. Anything else is copied, so a
+    # caller's own array is never made read-only behind its back.
+    if (
+        isinstance(values, np.ndarray)
+        and values.dtype == np.float64
+        and values.ndim == 1
+        and not values.flags.writeable
+    ):
+        return values
     array = np.array(values, dtype=np.float64).reshape(-1)
     array.setflags(write=False)
     return array

@@ -52,6 +52,11 @@ def _check_choice(name: str, value: str, choices: tuple[str, ...]) -> str:
     return value
 
 
+def _read_only(array: np.ndarray) -> np.ndarray:
+    array.setflags(write=False)
+    return array
+
+
 def integrate(
     solver: str,
     arm: Arm,
@@ -63,7 +68,7 @@ def integrate(
     y_ref: list[float],
     vx_feed: list[float],
     vy_feed: list[float],
-) -> tuple[list[float], list[float], bool]:
+) -> tuple[np.ndarray, np.ndarray, bool]:
     """Take ``len(x_ref) - 1`` steps of the control law from ``(q1, q2)``; the hot loop of every run.
 
     Step ``j`` goes from reference sample ``j`` to ``j + 1`` with feed-forward speed
@@ -77,12 +82,31 @@ def integrate(
     """
     q1_out: list[float] = []
     q2_out: list[float] = []
+    if not abs(math.sin(q2)) > SINGULAR_TOLERANCE:
+        return np.empty(0), np.empty(0), True
     try:
-        return _integrate_into(q1_out, q2_out, solver, arm, gain, h, q1, q2, x_ref, y_ref, vx_feed, vy_feed)
-    except ValueError:
+        q1_out, q2_out, singular = _integrate_into(
+            q1_out, q2_out, solver, arm, gain, h, q1, q2, x_ref, y_ref, vx_feed, vy_feed
+        )
+    except (ValueError, ZeroDivisionError):
         # math.sin/cos raise on an infinite angle (a step that overflowed, e.g. with an absurd
-        # gain): stop as at a singular point; the callers drop the non-finite tail.
-        return q1_out, q2_out, True
+        # gain), and a Jacobian exactly singular divides by zero: stop as at a singular point.
+        singular = True
+    # fromiter reads a list of floats faster than any other conversion.
+    q1_array = np.fromiter(q1_out, float, len(q1_out))
+    q2_array = np.fromiter(q2_out, float, len(q2_out))
+    if solver == "euler" and q2_array.size:
+        # The Euler loop leaves out a per-step singularity test (it would cost a tenth of
+        # its time); check every reached pose here instead and cut the run after the first
+        # singular one, exactly where the test in the loop would have stopped it.
+        with np.errstate(invalid="ignore"):  # sin(inf) is NaN, which the test below flags
+            conditioning = np.abs(np.sin(q2_array))
+        singular_poses = np.flatnonzero(~(conditioning > SINGULAR_TOLERANCE))
+        if singular_poses.size:
+            keep = int(singular_poses[0]) + 1
+            q1_array, q2_array = q1_array[:keep], q2_array[:keep]
+            singular = True
+    return q1_array, q2_array, singular
 
 
 def _integrate_into(
@@ -106,31 +130,31 @@ def _integrate_into(
     add1, add2 = q1_out.append, q2_out.append
     steps = len(x_ref) - 1
     if solver == "euler":
-        for j in range(steps):
-            s1 = sin(q1)
-            c1 = cos(q1)
-            s12 = sin(q1 + q2)
-            c12 = cos(q1 + q2)
+        # zip stops at the shortest input: the feed-forward lists, one entry per step.
+        for x_target, y_target, vx, vy in zip(x_ref, y_ref, vx_feed[:steps], vy_feed[:steps]):
+            q12 = q1 + q2
+            s12 = sin(q12)
+            c12 = cos(q12)
             # J = [[j00, j01], [j10, j11]]; the tip is (j10, -j00).
             j01 = -l2 * s12
-            j00 = -l1 * s1 + j01
+            j00 = -l1 * sin(q1) + j01
             j11 = l2 * c12
-            j10 = l1 * c1 + j11
-            det = j00 * j11 - j01 * j10
-            if not abs(det) > tolerance:
-                return q1_out, q2_out, True
-            ux = vx_feed[j] - gain * (j10 - x_ref[j])
-            uy = vy_feed[j] + gain * (j00 + y_ref[j])
-            q1 += h * (j11 * ux - j01 * uy) / det
-            q2 += h * (j00 * uy - j10 * ux) / det
+            j10 = l1 * cos(q1) + j11
+            det = j00 * j11 - j01 * j10  # = l1 l2 sin q2; singular poses are caught by integrate()
+            ux = vx - gain * (j10 - x_target)
+            uy = vy + gain * (j00 + y_target)
+            step = h / det
+            q1 += (j11 * ux - j01 * uy) * step
+            q2 += (j00 * uy - j10 * ux) * step
             add1(q1)
             add2(q2)
         return q1_out, q2_out, not (math.isfinite(q1) and math.isfinite(q2))
 
     def rate(a1: float, a2: float, xr: float, yr: float, vx: float, vy: float):
         s1 = sin(a1)
-        s12 = sin(a1 + a2)
-        c12 = cos(a1 + a2)
+        a12 = a1 + a2
+        s12 = sin(a12)
+        c12 = cos(a12)
         j01 = -l2 * s12
         j00 = -l1 * s1 + j01
         j11 = l2 * c12
@@ -294,11 +318,13 @@ class Simulator:
         self.solver = _check_choice("solver", solver, SOLVERS)
         self.elbow = _check_choice("elbow", elbow, ELBOWS)
         self.mode = _check_choice("mode", mode, MODES)
+        n = len(reference)
+        self._q1 = np.empty(n)
+        self._q2 = np.empty(n)
         self.violation: Violation | None = reference.check(arm, self.vmax)
         if self.violation is not None and self.violation.code == FirstPointNotReachableError.code:
             code, message = self.violation.code, self.violation.message
             raise self.violation.to_error(self._result_of(0, code, message))
-        n = len(reference)
         # Samples 0..stop-1 can be computed. An unreachable sample k is not one of them; a
         # speed over vmax at k is the speed *leaving* sample k, so sample k itself is fine.
         if self.violation is None:
@@ -307,14 +333,9 @@ class Simulator:
             self._stop = self.violation.index
         else:
             self._stop = self.violation.index + 1
-        self._q1 = np.empty(n)
-        self._q2 = np.empty(n)
         self._q1[0], self._q2[0] = arm.inverse(reference.x[0], reference.y[0], self.elbow)
         self._count = 1 if self._stop > 0 else 0
-        self._x_ref = reference.x.tolist()
-        self._y_ref = reference.y.tolist()
-        self._vx = reference.vx.tolist()
-        self._vy = reference.vy.tolist()
+        self._x_ref, self._y_ref, self._vx, self._vy = reference.as_lists
         self.error: SimulationError | None = None
 
     def __len__(self) -> int:
@@ -348,9 +369,8 @@ class Simulator:
                 float(self._q1[start - 1]), float(self._q2[start - 1]), *lists,
             )
             got = len(q1_new)
-            # fromiter reads a list of floats faster than slice assignment does.
-            self._q1[start:start + got] = np.fromiter(q1_new, float, got)
-            self._q2[start:start + got] = np.fromiter(q2_new, float, got)
+            self._q1[start:start + got] = q1_new
+            self._q2[start:start + got] = q2_new
             self._count = start + got
             if singular:
                 # Keep only finite samples so results never hold NaN or inf.
@@ -397,12 +417,13 @@ class Simulator:
 
     def _result_of(self, count: int, status: str, message: str) -> RunResult:
         reference = self.reference
-        q1 = self._q1[:count].copy() if count else np.empty(0)
-        q2 = self._q2[:count].copy() if count else np.empty(0)
+        # Read-only views, not copies: samples before ``count`` are never written again.
+        q1 = _read_only(self._q1[:count])
+        q2 = _read_only(self._q2[:count])
         x, y = self.arm.forward(q1, q2)
         return RunResult(
-            t=reference.t[:count], q1=q1, q2=q2, x=x, y=y,
-            dx=x - reference.x[:count], dy=y - reference.y[:count],
+            t=reference.t[:count], q1=q1, q2=q2, x=_read_only(x), y=_read_only(y),
+            dx=_read_only(x - reference.x[:count]), dy=_read_only(y - reference.y[:count]),
             mode=self.mode, l1=self.arm.l1, l2=self.arm.l2, vmax=self.vmax, h=reference.h,
             gain=self.gain, solver=self.solver, elbow=self.elbow, status=status, message=message,
         )
@@ -645,8 +666,8 @@ class LiveSimulator:
             )
             got = len(q1_new)
             if got:
-                q1_array = np.asarray(q1_new)
-                q2_array = np.asarray(q2_new)
+                q1_array = np.asarray(q1_new, dtype=float)
+                q2_array = np.asarray(q2_new, dtype=float)
                 finite = np.isfinite(q1_array) & np.isfinite(q2_array)
                 if not finite.all():
                     got = int(np.argmin(finite))
