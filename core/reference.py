@@ -223,7 +223,8 @@ class Reference:
         """A reference stored as CSV with header ``t,x,y`` and uniformly spaced ``t``."""
         path = Path(path)
         try:
-            with path.open(newline="", encoding="utf-8") as handle:
+            # utf-8-sig: spreadsheet programs often start "CSV UTF-8" files with a byte-order mark.
+            with path.open(newline="", encoding="utf-8-sig") as handle:
                 rows = list(csv.reader(handle))
         except FileNotFoundError:
             raise FileError(f"Reference file {str(path)!r} does not exist.") from None

@@ -124,7 +124,8 @@ def write_csv(path: str | Path, runs: Iterable[RunResult]) -> Path:
     path = Path(path)
     folder = path.parent if str(path.parent) else Path(".")
     if not folder.is_dir():
-        raise FileError(f"Cannot save to {str(path)!r}: the folder {str(folder)!r} does not exist.")
+        problem = "is not a folder" if folder.exists() else "does not exist"
+        raise FileError(f"Cannot save to {str(path)!r}: {str(folder)!r} {problem}.")
     try:
         descriptor, temporary = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=folder)
     except OSError as exc:

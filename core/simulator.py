@@ -21,6 +21,7 @@ from core.errors import (
     ArgError,
     FirstPointNotReachableError,
     InfiniteSignalError,
+    ModeError,
     PointNotReachableError,
     SimulationError,
     SingularConfigurationError,
@@ -317,7 +318,9 @@ class Simulator:
         self.gain = _positive("gain", gain, "1/s")
         self.solver = _check_choice("solver", solver, SOLVERS)
         self.elbow = _check_choice("elbow", elbow, ELBOWS)
-        self.mode = _check_choice("mode", mode, MODES)
+        if mode not in MODES:
+            raise ModeError(f"mode must be one of {', '.join(MODES)}; got {mode!r}.")
+        self.mode = mode
         n = len(reference)
         self._q1 = np.empty(n)
         self._q2 = np.empty(n)

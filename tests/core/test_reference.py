@@ -301,3 +301,11 @@ def test_check_first_point() -> None:
 def test_check_bad_vmax() -> None:
     with pytest.raises(ArgError):
         line([1.0, 1.1]).check(ARM, vmax=0.0)
+
+
+def test_csv_with_a_byte_order_mark_reads_like_plain_utf8(tmp_path) -> None:
+    """Spreadsheets save "CSV UTF-8" with a BOM; the header must still be recognised."""
+    path = tmp_path / "bom.csv"
+    path.write_text("\ufefft,x,y\n0,0.5,0\n0.1,0.6,0\n", encoding="utf-8")
+    reference = Reference.from_csv(path)
+    assert reference.x.tolist() == [0.5, 0.6]

@@ -13,6 +13,7 @@ from core import (
     Arm,
     FirstPointNotReachableError,
     MaxSpeedExceededError,
+    ModeError,
     PointNotReachableError,
     Reference,
     RunResult,
@@ -212,3 +213,9 @@ def test_bad_parameters_are_arg_error(example_1: Reference, options: dict[str, o
     settings: dict[str, object] = {"vmax": 1.0, **options}
     with pytest.raises(ArgError):
         simulate(ARM, example_1, **settings)  # type: ignore[arg-type]
+
+
+def test_unknown_mode_is_mode_error() -> None:
+    reference = Reference.from_samples([0.5, 0.6], [0.0, 0.0], h=0.1)
+    with pytest.raises(ModeError):
+        Simulator(Arm(1.0, 0.8), reference, vmax=10.0, mode="SIDEWAYS")
