@@ -103,6 +103,8 @@ class ArmCanvas(pg.PlotWidget):
 
         # A short moving item and a long trace change together: repaint only their bounds.
         self.setViewportUpdateMode(QGraphicsView.ViewportUpdateMode.BoundingRectViewportUpdate)
+        # Smooth circles and links; the 1x benchmark keeps the display rate with it.
+        self.setAntialiasing(True)
         plot = self.getPlotItem()
         plot.setMenuEnabled(False)
         plot.hideButtons()
@@ -215,16 +217,6 @@ class ArmCanvas(pg.PlotWidget):
         if not enabled and self._stroke_active:
             self.cancel_stroke()
 
-    @property
-    def drawing_enabled(self) -> bool:
-        """True when drags draw strokes."""
-        return self._drawing_enabled
-
-    @property
-    def is_drawing(self) -> bool:
-        """True while the button is held on an accepted stroke."""
-        return self._stroke_active and not self._stroke_cancelled
-
     def cancel_stroke(self, keep_drawn: bool = False) -> None:
         """Refuse the stroke being drawn: later moves are ignored until the button is released."""
         if self._stroke_active:
@@ -305,10 +297,11 @@ class ArmCanvas(pg.PlotWidget):
 
     def mark_violation(self, point: tuple[float, float] | None) -> None:
         """Mark where the reference waiting for Run breaks a rule (unreachable or too fast), or clear the mark."""
-        if point is None:
-            self.violation_marker.setData([], [])
-        else:
-            self.violation_marker.setData([point[0]], [point[1]])
+        self.mark_violations([] if point is None else [point])
+
+    def mark_violations(self, points: Sequence[tuple[float, float]]) -> None:
+        """Mark where each reference waiting for Run first breaks a rule."""
+        self.violation_marker.setData([p[0] for p in points], [p[1] for p in points])
 
     def show_runs(
         self,

@@ -64,11 +64,6 @@ class DecimatedSeries:
         """Samples of the signal per kept point."""
         return self._stride
 
-    @property
-    def samples_seen(self) -> int:
-        """Samples appended since the last clear."""
-        return self._seen
-
     def clear(self) -> None:
         """Forget every sample and return to stride 1."""
         self._count = 0
@@ -101,10 +96,6 @@ class DecimatedSeries:
             self._data[:, self._count] = self._latest
             return self._data[index, :self._count + 1]
         return self._data[index, :self._count]
-
-    def latest(self) -> np.ndarray | None:
-        """The most recent sample, one value per column, or ``None`` when empty."""
-        return self._latest
 
     def _tail_needed(self) -> bool:
         # The latest sample is kept already when its index is a multiple of the stride.

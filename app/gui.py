@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 import sys
+from types import TracebackType
 from typing import Sequence
 
 # pyqtgraph must bind to PySide6 whatever else is installed.
@@ -13,6 +14,7 @@ from PySide6.QtCore import QSettings  # noqa: E402  (PySide6 before pyqtgraph)
 from PySide6.QtWidgets import QApplication  # noqa: E402
 
 import core  # noqa: E402
+from app.main_window import MainWindow  # noqa: E402
 
 ORGANIZATION = "twolink"
 APPLICATION = "twolink"
@@ -29,14 +31,14 @@ def create_application(arguments: Sequence[str] = ()) -> QApplication:
     return application
 
 
-def create_main_window(settings: QSettings | None = None):
+def create_main_window(settings: QSettings | None = None) -> MainWindow:
     """The main window, with every unhandled exception shown as a message instead of a traceback."""
-    from app.main_window import MainWindow
-
     window = MainWindow(settings=settings)
     previous_hook = sys.excepthook
 
-    def show_instead_of_traceback(exception_type, exception, trace) -> None:
+    def show_instead_of_traceback(
+        exception_type: type[BaseException], exception: BaseException, trace: TracebackType | None
+    ) -> None:
         if issubclass(exception_type, KeyboardInterrupt):
             previous_hook(exception_type, exception, trace)
             return

@@ -47,7 +47,7 @@ ABOUT_TEXT = """
 <h3>twolink {version}</h3>
 <p>A simulator of a planar robot arm with two links under resolved-rate control,
 after the 2019 MATLAB/Simulink package "Planar 2-links robot simulator".</p>
-<p><b>Control law</b>: q̇ = J(q)<sup>−1</sup> (ẋ*(t) − K (x(q) − x*(t))), K = gain · I.
+<p><b>Control law</b>: dq/dt = J(q)<sup>−1</sup> (dx*/dt − K (x(q) − x*(t))), K = gain · I.
 The arm starts at the inverse kinematics of the first reference point, so the error starts at zero
 and decays like e<sup>−K t</sup>.</p>
 <p><b>Given signal</b>: x*(t), y*(t) typed as formulas (or loaded from a CSV file) are sampled on
@@ -310,10 +310,25 @@ class MainWindow(QMainWindow):
             self.canvas.mark_violation(None if violation is None else (violation.x, violation.y))
         elif mode == "OFFLINE_MANUAL":
             self.canvas.show_pending_references([(stroke.x, stroke.y) for stroke in self._pending_strokes])
-            self.canvas.mark_violation(None)
+            self.canvas.mark_violations([(v.x, v.y) for v in self._stroke_violations() if v is not None])
         else:
             self.canvas.show_pending_references([])
             self.canvas.mark_violation(None)
+
+    def _stroke_violations(self) -> list[core.Violation | None]:
+        """Where each pending stroke, replayed at the speed drawn, would stop (``None``: it would not)."""
+        parameters = self.parameters
+        arm = self._validation.arm
+        if arm is None or not self._validation.ok:
+            return [None] * len(self._pending_strokes)
+        violations = []
+        for stroke in self._pending_strokes:
+            try:
+                reference = Reference.from_stroke(stroke.t, stroke.x, stroke.y, parameters.h)
+                violations.append(reference.check(arm, parameters.vmax))
+            except SimulationError:
+                violations.append(None)
+        return violations
 
     def _update_state(self) -> None:
         running = self.runner.is_running
@@ -559,7 +574,13 @@ class MainWindow(QMainWindow):
         self._pending_strokes.append(stroke)
         self._show_pending()
         self._update_state()
-        self.messages.info(self._mode_hint())
+        violation = self._stroke_violations()[-1]
+        if violation is None:
+            self.messages.info(self._mode_hint())
+        else:
+            # Said before Run, as a note: the run itself is still allowed and will report the error.
+            self.messages.info(f"Stroke {len(self._pending_strokes)} will stop at t = {violation.t:.3g} s with "
+                               f"{violation.code}: {violation.message}")
 
     @property
     def pending_strokes(self) -> tuple[Stroke, ...]:

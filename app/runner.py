@@ -60,11 +60,6 @@ class Samples:
         """From an ``(n, 7)`` array in ``core.COLUMNS`` order."""
         return cls(*(rows[:, i] for i in range(7)))
 
-    @classmethod
-    def from_result(cls, result: RunResult) -> Samples:
-        """Every sample of a finished run."""
-        return cls(result.t, result.q1, result.q2, result.x, result.y, result.dx, result.dy)
-
 
 class Job(Protocol):
     """One run as the loop sees it: advance with the clock, hand over new samples, end with a result."""

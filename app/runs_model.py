@@ -3,10 +3,10 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, Iterable, Sequence
+from typing import Any, Iterable
 
 import numpy as np
-from PySide6.QtCore import QAbstractTableModel, QModelIndex, QPersistentModelIndex, Qt
+from PySide6.QtCore import QAbstractTableModel, QModelIndex, QObject, QPersistentModelIndex, Qt
 
 from core import RunResult
 
@@ -41,7 +41,7 @@ class RunRecord:
 class RunsModel(QAbstractTableModel):
     """Runs in the order they finished; numbers are never reused, even after rows are removed."""
 
-    def __init__(self, parent=None) -> None:
+    def __init__(self, parent: QObject | None = None) -> None:
         super().__init__(parent)
         self._records: list[RunRecord] = []
         self._next_number = 1
@@ -116,10 +116,6 @@ class RunsModel(QAbstractTableModel):
     def record(self, row: int) -> RunRecord:
         """The run at ``row``."""
         return self._records[row]
-
-    def records(self) -> Sequence[RunRecord]:
-        """Every run, in order."""
-        return tuple(self._records)
 
     def results(self, rows: Iterable[int] | None = None) -> list[RunResult]:
         """The results at ``rows`` (all when ``None``), in table order."""

@@ -144,3 +144,17 @@ def test_moves_handled_in_a_burst_keep_the_times_the_windowing_system_gave_them(
     stroke = window.pending_strokes[0]
     np.testing.assert_allclose(np.diff(stroke.t), 0.02, atol=1e-9)
     assert stroke.t[-1] <= clock.now
+
+
+def test_a_stroke_drawn_faster_than_vmax_is_flagged_before_run(make_window):
+    clock = DrivenClock()
+    window = make_window(clock)
+    set_mode(window, "OFFLINE_MANUAL")
+    draw(window, clock, [(1.0, 0.0), (1.0, 0.1), (1.0, 0.5)], seconds_per_point=0.1)  # 4 m/s at the end
+    assert "MAX_SPEED_EXCEEDED_ERROR" in window.statusBar().currentMessage()
+    marks_x, marks_y = window.canvas.violation_marker.getData()
+    assert len(marks_x) == 1 and 0.1 - 1e-2 <= marks_y[0] <= 0.5
+    assert window.run_action.isEnabled()  # allowed: the run reports the error and keeps its data
+    window.controls.vmax_spin.setValue(10.0)
+    marks_x, _ = window.canvas.violation_marker.getData()
+    assert marks_x is None or len(marks_x) == 0
