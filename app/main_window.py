@@ -546,7 +546,12 @@ class MainWindow(QMainWindow):
         self._running_reference = None
         self.messages.dismiss()
         self._clear_selection()
-        self.canvas.begin_run(show_links=parameters.plot_mode == "PLOT_WITH_LINKS")
+        show_links = parameters.plot_mode == "PLOT_WITH_LINKS"
+        self.canvas.begin_run(show_links=show_links)
+        if show_links:
+            # The arm is at the pressed point from the press on, before the first frame.
+            start = job.simulator.latest()
+            self.canvas.show_pose(float(start[1]), float(start[2]))
         self.time_plots.begin_run(0.0, None)
         self._frames_since_status = 0
         self.runner.start(job)

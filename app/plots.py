@@ -69,8 +69,8 @@ class TimePlots(pg.GraphicsLayoutWidget):
                 axis = plot.getAxis(name)
                 axis.setPen(pg.mkPen("k"))
                 axis.setTextPen(pg.mkPen("k"))
-            # One compact row in the corner hides as little of the curves as possible.
-            plot.addLegend(offset=(-4, 2), labelTextColor="k", brush=pg.mkBrush(255, 255, 255, 170),
+            # One compact row, top left: a run starts with zero error, and its newest samples are on the right.
+            plot.addLegend(offset=(4, 2), labelTextColor="k", brush=pg.mkBrush(255, 255, 255, 170),
                            colCount=2, horSpacing=8, labelTextSize="8pt")
         self.dx_curve = self.error_plot.plot(pen=pg.mkPen(FIRST_COLOR, width=1), name="δx")
         self.dy_curve = self.error_plot.plot(pen=pg.mkPen(SECOND_COLOR, width=1), name="δy")

@@ -42,6 +42,10 @@ def test_live_follow_lags_behind_a_fast_drag_then_converges(live_window):
     press(canvas, 1.0, 0.0)
     assert window.runner.is_running and window.runner.timer.isActive()
     pixel = canvas.pixel_size()
+    # Placed at the inverse kinematics of the pressed point at once.
+    links_x, links_y = canvas.links.getData()
+    assert canvas.links.isVisible()
+    assert (links_x[-1], links_y[-1]) == pytest.approx((1.0, 0.0), abs=pixel)
     # Slowly (0.3 m/s, under vmax): the arm stays on the cursor.
     slow_errors = [frame(window, clock, (1.0, 0.005 * k)) for k in range(1, 31)]
     assert max(slow_errors) < 1e-6
