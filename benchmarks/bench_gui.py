@@ -16,7 +16,7 @@ os.environ.setdefault("PYQTGRAPH_QT_LIB", "PySide6")
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 import PySide6  # noqa: E402  (PySide6 before pyqtgraph)
-from PySide6.QtCore import QEvent, QObject, QPointF, QSettings, Qt  # noqa: E402
+from PySide6.QtCore import QEvent, QObject, QPointF, QSettings, Qt, qInstallMessageHandler  # noqa: E402
 from PySide6.QtGui import QMouseEvent  # noqa: E402
 from PySide6.QtWidgets import QApplication  # noqa: E402
 import pyqtgraph as pg  # noqa: E402
@@ -31,6 +31,12 @@ ORIGINAL_FAST_SECONDS = 10.93
 TARGET_REAL_TIME_FACTOR = 1.0
 TARGET_LAUNCH_SECONDS = 2.0
 LIVE_SECONDS = 2.0
+
+
+def quiet_offscreen_note(kind, context, message: str) -> None:
+    """Forward Qt's messages to stderr, except the offscreen platform's note that it cannot resize to size hints."""
+    if "propagateSizeHints" not in message:
+        print(f"Qt: {message}", file=sys.stderr)
 
 
 def verdict(ok: bool) -> str:
@@ -244,6 +250,7 @@ def launch_to_first_paint() -> float:
 
 
 def main() -> int:
+    qInstallMessageHandler(quiet_offscreen_note)
     create_application()
     pg.setConfigOption("mouseRateLimit", -1)
     print(f"twolink GUI benchmark — offscreen, PySide6 {PySide6.__version__}, pyqtgraph {pg.__version__}, "
