@@ -20,13 +20,13 @@ from core.errors import (
     SingularConfigurationError,
 )
 from core.reference import Reference, Violation, sample_count
-from core.results import COLUMNS, RunResult, read_csv, write_csv
+from core.results import COLUMNS, CsvWriter, RunResult, read_csv, write_csv
 from core.simulator import DEFAULT_GAIN, MODES, SOLVERS, LiveSimulator, Simulator, simulate
 
 __version__ = "0.1.0"
 
 __all__ = [
-    "Arm", "Reference", "Violation", "sample_count", "RunResult", "COLUMNS", "read_csv", "write_csv",
+    "Arm", "Reference", "Violation", "sample_count", "RunResult", "COLUMNS", "CsvWriter", "read_csv", "write_csv",
     "Simulator", "LiveSimulator", "simulate", "DEFAULT_GAIN", "MODES", "SOLVERS",
     "SimulationError", "ERROR_CLASSES", "ArgError", "ModeError", "PlotModeError",
     "FirstPointNotReachableError", "InfiniteSignalError", "InvalidInputSizeError",

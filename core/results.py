@@ -121,47 +121,119 @@ def write_csv(path: str | Path, runs: Iterable[RunResult]) -> Path:
     complete, so a failure (permission, full disk) leaves any earlier file intact.
     Raises FILE_ERROR naming the path.
     """
-    path = Path(path)
-    folder = path.parent if str(path.parent) else Path(".")
-    if not folder.is_dir():
-        problem = "is not a folder" if folder.exists() else "does not exist"
-        raise FileError(f"Cannot save to {str(path)!r}: {str(folder)!r} {problem}.")
+    writer = CsvWriter(path)
     try:
-        descriptor, temporary = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=folder)
-    except OSError as exc:
-        raise FileError(f"Cannot save to {str(path)!r}: {exc.strerror or exc}.") from None
-    try:
-        with os.fdopen(descriptor, "w", encoding="utf-8", newline="") as handle:
-            handle.write(",".join(CSV_HEADER) + "\n")
-            for run_number, run in enumerate(runs, start=1):
-                table = run.columns()
-                # %r is repr(): the shortest text that reads back to the identical float.
-                row_format = f"{run_number}," + ",".join(["%r"] * len(COLUMNS)) + "\n"
-                block_format = row_format * _CSV_BLOCK_ROWS
-                # Block by block: memory stays bounded for long runs, and each block is one
-                # formatting call instead of one per float.
-                for start in range(0, len(table), _CSV_BLOCK_ROWS):
-                    values = table[start:start + _CSV_BLOCK_ROWS].ravel().tolist()
-                    rows = len(values) // len(COLUMNS)
-                    template = block_format if rows == _CSV_BLOCK_ROWS else row_format * rows
-                    handle.write(template % tuple(values))
+        for run_number, run in enumerate(runs, start=1):
+            writer.write_rows(run_number, run.columns())
+        return writer.commit()
+    except BaseException:
+        writer.abort()
+        raise
+
+
+class CsvWriter:
+    """The results CSV written a piece at a time, for callers that show progress or may cancel.
+
+    Opening writes the header to a temporary file beside ``path``; :meth:`write_rows`
+    appends rows of one run; :meth:`commit` renames the file over ``path``, and
+    :meth:`abort` (or any failure) removes it, so an earlier file at ``path`` is only
+    ever replaced by a complete one. Raises FILE_ERROR naming the path.
+
+    Example:
+        >>> import tempfile, numpy as np
+        >>> folder = tempfile.mkdtemp()
+        >>> writer = CsvWriter(f"{folder}/runs.csv")
+        >>> writer.write_rows(1, np.zeros((2, 7)))
+        >>> writer.commit().read_text().splitlines()[1]
+        '1,0.0,0.0,0.0,0.0,0.0,0.0,0.0'
+    """
+
+    def __init__(self, path: str | Path) -> None:
+        self.path = Path(path)
+        self.rows_written = 0
+        folder = self.path.parent if str(self.path.parent) else Path(".")
+        if not folder.is_dir():
+            problem = "is not a folder" if folder.exists() else "does not exist"
+            raise FileError(f"Cannot save to {str(self.path)!r}: {str(folder)!r} {problem}.")
+        try:
+            descriptor, self._temporary = tempfile.mkstemp(prefix=f".{self.path.name}.", suffix=".tmp", dir=folder)
+        except OSError as exc:
+            raise FileError(f"Cannot save to {str(self.path)!r}: {exc.strerror or exc}.") from None
+        self._handle = None
+        try:
+            self._handle = os.fdopen(descriptor, "w", encoding="utf-8", newline="")
+            self._handle.write(",".join(CSV_HEADER) + "\n")
+        except OSError as exc:
+            self._fail(exc)
+
+    @property
+    def open(self) -> bool:
+        """True until :meth:`commit` or :meth:`abort`."""
+        return self._handle is not None
+
+    def write_rows(self, run_number: int, table: np.ndarray) -> None:
+        """Append ``table`` (an ``(n, 7)`` array in :data:`COLUMNS` order) as rows of run ``run_number``."""
+        if self._handle is None:
+            raise ValueError("This CSV writer is closed.")
+        # %r is repr(): the shortest text that reads back to the identical float.
+        row_format = f"{int(run_number)}," + ",".join(["%r"] * len(COLUMNS)) + "\n"
+        block_format = row_format * _CSV_BLOCK_ROWS
+        try:
+            # Block by block: memory stays bounded for long runs, and each block is one
+            # formatting call instead of one per float.
+            for start in range(0, len(table), _CSV_BLOCK_ROWS):
+                values = table[start:start + _CSV_BLOCK_ROWS].ravel().tolist()
+                rows = len(values) // len(COLUMNS)
+                template = block_format if rows == _CSV_BLOCK_ROWS else row_format * rows
+                self._handle.write(template % tuple(values))
+                self.rows_written += rows
+        except OSError as exc:
+            self._fail(exc)
+        except BaseException:
+            self.abort()
+            raise
+
+    def commit(self) -> Path:
+        """Finish the file and put it at ``path`` (keeping an old file's permissions); returns ``path``."""
+        if self._handle is None:
+            raise ValueError("This CSV writer is closed.")
+        handle, self._handle = self._handle, None
+        try:
             handle.flush()
             os.fsync(handle.fileno())
-        if path.exists():
+            handle.close()
+            if self.path.exists():
+                try:
+                    os.chmod(self._temporary, self.path.stat().st_mode & 0o7777)
+                except OSError:
+                    pass
+            else:
+                os.chmod(self._temporary, 0o666 & ~_umask())
+            os.replace(self._temporary, self.path)
+        except OSError as exc:
+            self._handle = handle
+            self._fail(exc)
+        except BaseException:
+            self._handle = handle
+            self.abort()
+            raise
+        return self.path
+
+    def abort(self) -> None:
+        """Drop what was written; any earlier file at ``path`` stays as it was. Safe to call twice."""
+        handle, self._handle = self._handle, None
+        if handle is not None:
             try:
-                os.chmod(temporary, path.stat().st_mode & 0o7777)
+                handle.close()
             except OSError:
                 pass
-        else:
-            os.chmod(temporary, 0o666 & ~_umask())
-        os.replace(temporary, path)
-    except OSError as exc:
-        _remove_quietly(temporary)
-        raise FileError(f"Cannot save to {str(path)!r}: {exc.strerror or exc}. Nothing was overwritten.") from None
-    except BaseException:
-        _remove_quietly(temporary)
-        raise
-    return path
+            _remove_quietly(self._temporary)
+
+    def _fail(self, exc: OSError):
+        self.abort()
+        raise FileError(
+            f"Cannot save to {str(self.path)!r}: {exc.strerror or exc}. Nothing was overwritten."
+        ) from None
 
 
 def _umask() -> int:
