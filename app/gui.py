@@ -5,7 +5,7 @@ from __future__ import annotations
 import os
 import sys
 from types import TracebackType
-from typing import Sequence
+from typing import TYPE_CHECKING, Any, Sequence
 
 # pyqtgraph must bind to PySide6 whatever else is installed.
 os.environ.setdefault("PYQTGRAPH_QT_LIB", "PySide6")
@@ -15,6 +15,10 @@ from PySide6.QtWidgets import QApplication  # noqa: E402
 
 import core  # noqa: E402
 from app.main_window import MainWindow  # noqa: E402
+
+if TYPE_CHECKING:
+    from app.api import SimulationDescription
+    from core import RunResult
 
 ORGANIZATION = "twolink"
 APPLICATION = "twolink"
@@ -54,3 +58,10 @@ def main(arguments: Sequence[str] = ()) -> int:
     window = create_main_window()
     window.show()
     return application.exec()
+
+
+def run_scripted(description: SimulationDescription, **options: Any) -> list[RunResult]:
+    """The window for ``app.api.start_simulation``: see :func:`app.scripted.run_scripted` (the contract is in app.api)."""
+    from app.scripted import run_scripted as run_in_window
+
+    return run_in_window(description, **options)

@@ -23,6 +23,7 @@ from PySide6.QtWidgets import (
 )
 
 import core
+from app import session_io
 from app.canvas import ArmCanvas, Stroke
 from app.controls import ControlsPanel
 from app.messages import ErrorBanner, MessageCenter
@@ -39,6 +40,8 @@ from app.runner import (
 )
 from app.runs_model import RunsModel
 from core import LiveSimulator, Reference, RunResult, SimulationError, Simulator
+from core.session import RunRecord as ReplayRecord
+from core.session import load_session, replay_run, save_session
 
 WINDOW_TITLE = "twolink — planar two-link arm"
 # The status bar shows the running time every this many frames (about 6 times a second).
@@ -87,8 +90,12 @@ class MainWindow(QMainWindow):
 
         self._validation = Validation()
         self._loaded_reference: Reference | None = None
+        self._loaded_reference_name = ""
         self._pending_strokes: list[Stroke] = []
-        self._queue: list[Reference] = []
+        # Each queued run with the record it was built from: the reference is record.reference(),
+        # so what a session saves is exactly what went into the core.
+        self._queue: list[tuple[Reference, ReplayRecord]] = []
+        self._running_record: ReplayRecord | None = None
         self._batch_rows: list[int] = []
         self._run_parameters = Parameters()
         self._running_reference: tuple | None = None
@@ -121,12 +128,20 @@ class MainWindow(QMainWindow):
             "openReferenceAction", "Load reference CSV…", "Use a reference from a CSV file with header t,x,y")
         self.export_csv_action = self._action(
             "exportCsvAction", "Export results CSV…", "Write the selected runs (or all) as CSV", "Ctrl+E")
+        self.save_session_action = self._action(
+            "saveSessionAction", "Save session…", "Save the parameters and every run's inputs, to replay them exactly",
+            "Ctrl+S")
+        self.open_session_action = self._action(
+            "openSessionAction", "Open session…", "Open a saved session: its parameters, strokes and runs", "Ctrl+O")
         self.quit_action = self._action("quitAction", "Quit", "Close twolink", "Ctrl+Q")
         self.run_action = self._action("runAction", "Run", "Simulate the reference", "F5")
         self.pause_action = self._action("pauseAction", "Pause", "Pause or resume the playback", "Space")
         self.pause_action.setCheckable(True)
         self.stop_action = self._action("stopAction", "Stop", "End the run now, keeping what was computed", "Esc")
         self.clear_action = self._action("clearAction", "Clear", "Forget drawn strokes and clear the canvas")
+        self.rerun_all_action = self._action(
+            "rerunAllAction", "Re-run all runs", "Run every run again from its recorded inputs and check that it "
+            "reproduces bit for bit")
         self.delete_runs_action = QAction("Delete selected runs", self)
         self.delete_runs_action.setObjectName("deleteRunsAction")
         self.delete_runs_action.setShortcut(QKeySequence(QKeySequence.StandardKey.Delete))
@@ -204,6 +219,9 @@ class MainWindow(QMainWindow):
 
     def _build_menus(self) -> None:
         file_menu = self.menuBar().addMenu("&File")
+        file_menu.addAction(self.open_session_action)
+        file_menu.addAction(self.save_session_action)
+        file_menu.addSeparator()
         file_menu.addAction(self.open_reference_action)
         file_menu.addAction(self.export_csv_action)
         file_menu.addSeparator()
@@ -212,6 +230,7 @@ class MainWindow(QMainWindow):
         for action in (self.run_action, self.pause_action, self.stop_action, self.clear_action):
             simulation_menu.addAction(action)
         simulation_menu.addSeparator()
+        simulation_menu.addAction(self.rerun_all_action)
         simulation_menu.addAction(self.delete_runs_action)
         help_menu = self.menuBar().addMenu("&Help")
         help_menu.addAction(self.about_action)
@@ -219,6 +238,9 @@ class MainWindow(QMainWindow):
     def _connect(self) -> None:
         self.open_reference_action.triggered.connect(self.load_reference)
         self.export_csv_action.triggered.connect(self.export_results)
+        self.save_session_action.triggered.connect(self.save_session)
+        self.open_session_action.triggered.connect(self.open_session)
+        self.rerun_all_action.triggered.connect(self.rerun_all)
         self.quit_action.triggered.connect(self.close)
         self.run_action.triggered.connect(self.run)
         self.pause_action.triggered.connect(self._pause_toggled)
@@ -353,6 +375,9 @@ class MainWindow(QMainWindow):
         self.stop_action.setEnabled(running)
         self.clear_action.setEnabled(not running)
         self.open_reference_action.setEnabled(not running)
+        self.save_session_action.setEnabled(not running)
+        self.open_session_action.setEnabled(not running)
+        self.rerun_all_action.setEnabled(not running and self.runs_model.rowCount() > 0)
         self.export_csv_action.setEnabled(self.runs_model.rowCount() > 0)
         self.delete_runs_action.setEnabled(not running and self.runs_model.rowCount() > 0)
         self.controls.set_locked(running)
@@ -373,18 +398,23 @@ class MainWindow(QMainWindow):
         self._clear_selection()
         self._batch_rows = []
         if parameters.mode == "OFFLINE_GIVEN":
-            if self._validation.reference is None:
+            reference = self._validation.reference
+            if reference is None:
                 return
-            self._queue = [self._validation.reference]
+            from_file = self._loaded_reference is not None and reference is self._loaded_reference
+            # given_record checks that its own reference() is this one, bit for bit.
+            record = session_io.given_record(parameters, reference, self._loaded_reference_name if from_file else None)
+            self._queue = [(reference, record)]
         elif parameters.mode == "OFFLINE_MANUAL":
             self._queue = []
             for stroke in self._pending_strokes:
                 try:
-                    self._queue.append(Reference.from_stroke(stroke.t, stroke.x, stroke.y, parameters.h))
+                    record = session_io.stroke_record(parameters, stroke)
+                    self._queue.append((record.reference(), record))
                 except SimulationError as error:
                     self.messages.error(error)
             self._pending_strokes = []
-            self.canvas.show_pending_references([(reference.x, reference.y) for reference in self._queue])
+            self.canvas.show_pending_references([(reference.x, reference.y) for reference, _ in self._queue])
         else:
             self.messages.info(self._mode_hint())
             return
@@ -394,16 +424,17 @@ class MainWindow(QMainWindow):
         parameters = self._run_parameters
         arm = self._validation.arm
         while self._queue and arm is not None:
-            reference = self._queue.pop(0)
+            reference, record = self._queue.pop(0)
             try:
                 simulator = Simulator(arm, reference, parameters.vmax, parameters.gain, parameters.solver,
                                       parameters.elbow, parameters.mode)
             except SimulationError as error:
                 self.messages.error(error)
                 if error.partial is not None and len(error.partial):
-                    self._record(error.partial, (reference.x, reference.y))
+                    self._record(error.partial, (reference.x, reference.y), record)
                 continue
             self._running_reference = (reference.x, reference.y)
+            self._running_record = record
             self._live_job = None
             no_plot = parameters.plot_mode == "NO_PLOT"
             job = PlaybackJob(simulator, math.inf if no_plot else parameters.speed)
@@ -421,6 +452,7 @@ class MainWindow(QMainWindow):
 
     def _finish_batch(self) -> None:
         self._running_reference = None
+        self._running_record = None
         self._live_job = None
         self._update_state()
         self._show_pending()
@@ -449,7 +481,7 @@ class MainWindow(QMainWindow):
             self.messages.info("Live follow: press and drag inside the ring (a click alone records nothing)")
         elif len(result):
             number = self.runs_model.next_number
-            self._record(result, self._reference_of_ended_run())
+            self._record(result, self._reference_of_ended_run(), self._record_of_ended_run())
             if error is not None:
                 self.messages.error(error)
             elif result.status == STATUS_STOPPED:
@@ -473,8 +505,16 @@ class MainWindow(QMainWindow):
             return cursor[:, 1].copy(), cursor[:, 2].copy()
         return self._running_reference
 
-    def _record(self, result: RunResult, reference: tuple | None = None) -> None:
-        self._batch_rows.append(self.runs_model.add_run(result, reference))
+    def _record_of_ended_run(self) -> ReplayRecord | None:
+        if self._live_job is not None:
+            return session_io.live_record(self._live_job.simulator)
+        return self._running_record
+
+    def _record(self, result: RunResult, reference: tuple | None = None, replay: ReplayRecord | None = None) -> None:
+        if replay is not None and replay.summary is None:
+            replay = replay.with_summary(result)
+        self._batch_rows.append(self.runs_model.add_run(result, reference, replay))
+
 
     def stop(self) -> None:
         """Stop (Esc): end the run now, keeping its samples; strokes still queued are not simulated."""
@@ -651,11 +691,16 @@ class MainWindow(QMainWindow):
             self.messages.error(error)
             return
         self.settings.setValue("files/reference_folder", str(Path(path).parent))
+        self.use_reference(reference, Path(path).name)
+        self.messages.info(f"Loaded {Path(path).name}: {len(reference):,} samples, h = {reference.h:g} s")
+
+    def use_reference(self, reference: Reference, name: str, label: str | None = None) -> None:
+        """Make ``reference`` the given signal, as a loaded file named ``name`` (``label`` in the preset list)."""
         self._loaded_reference = reference
+        self._loaded_reference_name = name
         index = self.controls.mode_combo.findData("OFFLINE_GIVEN")
         self.controls.mode_combo.setCurrentIndex(index)
-        self.controls.show_loaded_reference(f"File: {Path(path).name}", reference.h)
-        self.messages.info(f"Loaded {Path(path).name}: {len(reference):,} samples, h = {reference.h:g} s")
+        self.controls.show_loaded_reference(label or f"File: {name}", reference.h)
 
     def export_results(self) -> bool:
         """File → Export results CSV… (Ctrl+E): the selected runs, or all; returns True when written."""
@@ -680,6 +725,117 @@ class MainWindow(QMainWindow):
         self.messages.info(f"Exported {len(results)} run{'s' if len(results) > 1 else ''} "
                            f"({samples:,} rows) to {written}")
         return True
+
+    # ============================================================== sessions
+    def session(self) -> session_io.Session:
+        """The window as a session: parameters, the selected loaded CSV, strokes not yet run, and every run's record."""
+        records = [self.runs_model.record(row).replay for row in range(self.runs_model.rowCount())]
+        loaded = self._loaded_reference if self.controls.preset_key == FILE_PRESET else None
+        return session_io.build_session(self.parameters, [record for record in records if record is not None],
+                                        loaded, self._loaded_reference_name, self._pending_strokes)
+
+    def save_session(self) -> bool:
+        """File → Save session… (Ctrl+S): write the session as JSON (atomically); returns True when written."""
+        if self.runner.is_running:
+            return False
+        folder = Path(str(self.settings.value("files/session_folder", str(Path.home()))))
+        path, _ = QFileDialog.getSaveFileName(self, "Save session", str(folder / "twolink-session.json"),
+                                              "twolink sessions (*.json);;All files (*)")
+        if not path:
+            return False
+        if not Path(path).suffix:
+            path += ".json"
+        try:
+            written = save_session(path, self.session())
+        except SimulationError as error:
+            self.messages.error(error)
+            return False
+        self.settings.setValue("files/session_folder", str(Path(path).parent))
+        # A saved session replays every run bit for bit: quitting need not ask about them.
+        self.runs_model.mark_exported()
+        count = self.runs_model.rowCount()
+        self.messages.info(f"Saved the session ({count} run{'' if count == 1 else 's'}) to {written}")
+        return True
+
+    def open_session(self) -> bool:
+        """File → Open session… (Ctrl+O): restore a saved session, replaying its runs; returns True when opened.
+
+        The file is read and every run replayed before anything changes: a bad file is
+        reported (FILE_FORMAT_ERROR) and the window stays exactly as it was.
+        """
+        if self.runner.is_running:
+            return False
+        folder = str(self.settings.value("files/session_folder", str(Path.home())))
+        path, _ = QFileDialog.getOpenFileName(self, "Open session", folder, "twolink sessions (*.json);;All files (*)")
+        if not path:
+            return False
+        self.messages.info(f"Opening {Path(path).name}…")
+        try:
+            session = load_session(path)
+            restored = session_io.replay_session_runs(session, path)
+            parameters = session_io.panel_parameters(session.parameters)
+            loaded, loaded_name = session_io.loaded_reference_of(session)
+        except SimulationError as error:
+            self.messages.error(error)
+            return False
+        unsaved = self.runs_model.unexported_count()
+        if unsaved:
+            answer = QMessageBox.question(
+                self, "Open session",
+                f"{unsaved} run{'s were' if unsaved > 1 else ' was'} neither exported nor saved. "
+                "Open the session anyway and discard them?",
+                QMessageBox.StandardButton.Discard | QMessageBox.StandardButton.Cancel,
+                QMessageBox.StandardButton.Cancel,
+            )
+            if answer != QMessageBox.StandardButton.Discard:
+                self.messages.info("Open session cancelled: nothing changed.")
+                return False
+        self._apply_session(parameters, loaded, loaded_name, session_io.strokes_of(session), restored)
+        self.settings.setValue("files/session_folder", str(Path(path).parent))
+        differing = [str(row + 1) for row, run in enumerate(restored) if not run.matches_summary]
+        note = f"; run {', '.join(differing)} replayed differently from the saved summary" if differing else ""
+        skipped = len(session.runs) - len(restored)
+        note += f"; {skipped} run{'s' if skipped > 1 else ''} replayed to nothing and left out" if skipped else ""
+        self.messages.info(f"Opened {Path(path).name}: {len(restored)} run{'' if len(restored) == 1 else 's'}"
+                           f"{note}")
+        return True
+
+    def _apply_session(self, parameters: Parameters, loaded: Reference | None, loaded_name: str,
+                       strokes: list[Stroke], restored: list[session_io.RestoredRun]) -> None:
+        self._clear_selection()
+        self.messages.dismiss()
+        self.canvas.clear_content()
+        self.runs_model.clear()
+        for run in restored:
+            self.runs_model.add_run(run.result, run.reference, run.record, exported=True)
+        self._pending_strokes = list(strokes)
+        self._loaded_reference = loaded
+        self._loaded_reference_name = loaded_name
+        self.controls.set_parameters(parameters, preset=session_io.preset_key(parameters))
+        self.controls.show_loaded_reference(None if loaded is None else f"File: {loaded_name or 'samples'}")
+        self._revalidate()
+        if restored:
+            self._select_rows([len(restored) - 1])
+
+    def rerun_all(self) -> None:
+        """Simulation → Re-run all runs: replay each run from its record and say whether it is identical."""
+        if self.runner.is_running:
+            return
+        differing, count = [], 0
+        for row in range(self.runs_model.rowCount()):
+            record = self.runs_model.record(row)
+            if record.replay is None:
+                continue
+            count += 1
+            if not session_io.same_run(replay_run(record.replay), record.result):
+                differing.append(str(record.number))
+        if not count:
+            self.messages.info("No runs to re-run yet: Run something first.")
+        elif differing:
+            self.messages.info(f"Re-ran {count} run{'s' if count > 1 else ''}: run {', '.join(differing)} "
+                               "came out different")
+        else:
+            self.messages.info(f"Re-ran {count} run{'s' if count > 1 else ''}: every one reproduced bit for bit")
 
     # ================================================================= misc
     def show_about(self) -> None:

@@ -9,6 +9,7 @@ import numpy as np
 from PySide6.QtCore import QAbstractTableModel, QModelIndex, QObject, QPersistentModelIndex, Qt
 
 from core import RunResult
+from core.session import RunRecord as ReplayRecord
 
 MODE_LABELS = {"OFFLINE_GIVEN": "Given", "OFFLINE_MANUAL": "Drawn", "ONLINE": "Live"}
 HEADERS = ("#", "Mode", "Samples", "Duration (s)", "max |δ| (m)", "Status")
@@ -30,12 +31,15 @@ class RunRecord:
 
     ``reference`` is ``(x*, y*)`` of every sample the run was asked to follow (the
     cursor path for live runs), or ``None``; the result only holds the part computed.
+    ``replay`` holds the run's exact inputs and summary, what a session file saves.
+    ``exported`` is true once the run is in a results CSV or a saved session.
     """
 
     number: int
     result: RunResult
     reference: tuple[np.ndarray, np.ndarray] | None = None
     exported: bool = False
+    replay: ReplayRecord | None = None
 
 
 class RunsModel(QAbstractTableModel):
@@ -99,14 +103,27 @@ class RunsModel(QAbstractTableModel):
         return True
 
     # ---------------------------------------------------------- our own API
-    def add_run(self, result: RunResult, reference: tuple[np.ndarray, np.ndarray] | None = None) -> int:
-        """Append a run (with the whole reference it was given, if known); returns its row."""
+    def add_run(
+        self,
+        result: RunResult,
+        reference: tuple[np.ndarray, np.ndarray] | None = None,
+        replay: ReplayRecord | None = None,
+        exported: bool = False,
+    ) -> int:
+        """Append a run (with the whole reference it was given and its replay record, if known); returns its row."""
         row = len(self._records)
         self.beginInsertRows(QModelIndex(), row, row)
-        self._records.append(RunRecord(self._next_number, result, reference))
+        self._records.append(RunRecord(self._next_number, result, reference, exported, replay))
         self._next_number += 1
         self.endInsertRows()
         return row
+
+    def clear(self) -> None:
+        """Forget every run; numbering starts again at 1 (a session was opened)."""
+        self.beginResetModel()
+        self._records = []
+        self._next_number = 1
+        self.endResetModel()
 
     @property
     def next_number(self) -> int:

@@ -1,0 +1,209 @@
+"""Sessions in the window: each run's exact inputs as a core record, and the window state a session file holds (no Qt)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+from typing import Any, Callable, Mapping, Sequence
+
+import numpy as np
+
+from app.canvas import Stroke
+from app.parameters import CUSTOM_PRESET, PRESETS, SPEEDS, Parameters
+from core import LiveSimulator, Reference, RunResult, SimulationError
+from core.errors import FileFormatError
+from core.session import (
+    DEFAULT_PARAMETERS,
+    CursorInput,
+    ExpressionInput,
+    RunRecord,
+    RunSummary,
+    SamplesInput,
+    Session,
+    StrokeInput,
+    replay_run,
+)
+
+# Beyond this many samples over all runs (about 1.1 GB of results) a session is refused:
+# the window never makes that much in one sitting, so such a file is corrupted or not ours.
+MAX_SESSION_SAMPLES = 20_000_000
+_PARAMETER_FIELDS = frozenset(item.name for item in fields(Parameters))
+
+
+def _setting(parameters: Parameters, name: str) -> Any:
+    """A panel value, or the session default for one the panel does not have (yet)."""
+    return getattr(parameters, name, DEFAULT_PARAMETERS[name])
+
+
+def retime_vmax(parameters: Parameters) -> float | None:
+    """The speed strokes are retimed to when the panel's "Retime to vmax" is on, else ``None``."""
+    return float(parameters.vmax) if bool(_setting(parameters, "retime")) else None
+
+
+def session_parameters(parameters: Parameters) -> dict[str, Any]:
+    """The panel's values under the keys of :data:`core.session.DEFAULT_PARAMETERS`."""
+    values = {name: _setting(parameters, name) for name in DEFAULT_PARAMETERS}
+    values["retime"] = bool(values["retime"])
+    return values
+
+
+def panel_parameters(values: Mapping[str, Any]) -> Parameters:
+    """The panel's values from a session's parameters (keys the panel lacks are left out)."""
+    chosen = {name: value for name, value in values.items() if name in _PARAMETER_FIELDS}
+    # The panel offers a few playback speeds; a file's other speed falls back to real time.
+    if "speed" in chosen and chosen["speed"] not in [value for value, _ in SPEEDS]:
+        chosen["speed"] = 1.0
+    return Parameters(**chosen)
+
+
+def _run_settings(parameters: Parameters, h: float) -> dict[str, Any]:
+    return dict(l1=parameters.l1, l2=parameters.l2, vmax=parameters.vmax, h=h, gain=parameters.gain,
+                solver=parameters.solver, elbow=parameters.elbow)
+
+
+def given_record(parameters: Parameters, reference: Reference, loaded_name: str | None) -> RunRecord:
+    """The record of a Given-signal run of ``reference`` (the panel's formulas, or a loaded CSV when ``loaded_name``).
+
+    The run must then follow ``record.reference()``, so what is saved is what went in.
+    A formula record that would not rebuild ``reference`` exactly (a one-sample grid, say)
+    falls back to the samples themselves.
+    """
+    if loaded_name is None and reference.source == "expression":
+        try:
+            record = RunRecord.given(parameters.x_expr, parameters.y_expr, parameters.tmin, parameters.tmax,
+                                     **_run_settings(parameters, parameters.h))
+            if same_reference(record.reference(), reference):
+                return record
+        except SimulationError:
+            pass
+    return RunRecord.given_samples(reference.t, reference.x, reference.y, name=loaded_name or "",
+                                   **_run_settings(parameters, reference.h))
+
+
+def stroke_record(parameters: Parameters, stroke: Stroke) -> RunRecord:
+    """The record of a drawn stroke's run: its raw timestamped points, the step and the retime setting."""
+    return RunRecord.stroke(stroke.t, stroke.x, stroke.y, retime_vmax=retime_vmax(parameters),
+                            **_run_settings(parameters, parameters.h))
+
+
+def live_record(simulator: LiveSimulator) -> RunRecord:
+    """The record of a finished live run: every cursor sample pushed, with its time."""
+    return RunRecord.from_live_simulator(simulator)
+
+
+def same_reference(left: Reference, right: Reference) -> bool:
+    """True when two references have the same step and exactly the same samples."""
+    return (left.h == right.h and np.array_equal(left.t, right.t) and np.array_equal(left.x, right.x)
+            and np.array_equal(left.y, right.y))
+
+
+def same_run(left: RunResult, right: RunResult) -> bool:
+    """True when two runs have exactly the same seven columns and status."""
+    return left.status == right.status and all(
+        np.array_equal(getattr(left, name), getattr(right, name)) for name in ("t", "q1", "q2", "x", "y", "dx", "dy")
+    )
+
+
+def reference_path(record: RunRecord) -> tuple[np.ndarray, np.ndarray]:
+    """``(x*, y*)`` of everything the run was asked to follow, for the canvas (the cursor path of a live run)."""
+    if isinstance(record.input, CursorInput):
+        return np.array(record.input.x), np.array(record.input.y)
+    reference = record.reference()
+    return reference.x, reference.y
+
+
+def estimated_samples(record: RunRecord) -> float:
+    """About how many samples replaying ``record`` computes (before running it)."""
+    h = record.parameters.h
+    run_input = record.input
+    if isinstance(run_input, ExpressionInput):
+        samples = (run_input.tmax - run_input.tmin) / h + 1
+    elif isinstance(run_input, SamplesInput):
+        samples = float(run_input.t.size)
+    elif isinstance(run_input, StrokeInput):
+        samples = run_input.duration_bound(record.parameters.retime_vmax) / h + 1
+    else:
+        samples = (float(run_input.t[-1]) - float(run_input.t[0])) / h + 1
+    if record.stopped_after is not None:
+        samples = min(samples, float(record.stopped_after))
+    return samples
+
+
+@dataclass(frozen=True)
+class RestoredRun:
+    """A run of an opened session: the replayed result, its record, the path it followed, and whether it matched."""
+
+    result: RunResult
+    record: RunRecord
+    reference: tuple[np.ndarray, np.ndarray]
+    matches_summary: bool
+
+
+def replay_session_runs(
+    session: Session, source: str, progress: Callable[[int, int], None] | None = None
+) -> list[RestoredRun]:
+    """Replay every run of ``session``; FILE_FORMAT_ERROR (naming ``source``) if it asks for absurdly much.
+
+    A run whose replay differs from its saved summary is kept (a newer core may round a
+    last bit differently) and flagged; one that replays to nothing is left out.
+    """
+    total = sum(estimated_samples(record) for record in session.runs)
+    if total > MAX_SESSION_SAMPLES:
+        gigabytes = total * 7 * 8 / 1e9
+        raise FileFormatError(
+            f"{source!r} describes runs of about {total:.3g} samples in all (about {gigabytes:.3g} GB), more than "
+            f"the {MAX_SESSION_SAMPLES:,} a window holds: the file is corrupted or was not written by twolink."
+        )
+    restored = []
+    for index, record in enumerate(session.runs):
+        if progress is not None:
+            progress(index, len(session.runs))
+        result = replay_run(record)
+        if not len(result):
+            continue
+        try:
+            path = reference_path(record)
+        except SimulationError:
+            path = (result.x - result.dx, result.y - result.dy)
+        matches = record.summary is None or record.summary == RunSummary.of(result)
+        restored.append(RestoredRun(result, record, path, matches))
+    return restored
+
+
+def build_session(
+    parameters: Parameters,
+    records: Sequence[RunRecord],
+    loaded_reference: Reference | None,
+    loaded_name: str,
+    pending_strokes: Sequence[Stroke],
+) -> Session:
+    """The session of a window: its panel, its runs' records, the loaded CSV and the strokes not yet run."""
+    loaded = None if loaded_reference is None else SamplesInput.from_reference(loaded_reference, loaded_name)
+    strokes = tuple(StrokeInput(stroke.t, stroke.x, stroke.y) for stroke in pending_strokes)
+    return Session(parameters=session_parameters(parameters), runs=tuple(records), loaded_reference=loaded,
+                   pending_strokes=strokes)
+
+
+def strokes_of(session: Session) -> list[Stroke]:
+    """The session's pending strokes as canvas strokes (writable copies)."""
+    return [Stroke(np.array(stroke.times), np.array(stroke.xs), np.array(stroke.ys))
+            for stroke in session.pending_strokes]
+
+
+def loaded_reference_of(session: Session) -> tuple[Reference | None, str]:
+    """The session's loaded reference CSV, exactly as it was read, and its file name."""
+    if session.loaded_reference is None:
+        return None, ""
+    return session.loaded_reference.reference(), session.loaded_reference.name
+
+
+def is_fastest(speed: float) -> bool:
+    """True for the "as fast as possible" speed."""
+    return math.isinf(speed)
+
+
+def preset_key(parameters: Parameters) -> str:
+    """The preset whose given signal the parameters hold, or ``"custom"``."""
+    signal = (parameters.x_expr, parameters.y_expr, parameters.tmin, parameters.tmax, parameters.h)
+    return next((preset.key for preset in PRESETS if (preset.x_expr, preset.y_expr, preset.tmin, preset.tmax,
+                                                       preset.h) == signal), CUSTOM_PRESET)
