@@ -61,6 +61,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         if args.headless:
             print(describe("Example 1 (OFFLINE_GIVEN, NO_PLOT)", example_1("NO_PLOT")))
             return 0
+        print("Example 1: the circle is played in the window; close it (or press Stop) once the run has ended.")
         print(describe("Example 1 (OFFLINE_GIVEN, PLOT_NO_LINKS)", example_1("PLOT_NO_LINKS")))
         print("Example 2: draw one or more curves, press Run, then close the window (or press Stop).")
         print(describe("Example 2 (OFFLINE_MANUAL, PLOT_WITH_LINKS)", example_2()))

@@ -235,7 +235,7 @@ def test_online_dict_needs_only_the_first_fields(monkeypatch: pytest.MonkeyPatch
 
 # --------------------------------------------------------------------------- the window path
 def test_window_modes_without_a_gui_entry_point_raise_a_clear_simulation_error(monkeypatch: pytest.MonkeyPatch) -> None:
-    # A module without run_scripted stands in for a GUI package that does not offer it (yet).
+    # A module without run_scripted stands in for a GUI package that cannot offer it (a broken install).
     monkeypatch.setitem(sys.modules, "app.gui", types.ModuleType("app.gui"))
     sim = prepare_simulation("OFFLINE_MANUAL", "PLOT_WITH_LINKS", 1, 1, 0.8, 0.001)
     with pytest.raises(GuiUnavailableError) as caught:
