@@ -23,6 +23,14 @@ LINK_COLOR = QColor(0, 0, 170)
 RING_COLOR = QColor(0, 0, 0)
 RING_FILL = QColor(236, 242, 252)
 WARNING_COLOR = QColor(240, 130, 0)
+# Check before run: parts of a stroke that leave the ring, that are too fast, and that will be slowed.
+UNREACHABLE_COLOR = QColor(150, 0, 190)
+TOO_FAST_COLOR = QColor(255, 140, 0)
+RETIMED_COLOR = QColor(0, 150, 140)
+# The ring near its singular edges: lightly where |sin q2| < 0.5, more strongly where < 0.2 (the
+# readout's "poor" level). Near the outer circle the radius changes slowly with q2, so the 0.2 band
+# alone would be a pixel wide.
+SINGULAR_BANDS: tuple[tuple[float, QColor], ...] = ((0.5, QColor(255, 170, 60, 45)), (0.2, QColor(255, 140, 0, 80)))
 # The view shows a little beyond the outer circle so the ring's edge stays visible.
 RANGE_MARGIN = 1.08
 CIRCLE_POINTS = 721
@@ -127,6 +135,16 @@ class ArmCanvas(pg.PlotWidget):
         self._ring_fill.setBrush(QBrush(RING_FILL))
         self._ring_fill.setZValue(-20)
         plot.addItem(self._ring_fill)
+        self.singular_band_items: list[QGraphicsPathItem] = []
+        for level, (conditioning, fill) in enumerate(SINGULAR_BANDS):
+            band = QGraphicsPathItem()
+            band.setPen(QPen(Qt.PenStyle.NoPen))
+            band.setBrush(QBrush(fill))
+            band.setZValue(-19 + 0.1 * level)
+            band.setToolTip(f"Near the ring's edges the arm is close to singular (|sin q2| < {conditioning:g}): "
+                            "small moves of the tip need large joint speeds")
+            plot.addItem(band)
+            self.singular_band_items.append(band)
         ring_pen = pg.mkPen(RING_COLOR, width=1)
         self.outer_circle = pg.PlotDataItem(pen=ring_pen)
         self.inner_circle = pg.PlotDataItem(pen=ring_pen)
@@ -136,6 +154,10 @@ class ArmCanvas(pg.PlotWidget):
         self.pending_references = pg.PlotDataItem(pen=pg.mkPen(REFERENCE_COLOR, width=1.5), connect="finite")
         self.run_references = pg.PlotDataItem(pen=pg.mkPen(REFERENCE_COLOR, width=1.5), connect="finite")
         self.stroke_curve = pg.PlotDataItem(pen=pg.mkPen(REFERENCE_COLOR, width=1.5))
+        self.too_fast_segments = pg.PlotDataItem(pen=pg.mkPen(TOO_FAST_COLOR, width=4), connect="finite")
+        self.retimed_segments = pg.PlotDataItem(
+            pen=pg.mkPen(RETIMED_COLOR, width=4, style=Qt.PenStyle.DashLine), connect="finite")
+        self.unreachable_segments = pg.PlotDataItem(pen=pg.mkPen(UNREACHABLE_COLOR, width=4), connect="finite")
         self.trace = pg.PlotDataItem(pen=pg.mkPen(TRACE_COLOR, width=1), connect="finite")
         self.links = pg.PlotDataItem(
             pen=pg.mkPen(LINK_COLOR, width=3), symbol="o", symbolSize=9,
@@ -153,8 +175,8 @@ class ArmCanvas(pg.PlotWidget):
             symbolPen=pg.mkPen(WARNING_COLOR, width=1),
         )
         for z, item in enumerate((
-            self.outer_circle, self.inner_circle, self.pending_references, self.run_references,
-            self.stroke_curve, self.trace, self.links, self._base, self.target, self.violation_marker,
+            self.outer_circle, self.inner_circle, self.pending_references, self.too_fast_segments,
+            self.retimed_segments, self.unreachable_segments, self.run_references, self.stroke_curve, self.trace, self.links, self._base, self.target, self.violation_marker,
             self.stop_markers,
         )):
             item.setZValue(z)
@@ -187,10 +209,29 @@ class ArmCanvas(pg.PlotWidget):
         if inner > 0.0:
             ring.addEllipse(QPointF(0.0, 0.0), inner, inner)
         self._ring_fill.setPath(ring)
+        for band, (conditioning, _) in zip(self.singular_band_items, SINGULAR_BANDS):
+            band.setPath(self._singular_band_path(arm, conditioning))
         extent = RANGE_MARGIN * outer
         self.getPlotItem().getViewBox().setRange(
             xRange=(-extent, extent), yRange=(-extent, extent), padding=0.0
         )
+
+    @staticmethod
+    def _singular_band_path(arm: Arm, conditioning: float) -> QPainterPath:
+        """Bands just inside the outer circle and just outside the inner one, where |sin q2| < ``conditioning``."""
+        # The radii of the band edges are where the arm's own kinematics put the tip at that |sin q2|.
+        q2 = math.asin(conditioning)
+        outer_edge = math.hypot(*arm.forward(0.0, q2))
+        inner_edge = math.hypot(*arm.forward(0.0, math.pi - q2))
+        bands = QPainterPath()
+        bands.setFillRule(Qt.FillRule.OddEvenFill)
+        for radius in (arm.outer_radius, outer_edge):
+            bands.addEllipse(QPointF(0.0, 0.0), radius, radius)
+        if arm.inner_radius < inner_edge:
+            for radius in (inner_edge, arm.inner_radius):
+                if radius > 0.0:
+                    bands.addEllipse(QPointF(0.0, 0.0), radius, radius)
+        return bands
 
     def data_point(self, viewport_position: QPoint) -> tuple[float, float]:
         """Data coordinates (m) of a point of the viewport (pixels)."""
@@ -303,6 +344,23 @@ class ArmCanvas(pg.PlotWidget):
         """Mark where each reference waiting for Run first breaks a rule."""
         self.violation_marker.setData([p[0] for p in points], [p[1] for p in points])
 
+    def show_check_segments(
+        self,
+        unreachable: Sequence[tuple[np.ndarray, np.ndarray]] = (),
+        too_fast: Sequence[tuple[np.ndarray, np.ndarray]] = (),
+        retimed: Sequence[tuple[np.ndarray, np.ndarray]] = (),
+    ) -> None:
+        """Colour the parts of pending strokes that leave the ring, exceed vmax, or will be slowed to vmax.
+
+        Each curve is NaN-broken (only the flagged segments are finite), drawn over the red stroke.
+        """
+        for item, curves in ((self.unreachable_segments, unreachable), (self.too_fast_segments, too_fast),
+                             (self.retimed_segments, retimed)):
+            xs = [np.append(x, np.nan) for x, _ in curves]
+            ys = [np.append(y, np.nan) for _, y in curves]
+            item.setData(np.concatenate(xs) if xs else np.empty(0), np.concatenate(ys) if ys else np.empty(0),
+                         connect="finite")
+
     def show_runs(
         self,
         runs: Sequence[RunResult],
@@ -373,4 +431,5 @@ class ArmCanvas(pg.PlotWidget):
         self.cancel_stroke()
         self.show_pending_references([])
         self.mark_violation(None)
+        self.show_check_segments()
         self.begin_run(self._show_links)

@@ -8,6 +8,7 @@ from PySide6.QtCore import QSettings, QSignalBlocker, Qt, Signal
 from PySide6.QtGui import QStandardItemModel
 from PySide6.QtWidgets import (
     QAbstractSpinBox,
+    QCheckBox,
     QComboBox,
     QDoubleSpinBox,
     QFormLayout,
@@ -25,6 +26,7 @@ from PySide6.QtWidgets import (
 
 from app.parameters import (
     CUSTOM_PRESET,
+    EDGE_MODES,
     FILE_PRESET,
     MODES,
     PLOT_MODES,
@@ -110,6 +112,15 @@ class ControlsPanel(QWidget):
         self.elbow_combo = _combo("elbowCombo", (("up", "Elbow up (q2 ≤ 0)"), ("down", "Elbow down (q2 ≥ 0)")),
                                   "Which of the two arm poses that reach the first point the run starts from")
         self.speed_combo = _combo("speedCombo", SPEEDS, "Playback speed of offline runs, relative to real time")
+        self.edge_combo = _combo("edgeCombo", EDGE_MODES,
+                                 "Live follow, when the cursor leaves the ring: stop the run with "
+                                 "POINT_NOT_REACHABLE_ERROR (the original), or let the arm follow the nearest "
+                                 "reachable point (damped least squares) and record the error it leaves")
+        self.retime_check = QCheckBox("Retime to vmax")
+        self.retime_check.setObjectName("retimeCheck")
+        self.retime_check.setToolTip("Draw, then simulate: replay the parts of a stroke drawn faster than vmax "
+                                     "more slowly, so the run follows the path instead of stopping with "
+                                     "MAX_SPEED_EXCEEDED_ERROR")
 
         self.preset_combo = QComboBox()
         self.preset_combo.setObjectName("presetCombo")
@@ -184,6 +195,8 @@ class ControlsPanel(QWidget):
         arm_form.addRow("gain K", self.gain_spin)
         arm_form.addRow("Solver", self.solver_combo)
         arm_form.addRow("Start pose", self.elbow_combo)
+        arm_form.addRow("At the edge", self.edge_combo)
+        arm_form.addRow(self.retime_check)
         layout.addWidget(arm_group)
 
         self.given_group = QGroupBox("Given signal")
@@ -222,8 +235,9 @@ class ControlsPanel(QWidget):
             spin.valueChanged.connect(self._signal_edited)
         for edit in (self.x_edit, self.y_edit):
             edit.textChanged.connect(self._signal_edited)
-        for combo in (self.plot_mode_combo, self.solver_combo, self.elbow_combo, self.speed_combo):
+        for combo in (self.plot_mode_combo, self.solver_combo, self.elbow_combo, self.speed_combo, self.edge_combo):
             combo.currentIndexChanged.connect(self._changed)
+        self.retime_check.toggled.connect(self._changed)
         self.mode_combo.currentIndexChanged.connect(self._mode_changed)
         self.preset_combo.currentIndexChanged.connect(self._preset_chosen)
 
@@ -245,6 +259,8 @@ class ControlsPanel(QWidget):
             solver=self.solver_combo.currentData(),
             elbow=self.elbow_combo.currentData(),
             speed=float(self.speed_combo.currentData()),
+            edge=self.edge_combo.currentData(),
+            retime=self.retime_check.isChecked(),
         )
 
     @property
@@ -272,6 +288,9 @@ class ControlsPanel(QWidget):
             _select_data(self.elbow_combo, parameters.elbow)
             speed_index = next((i for i, (value, _) in enumerate(SPEEDS) if value == parameters.speed), 1)
             self.speed_combo.setCurrentIndex(speed_index)
+            if not _select_data(self.edge_combo, parameters.edge):
+                _select_data(self.edge_combo, "stop")
+            self.retime_check.setChecked(bool(parameters.retime))
             if not _select_data(self.preset_combo, preset):
                 _select_data(self.preset_combo, CUSTOM_PRESET)
             del blockers
@@ -292,6 +311,7 @@ class ControlsPanel(QWidget):
                 h=preset.h, gain=current.gain, tmin=preset.tmin, tmax=preset.tmax,
                 x_expr=preset.x_expr, y_expr=preset.y_expr,
                 solver=current.solver, elbow=current.elbow, speed=current.speed,
+                edge=current.edge, retime=current.retime,
             ),
             preset=key,
         )
@@ -378,6 +398,9 @@ class ControlsPanel(QWidget):
                 _select_data(self.plot_mode_combo, "PLOT_WITH_LINKS")
         self.given_group.setVisible(mode == "OFFLINE_GIVEN")
         self.speed_combo.setEnabled(not live)
+        # Each applies to one mode only; greyed out elsewhere so nobody expects it to act.
+        self.edge_combo.setEnabled(live)
+        self.retime_check.setEnabled(mode == "OFFLINE_MANUAL")
         self.pause_button.setVisible(not live)
         self.hint_label.setText(MODE_HINTS.get(mode, ""))
         self._update_given_fields()
@@ -397,8 +420,10 @@ class ControlsPanel(QWidget):
         parameters = self.parameters()
         settings.beginGroup(SETTINGS_GROUP)
         for name in ("mode", "plot_mode", "l1", "l2", "vmax", "h", "gain", "tmin", "tmax",
-                     "x_expr", "y_expr", "solver", "elbow"):
+                     "x_expr", "y_expr", "solver", "elbow", "edge"):
             settings.setValue(name, getattr(parameters, name))
+        # As text: INI files read booleans back as the strings "true"/"false".
+        settings.setValue("retime", "true" if parameters.retime else "false")
         settings.setValue("speed_index", self.speed_combo.currentIndex())
         preset = self.preset_key
         settings.setValue("preset", CUSTOM_PRESET if preset == FILE_PRESET else preset)
@@ -418,8 +443,9 @@ class ControlsPanel(QWidget):
                 except (TypeError, ValueError):
                     value = getattr(defaults, name)
                 values[name] = value if math.isfinite(value) else getattr(defaults, name)
-            for name in ("mode", "plot_mode", "x_expr", "y_expr", "solver", "elbow"):
+            for name in ("mode", "plot_mode", "x_expr", "y_expr", "solver", "elbow", "edge"):
                 values[name] = str(settings.value(name, getattr(defaults, name)))
+            values["retime"] = str(settings.value("retime", "false")).lower() == "true"
             try:
                 speed_index = int(settings.value("speed_index", 1))
             except (TypeError, ValueError):
@@ -432,4 +458,6 @@ class ControlsPanel(QWidget):
             values["mode"] = defaults.mode
         if values["plot_mode"] not in dict(PLOT_MODES):
             values["plot_mode"] = defaults.plot_mode
+        if values["edge"] not in dict(EDGE_MODES):
+            values["edge"] = defaults.edge
         self.set_parameters(Parameters(**values), preset=preset)

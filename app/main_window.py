@@ -28,6 +28,10 @@ from app.canvas import ArmCanvas, Stroke
 from app.controls import ControlsPanel
 from app.messages import ErrorBanner, MessageCenter
 from app.parameters import FILE_PRESET, Parameters, Validation, validate
+from app.picture_export import PICTURE_FILTERS, choice_for, export_picture
+from app.progress import LongWork
+from app.readouts import CheckNote, ReadoutPanel
+from app.stroke_check import StrokeCheck, safe_check_stroke, segment_curve
 from app.plots import TimePlots
 from app.runner import (
     NO_PLOT_COMPUTE_BUDGET,
@@ -87,6 +91,10 @@ class MainWindow(QMainWindow):
         self.runs_model = RunsModel(self)
         self.runs_table = QTableView()
         self.runs_table.setObjectName("runsTable")
+        self.readouts = ReadoutPanel()
+        self.check_note = CheckNote(self.canvas)
+        self.long_work = LongWork(self.runner, self.statusBar(), self.stop, clock, self)
+        self._stroke_check_cache: dict[tuple, StrokeCheck | None] = {}
 
         self._validation = Validation()
         self._loaded_reference: Reference | None = None
@@ -101,6 +109,8 @@ class MainWindow(QMainWindow):
         self._running_reference: tuple | None = None
         self._live_job: LiveJob | None = None
         self._frames_since_status = 0
+        self._last_export_ok = False
+        self._close_after_export = False
 
         self._build_actions()
         self._build_layout()
@@ -133,6 +143,8 @@ class MainWindow(QMainWindow):
             "Ctrl+S")
         self.open_session_action = self._action(
             "openSessionAction", "Open session…", "Open a saved session: its parameters, strokes and runs", "Ctrl+O")
+        self.export_picture_action = self._action(
+            "exportPictureAction", "Export picture…", "Save the canvas and/or the time plots as PNG or SVG")
         self.quit_action = self._action("quitAction", "Quit", "Close twolink", "Ctrl+Q")
         self.run_action = self._action("runAction", "Run", "Simulate the reference", "F5")
         self.pause_action = self._action("pauseAction", "Pause", "Pause or resume the playback", "Space")
@@ -153,6 +165,7 @@ class MainWindow(QMainWindow):
         layout = QVBoxLayout(central)
         layout.setContentsMargins(4, 4, 4, 0)
         layout.addWidget(self.banner)
+        layout.addWidget(self.readouts)
         self.splitter = QSplitter(Qt.Orientation.Vertical)
         self.splitter.setObjectName("canvasSplitter")
         self.splitter.addWidget(self.canvas)
@@ -224,6 +237,7 @@ class MainWindow(QMainWindow):
         file_menu.addSeparator()
         file_menu.addAction(self.open_reference_action)
         file_menu.addAction(self.export_csv_action)
+        file_menu.addAction(self.export_picture_action)
         file_menu.addSeparator()
         file_menu.addAction(self.quit_action)
         simulation_menu = self.menuBar().addMenu("&Simulation")
@@ -238,6 +252,8 @@ class MainWindow(QMainWindow):
     def _connect(self) -> None:
         self.open_reference_action.triggered.connect(self.load_reference)
         self.export_csv_action.triggered.connect(self.export_results)
+        self.export_picture_action.triggered.connect(self.export_picture)
+        self.runner.frame_ready.connect(self._show_readout)
         self.save_session_action.triggered.connect(self.save_session)
         self.open_session_action.triggered.connect(self.open_session)
         self.rerun_all_action.triggered.connect(self.rerun_all)
@@ -332,25 +348,43 @@ class MainWindow(QMainWindow):
             self.canvas.mark_violation(None if violation is None else (violation.x, violation.y))
         elif mode == "OFFLINE_MANUAL":
             self.canvas.show_pending_references([(stroke.x, stroke.y) for stroke in self._pending_strokes])
-            self.canvas.mark_violations([(v.x, v.y) for v in self._stroke_violations() if v is not None])
+            checks = [check for check in self._stroke_checks() if check is not None]
+            self.canvas.mark_violations([(c.violation.x, c.violation.y) for c in checks if c.violation is not None])
+            self._show_checks(checks)
         else:
             self.canvas.show_pending_references([])
             self.canvas.mark_violation(None)
+        if mode != "OFFLINE_MANUAL":
+            self.canvas.show_check_segments()
+            self.check_note.set_note("")
 
-    def _stroke_violations(self) -> list[core.Violation | None]:
-        """Where each pending stroke, replayed at the speed drawn, would stop (``None``: it would not)."""
+    def _stroke_checks(self) -> list[StrokeCheck | None]:
+        """Each pending stroke checked as Run would replay it (``None``: the fields are invalid, or it cannot be run)."""
         parameters = self.parameters
         arm = self._validation.arm
         if arm is None or not self._validation.ok:
             return [None] * len(self._pending_strokes)
-        violations = []
+        settings = (arm.l1, arm.l2, parameters.vmax, parameters.h, parameters.retime)
+        cache = {}
         for stroke in self._pending_strokes:
-            try:
-                reference = Reference.from_stroke(stroke.t, stroke.x, stroke.y, parameters.h)
-                violations.append(reference.check(arm, parameters.vmax))
-            except SimulationError:
-                violations.append(None)
-        return violations
+            key = (id(stroke), *settings)
+            # Kept while the stroke and these settings are: other fields changing need no new check.
+            check = self._stroke_check_cache.get(key)
+            if key not in self._stroke_check_cache:
+                check = safe_check_stroke(stroke.t, stroke.x, stroke.y, arm, parameters.vmax, parameters.h,
+                                          parameters.retime)
+            cache[key] = check
+        self._stroke_check_cache = cache
+        return [cache[(id(stroke), *settings)] for stroke in self._pending_strokes]
+
+    def _show_checks(self, checks: list[StrokeCheck]) -> None:
+        """Colour the flagged parts of the pending strokes and say what they are in the check note."""
+        unreachable = [segment_curve(c.drawn, c.unreachable) for c in checks if c.unreachable.any()]
+        too_fast = [segment_curve(c.drawn, c.too_fast) for c in checks if c.too_fast.any() and not c.retimed]
+        retimed = [segment_curve(c.drawn, c.too_fast) for c in checks if c.too_fast.any() and c.retimed]
+        self.canvas.show_check_segments(unreachable, too_fast, retimed)
+        lines = [f"Stroke {number}: {check.note}" for number, check in enumerate(checks, start=1) if check.note]
+        self.check_note.set_note("\n".join(lines))
 
     def _update_state(self) -> None:
         running = self.runner.is_running
@@ -515,7 +549,6 @@ class MainWindow(QMainWindow):
             replay = replay.with_summary(result)
         self._batch_rows.append(self.runs_model.add_run(result, reference, replay))
 
-
     def stop(self) -> None:
         """Stop (Esc): end the run now, keeping its samples; strokes still queued are not simulated."""
         if not self.runner.is_running:
@@ -573,7 +606,7 @@ class MainWindow(QMainWindow):
             return
         try:
             job = LiveJob(LiveSimulator(arm, parameters.vmax, parameters.h, parameters.gain,
-                                        parameters.solver, parameters.elbow))
+                                        parameters.solver, parameters.elbow, edge=parameters.edge))
             job.begin(t, x, y)
         except SimulationError as error:
             self.canvas.cancel_stroke()
@@ -619,13 +652,12 @@ class MainWindow(QMainWindow):
         self._pending_strokes.append(stroke)
         self._show_pending()
         self._update_state()
-        violation = self._stroke_violations()[-1]
-        if violation is None:
+        check = self._stroke_checks()[-1]
+        if check is None or not check.note:
             self.messages.info(self._mode_hint())
         else:
             # Said before Run, as a note: the run itself is still allowed and will report the error.
-            self.messages.info(f"Stroke {len(self._pending_strokes)} will stop at t = {violation.t:.3g} s with "
-                               f"{violation.code}: {violation.message}")
+            self.messages.info(f"Stroke {len(self._pending_strokes)}: {check.note}")
 
     @property
     def pending_strokes(self) -> tuple[Stroke, ...]:
@@ -656,6 +688,7 @@ class MainWindow(QMainWindow):
         model.blockSignals(was_blocked)
         self.canvas.show_runs([])
         self.time_plots.show_run(None)
+        self.readouts.clear()
 
     def _show_selection(self, *_: object) -> None:
         if self.runner.is_running:
@@ -668,6 +701,7 @@ class MainWindow(QMainWindow):
         current = self.runs_table.selectionModel().currentIndex()
         focus = current.row() if current.isValid() and current.row() in rows else (rows[-1] if rows else None)
         self.time_plots.show_run(self.runs_model.record(focus).result if focus is not None else None)
+        self._show_readout_of(self.runs_model.record(focus).result if focus is not None else None)
         self._update_state()
 
     def delete_selected_runs(self) -> None:
@@ -715,16 +749,64 @@ class MainWindow(QMainWindow):
             return False
         results = self.runs_model.results(rows)
         try:
-            written = core.write_csv(path, results)
+            # Written in slices from the event loop: a long export shows progress and can be cancelled.
+            self.long_work.start_export(path, results, lambda written, error: self._exported(results, written, error))
         except SimulationError as error:
             self.messages.error(error)
             return False
-        self.settings.setValue("files/export_folder", str(Path(path).parent))
-        self.runs_model.mark_exported(rows)
+        return self.long_work.exporting or self._last_export_ok
+
+    def _exported(self, results: list[RunResult], written: Path | None, error: SimulationError | None) -> None:
+        self._last_export_ok = written is not None
+        if error is not None:
+            self.messages.error(error)
+            return
+        if written is None:
+            self.messages.info("Export cancelled: no file was written (an earlier file is unchanged).")
+            return
+        self.settings.setValue("files/export_folder", str(written.parent))
+        # By identity: rows may have been deleted while a long export was being written.
+        exported = {id(result) for result in results}
+        self.runs_model.mark_exported([row for row in range(self.runs_model.rowCount())
+                                       if id(self.runs_model.record(row).result) in exported])
         samples = sum(len(result) for result in results)
         self.messages.info(f"Exported {len(results)} run{'s' if len(results) > 1 else ''} "
                            f"({samples:,} rows) to {written}")
+        if self._close_after_export:
+            self._close_after_export = False
+            self.close()
+
+    def export_picture(self) -> bool:
+        """File → Export picture…: the canvas and/or the time plots as PNG or SVG; returns True when written."""
+        folder = Path(str(self.settings.value("files/picture_folder", str(Path.home()))))
+        path, selected = QFileDialog.getSaveFileName(self, "Export picture", str(folder / "twolink.png"),
+                                                     ";;".join(PICTURE_FILTERS))
+        if not path:
+            return False
+        target, what, picture_format = choice_for(path, selected)
+        try:
+            written = export_picture(target, what, picture_format, self.canvas, self.time_plots)
+        except SimulationError as error:
+            self.messages.error(error)
+            return False
+        self.settings.setValue("files/picture_folder", str(written.parent))
+        self.messages.info(f"Saved the picture to {written}")
         return True
+
+    # ============================================================= readouts
+    def _show_readout(self, samples) -> None:
+        if len(samples):
+            arm = self.canvas.arm
+            self.readouts.show_sample(arm, float(samples.t[-1]), float(samples.q1[-1]), float(samples.q2[-1]),
+                                      float(samples.dx[-1]), float(samples.dy[-1]))
+
+    def _show_readout_of(self, result: RunResult | None) -> None:
+        """The last sample of ``result`` (the run in focus), or nothing."""
+        if result is None or not len(result) or not (result.l1 > 0 and result.l2 > 0):
+            self.readouts.clear()
+            return
+        self.readouts.show_sample(core.Arm(result.l1, result.l2), float(result.t[-1]), float(result.q1[-1]),
+                                  float(result.q2[-1]), float(result.dx[-1]), float(result.dy[-1]))
 
     # ============================================================== sessions
     def session(self) -> session_io.Session:
@@ -845,6 +927,12 @@ class MainWindow(QMainWindow):
     def closeEvent(self, event: QCloseEvent) -> None:
         if self.runner.is_running:
             self.stop()
+        if self.long_work.exporting and not self._close_after_export:
+            # Closed by hand mid-export: drop the half-written file, then ask as usual.
+            self.long_work.cancel()
+        elif self.long_work.exporting:
+            event.ignore()
+            return
         unexported = self.runs_model.unexported_count()
         if unexported:
             answer = QMessageBox.question(
@@ -861,6 +949,11 @@ class MainWindow(QMainWindow):
             if answer == QMessageBox.StandardButton.Save:
                 self.runs_table.clearSelection()
                 if not self.export_results():
+                    event.ignore()
+                    return
+                if self.long_work.exporting:
+                    # A long export goes on from the event loop: the window closes once it is written.
+                    self._close_after_export = True
                     event.ignore()
                     return
         self.save_settings()

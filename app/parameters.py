@@ -23,6 +23,11 @@ PLOT_MODES: tuple[tuple[str, str], ...] = (
 SPEEDS: tuple[tuple[float, str], ...] = (
     (0.25, "0.25×"), (1.0, "1×"), (2.0, "2×"), (5.0, "5×"), (math.inf, "As fast as possible"),
 )
+# What a live run does when the cursor leaves the ring (core.LiveSimulator's edge=...).
+EDGE_MODES: tuple[tuple[str, str], ...] = (
+    ("stop", "Stop with an error"),
+    ("follow", "Follow the edge"),
+)
 # Beyond this many samples a run would need gigabytes; the field says so instead.
 MAX_SAMPLES = 2_000_000
 
@@ -74,6 +79,10 @@ class Parameters:
     solver: str = "rk4"
     elbow: str = "up"
     speed: float = 1.0
+    edge: str = "stop"
+    """Live follow at the ring's edge: "stop" (the original) or "follow" (damped least squares)."""
+    retime: bool = False
+    """Drawn strokes faster than vmax are replayed slower instead of failing."""
 
 
 @dataclass

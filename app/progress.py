@@ -1,0 +1,216 @@
+"""Long work with a progress bar and Cancel: offline runs computed at once, and results CSV written in slices from the event loop."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Callable, Sequence
+
+from PySide6.QtCore import QObject, QTimer, Signal
+from PySide6.QtWidgets import QHBoxLayout, QProgressBar, QStatusBar, QToolButton, QWidget
+
+from app.runner import Clock, PlaybackJob, Runner, Samples
+from core import CsvWriter, RunResult, SimulationError
+
+# Work that has gone on this long (clock seconds) gets a progress bar; shorter work just happens.
+SHOW_AFTER = 0.5
+# Each slice of an export writes this many rows, then checks the budget.
+EXPORT_ROWS_PER_CHUNK = 20_000
+# An export writes for at most this long per event-loop turn, so the window keeps painting and Cancel works.
+EXPORT_SLICE_SECONDS = 0.030
+# Export() writes this long synchronously first: small exports are done before it returns.
+EXPORT_FIRST_SLICE_SECONDS = 0.25
+PROGRESS_STEPS = 1000
+
+
+class ProgressIndicator(QWidget):
+    """A status-bar progress bar with a Cancel button; hidden when nothing long is going on."""
+
+    cancel_requested = Signal()
+
+    def __init__(self, parent: QWidget | None = None) -> None:
+        super().__init__(parent)
+        self.setObjectName("progressIndicator")
+        layout = QHBoxLayout(self)
+        layout.setContentsMargins(0, 0, 0, 0)
+        self.bar = QProgressBar()
+        self.bar.setObjectName("progressBar")
+        self.bar.setRange(0, PROGRESS_STEPS)
+        self.bar.setFixedWidth(220)
+        self.bar.setTextVisible(True)
+        self.cancel_button = QToolButton()
+        self.cancel_button.setObjectName("progressCancelButton")
+        self.cancel_button.setText("Cancel")
+        self.cancel_button.setToolTip("Stop this work: a run keeps what was computed, an export writes nothing")
+        self.cancel_button.clicked.connect(self.cancel_requested)
+        layout.addWidget(self.bar)
+        layout.addWidget(self.cancel_button)
+        self.hide()
+
+    def show_progress(self, label: str, fraction: float) -> None:
+        """Show ``fraction`` (0..1) done, with ``label`` on the bar."""
+        value = int(round(PROGRESS_STEPS * min(max(fraction, 0.0), 1.0)))
+        if self.bar.value() != value:
+            self.bar.setValue(value)
+        self.bar.setFormat(f"{label} %p%")
+        if not self.isVisible():
+            self.show()
+
+
+class CsvExport(QObject):
+    """Writes runs with :class:`core.CsvWriter` a slice at a time from a zero-interval QTimer.
+
+    ``ended`` carries ``(path, error)``: the written path, or ``None`` when cancelled or
+    failed (``error`` is the SimulationError, or ``None`` for a cancel). An earlier file
+    at the target is replaced only by a complete one.
+    """
+
+    progressed = Signal(float)
+    ended = Signal(object, object)
+
+    def __init__(self, path: str | Path, runs: Sequence[RunResult], clock: Clock,
+                 parent: QObject | None = None) -> None:
+        super().__init__(parent)
+        self.path = Path(path)
+        self._runs = list(runs)
+        self._clock = clock
+        self.total_rows = sum(len(run) for run in self._runs)
+        self._writer: CsvWriter | None = None
+        self._run_index = 0
+        self._row_index = 0
+        self.started_at = math.nan
+        self.done = False
+        self._timer = QTimer(self)
+        self._timer.setObjectName("exportTimer")
+        self._timer.setInterval(0)
+        self._timer.timeout.connect(self.step)
+
+    @property
+    def fraction(self) -> float:
+        """Share of the rows written so far."""
+        if self._writer is None or not self.total_rows:
+            return 1.0 if self.done else 0.0
+        return self._writer.rows_written / self.total_rows
+
+    def start(self) -> None:
+        """Open the temporary file and write a first slice; raises FILE_ERROR. Continues from the event loop if not done."""
+        self.started_at = self._clock()
+        self._writer = CsvWriter(self.path)
+        self._write_for(EXPORT_FIRST_SLICE_SECONDS)
+        if not self.done:
+            self._timer.start()
+
+    def step(self) -> None:
+        """One slice of writing (the timer calls this; tests may too)."""
+        if not self.done:
+            self._write_for(EXPORT_SLICE_SECONDS)
+
+    def cancel(self) -> None:
+        """Stop writing and remove the temporary file; the target is left as it was."""
+        if self.done:
+            return
+        if self._writer is not None:
+            self._writer.abort()
+        self._finish(None, None)
+
+    def _write_for(self, seconds: float) -> None:
+        writer = self._writer
+        assert writer is not None
+        deadline = self._clock() + seconds
+        try:
+            while self._run_index < len(self._runs):
+                table = self._runs[self._run_index].columns()
+                if self._row_index < len(table):
+                    stop = self._row_index + EXPORT_ROWS_PER_CHUNK
+                    writer.write_rows(self._run_index + 1, table[self._row_index:stop])
+                    self._row_index = stop
+                if self._row_index >= len(table):
+                    self._run_index += 1
+                    self._row_index = 0
+                if self._clock() >= deadline:
+                    self.progressed.emit(self.fraction)
+                    return
+            written = writer.commit()
+        except SimulationError as error:
+            self._finish(None, error)
+            return
+        self._finish(written, None)
+
+    def _finish(self, path: Path | None, error: SimulationError | None) -> None:
+        self.done = True
+        self._timer.stop()
+        self.ended.emit(path, error)
+
+
+class LongWork(QObject):
+    """Shows progress for offline runs computed as fast as possible and for long exports, and cancels them.
+
+    ``stop_run`` is the window's Stop (a cancelled run keeps its samples, status
+    "stopped"); progress appears once work has gone on for :data:`SHOW_AFTER` seconds.
+    """
+
+    def __init__(self, runner: Runner, status_bar: QStatusBar, stop_run: Callable[[], None], clock: Clock,
+                 parent: QObject | None = None) -> None:
+        super().__init__(parent)
+        self._runner = runner
+        self._stop_run = stop_run
+        self._clock = clock
+        self.indicator = ProgressIndicator()
+        status_bar.addPermanentWidget(self.indicator)
+        self.indicator.cancel_requested.connect(self.cancel)
+        self.export: CsvExport | None = None
+        runner.frame_ready.connect(self._on_frame)
+        runner.run_ended.connect(self._on_run_ended)
+
+    @property
+    def exporting(self) -> bool:
+        """True while an export is being written."""
+        return self.export is not None and not self.export.done
+
+    def _on_frame(self, samples: Samples) -> None:
+        job = self._runner.job
+        if not isinstance(job, PlaybackJob) or not math.isinf(job.speed) or self.exporting:
+            return
+        if self._clock() - self._runner.statistics.started_at < SHOW_AFTER:
+            return
+        simulator = job.simulator
+        self.indicator.show_progress("Computing", len(simulator) / max(1, len(simulator.reference)))
+
+    def _on_run_ended(self, *_: object) -> None:
+        if not self.exporting:
+            self.indicator.hide()
+
+    def start_export(self, path: str | Path, runs: Sequence[RunResult],
+                     on_end: Callable[[Path | None, SimulationError | None], None]) -> CsvExport:
+        """Write ``runs`` to ``path`` in slices; ``on_end(path or None, error or None)`` is called once. Raises FILE_ERROR at once."""
+        export = CsvExport(path, runs, self._clock, self)
+        self.export = export
+        export.progressed.connect(self._export_progressed)
+
+        def ended(written: Path | None, error: SimulationError | None) -> None:
+            self.indicator.hide()
+            export.deleteLater()
+            on_end(written, error)
+
+        export.ended.connect(ended)
+        try:
+            export.start()
+        except SimulationError:
+            self.export = None
+            export.deleteLater()
+            raise
+        return export
+
+    def _export_progressed(self, fraction: float) -> None:
+        export = self.export
+        if export is not None and self._clock() - export.started_at >= SHOW_AFTER:
+            self.indicator.show_progress("Exporting", fraction)
+
+    def cancel(self) -> None:
+        """Cancel: the export (leaving any earlier file), or the run computed at once (keeping its samples)."""
+        if self.exporting:
+            assert self.export is not None
+            self.export.cancel()
+        elif self._runner.is_running:
+            self._stop_run()
+        self.indicator.hide()

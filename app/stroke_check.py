@@ -1,0 +1,121 @@
+"""Check before run: which parts of a drawn stroke leave the ring or exceed vmax, and a note saying where and by how much (no Qt)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from core import Arm, Reference, SimulationError, Violation
+
+
+@dataclass(frozen=True)
+class StrokeCheck:
+    """A stroke as Run would replay it, and where it breaks the arm's rules.
+
+    ``reference`` is what Run simulates (retimed when asked). The masks are over the
+    samples of ``drawn``, the stroke at the speed it was drawn: ``unreachable`` where a
+    sample is outside the ring, ``too_fast`` where the segment to the next sample
+    exceeds vmax on either axis (with retiming on, these are the parts that will be
+    slowed down, and ``retimed`` is True). ``violation`` is where the run would stop.
+    """
+
+    drawn: Reference
+    reference: Reference
+    unreachable: np.ndarray
+    too_fast: np.ndarray
+    retimed: bool
+    violation: Violation | None
+    note: str
+
+    @property
+    def ok(self) -> bool:
+        """True when the run will follow the whole stroke."""
+        return self.violation is None
+
+
+def _runs_of(mask: np.ndarray) -> list[tuple[int, int]]:
+    """``(first, last)`` sample indices of each stretch of True in ``mask``."""
+    padded = np.concatenate(([False], mask, [False])).astype(np.int8)
+    edges = np.flatnonzero(np.diff(padded))
+    return [(int(a), int(b) - 1) for a, b in zip(edges[::2], edges[1::2])]
+
+
+def _segments(mask: np.ndarray) -> np.ndarray:
+    """Samples to draw for the segments starting at the True samples (each reaches its next sample)."""
+    shown = mask.copy()
+    shown[1:] |= mask[:-1]
+    return shown
+
+
+def segment_curve(reference: Reference, mask: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The flagged segments of ``reference`` as one curve broken by NaN (for ``connect='finite'``)."""
+    if not mask.any():
+        return np.empty(0), np.empty(0)
+    shown = _segments(mask)
+    return np.where(shown, reference.x, np.nan), np.where(shown, reference.y, np.nan)
+
+
+def _speed_note(drawn: Reference, too_fast: np.ndarray, vmax: float) -> str:
+    stretches = _runs_of(too_fast)
+    speed = np.maximum(np.abs(drawn.vx), np.abs(drawn.vy))
+    first, last = stretches[0]
+    # The segment from sample `last` ends at the next sample's time.
+    end = min(last + 1, len(drawn) - 1)
+    peak = float(np.max(speed[too_fast]))
+    text = (f"too fast {drawn.t[first]:.2f} s–{drawn.t[end]:.2f} s at up to {peak:.3g} m/s "
+            f"over vmax {vmax:g} m/s")
+    if len(stretches) > 1:
+        text += f" (and {len(stretches) - 1} more stretch{'es' if len(stretches) > 2 else ''})"
+    return text
+
+
+def _ring_note(drawn: Reference, unreachable: np.ndarray, arm: Arm, with_time: bool) -> str:
+    r = np.hypot(drawn.x, drawn.y)
+    # How far outside the ring each sample is: beyond the outer circle, or inside the inner one.
+    outside = np.maximum(r - arm.outer_radius, arm.inner_radius - r)
+    outside = np.where(unreachable, outside, -math.inf)
+    k = int(np.argmax(outside))
+    # Rounded before formatting so a coordinate a hair under zero does not read "-0.00".
+    x, y = round(float(drawn.x[k]), 2) + 0.0, round(float(drawn.y[k]), 2) + 0.0
+    text = f"leaves the ring by {max(float(outside[k]), 0.0):.2f} m at ({x:.2f}, {y:.2f})"
+    # A retimed stroke reaches that point later than it was drawn: the place says enough.
+    return text + f", t = {drawn.t[k]:.2f} s" if with_time else text
+
+
+def check_stroke(
+    t: np.ndarray, x: np.ndarray, y: np.ndarray, arm: Arm, vmax: float, h: float, retime: bool = False
+) -> StrokeCheck:
+    """Check a stroke drawn at times ``t`` as Run would replay it; raises SimulationError for a stroke that cannot be a reference."""
+    drawn = Reference.from_stroke(t, x, y, h)
+    reference = Reference.from_stroke(t, x, y, h, retime_vmax=vmax) if retime else drawn
+    unreachable = drawn.unreachable_mask(arm)
+    # The last sample repeats the previous speed (forward difference); it is no segment of its own.
+    too_fast = drawn.too_fast_mask(vmax).copy()
+    too_fast[-1] = False
+    violation = reference.check(arm, vmax)
+    parts = []
+    if too_fast.any():
+        speed_note = _speed_note(drawn, too_fast, vmax)
+        if retime:
+            parts.append(f"will be retimed: {reference.tmax:.3g} s instead of {drawn.tmax:.3g} s "
+                         f"(drawn {speed_note})")
+        else:
+            parts.append(speed_note)
+    if unreachable.any():
+        parts.append(_ring_note(drawn, unreachable, arm, with_time=reference is drawn))
+    note = "; ".join(parts)
+    if violation is not None:
+        note += f" — Run will stop at t = {violation.t:.2f} s with {violation.code}"
+    return StrokeCheck(drawn, reference, unreachable, too_fast, retime, violation, note)
+
+
+def safe_check_stroke(
+    t: np.ndarray, x: np.ndarray, y: np.ndarray, arm: Arm, vmax: float, h: float, retime: bool = False
+) -> StrokeCheck | None:
+    """:func:`check_stroke`, or ``None`` when the stroke cannot be made into a reference (Run reports why)."""
+    try:
+        return check_stroke(t, x, y, arm, vmax, h, retime)
+    except SimulationError:
+        return None
