@@ -62,8 +62,8 @@ def stopped_given_run(window, clock) -> None:
 def drawn_run(window, clock, retime: bool = False) -> None:
     choose(window.controls.mode_combo, "OFFLINE_MANUAL")
     choose(window.controls.speed_combo, math.inf)
-    if retime:
-        window.controls.retime_check.setChecked(True)
+    window.controls.vmax_spin.setValue(1.0)  # the stroke goes at 4 m/s: too fast unless retimed
+    window.controls.retime_check.setChecked(retime)
     canvas = window.canvas
     angles = np.linspace(0.0, 1.2, 13)
     press(canvas, 1.2, 0.0)
@@ -126,14 +126,15 @@ def test_save_then_open_in_a_fresh_window_restores_identical_runs(make_window, t
     given_run(window)
     stopped_given_run(window, clock)
     drawn_run(window, clock)
-    drawn_run(window, clock, retime=hasattr(window.controls, "retime_check"))
+    drawn_run(window, clock, retime=True)
     live_run(window, clock)
     draw_pending_stroke(window, clock)
     window.controls.gain_spin.setValue(12.5)
     original = runs_of(window)
     assert [run.mode for run in original] == ["OFFLINE_GIVEN", "OFFLINE_GIVEN", "OFFLINE_MANUAL", "OFFLINE_MANUAL",
                                               "ONLINE"]
-    assert [run.status for run in original] == ["ok", "stopped", "ok", "ok", "ok"]
+    assert [run.status for run in original] == ["ok", "stopped", "MAX_SPEED_EXCEEDED_ERROR", "ok", "ok"]
+    assert original[3].duration > 2 * original[2].duration  # the retimed stroke was replayed slower
     assert len(original[4]) > 100 and original[4].max_error > 0.3  # the live run really fell behind
     assert window.runs_model.unexported_count() == 5
 
