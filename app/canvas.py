@@ -9,7 +9,7 @@ from typing import Callable, Sequence
 import numpy as np
 from PySide6.QtCore import QPoint, QPointF, Qt, Signal
 from PySide6.QtGui import QBrush, QColor, QMouseEvent, QPainterPath, QPen
-from PySide6.QtWidgets import QGraphicsPathItem, QGraphicsView, QWidget
+from PySide6.QtWidgets import QGraphicsItem, QGraphicsPathItem, QGraphicsView, QWidget
 import pyqtgraph as pg
 
 from app.decimation import DecimatedSeries, GrowingColumns
@@ -141,6 +141,9 @@ class ArmCanvas(pg.PlotWidget):
             band.setPen(QPen(Qt.PenStyle.NoPen))
             band.setBrush(QBrush(fill))
             band.setZValue(-19 + 0.1 * level)
+            # Drawn from a cached pixmap: the view never pans or zooms, and every frame repaints the
+            # region under the moving arm, where a translucent ring fill would otherwise be redone.
+            band.setCacheMode(QGraphicsItem.CacheMode.DeviceCoordinateCache)
             band.setToolTip(f"Near the ring's edges the arm is close to singular (|sin q2| < {conditioning:g}): "
                             "small moves of the tip need large joint speeds")
             plot.addItem(band)

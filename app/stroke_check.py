@@ -60,10 +60,11 @@ def segment_curve(reference: Reference, mask: np.ndarray) -> tuple[np.ndarray, n
 def _speed_note(drawn: Reference, too_fast: np.ndarray, vmax: float) -> str:
     stretches = _runs_of(too_fast)
     speed = np.maximum(np.abs(drawn.vx), np.abs(drawn.vy))
-    first, last = stretches[0]
+    # The longest stretch says most: a mouse's one-pixel jitter can make a stretch of one sample.
+    first, last = max(stretches, key=lambda stretch: stretch[1] - stretch[0])
     # The segment from sample `last` ends at the next sample's time.
     end = min(last + 1, len(drawn) - 1)
-    peak = float(np.max(speed[too_fast]))
+    peak = float(np.max(speed[first:last + 1]))
     text = (f"too fast {drawn.t[first]:.2f} s–{drawn.t[end]:.2f} s at up to {peak:.3g} m/s "
             f"over vmax {vmax:g} m/s")
     if len(stretches) > 1:
