@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import os
 import sys
-from types import TracebackType
 from typing import TYPE_CHECKING, Any, Sequence
 
 # pyqtgraph must bind to PySide6 whatever else is installed.
@@ -15,6 +14,7 @@ from PySide6.QtWidgets import QApplication  # noqa: E402
 
 import core  # noqa: E402
 from app.main_window import MainWindow  # noqa: E402
+from app.messages import show_exceptions_in  # noqa: E402
 
 if TYPE_CHECKING:
     from app.api import SimulationDescription
@@ -38,17 +38,7 @@ def create_application(arguments: Sequence[str] = ()) -> QApplication:
 def create_main_window(settings: QSettings | None = None) -> MainWindow:
     """The main window, with every unhandled exception shown as a message instead of a traceback."""
     window = MainWindow(settings=settings)
-    previous_hook = sys.excepthook
-
-    def show_instead_of_traceback(
-        exception_type: type[BaseException], exception: BaseException, trace: TracebackType | None
-    ) -> None:
-        if issubclass(exception_type, KeyboardInterrupt):
-            previous_hook(exception_type, exception, trace)
-            return
-        window.messages.unexpected(exception.with_traceback(trace))
-
-    sys.excepthook = show_instead_of_traceback
+    show_exceptions_in(window.messages)
     return window
 
 

@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+import sys
 import traceback
+from types import TracebackType
+from typing import Callable
 
 from PySide6.QtCore import QObject, Qt, Signal
 from PySide6.QtWidgets import QFrame, QHBoxLayout, QLabel, QStatusBar, QToolButton, QWidget
@@ -94,3 +97,26 @@ class MessageCenter(QObject):
         self._status_bar.showMessage(f"{code}: {message}")
         self._banner.show_error(code, message)
         self.error_reported.emit(code, message)
+
+
+ExceptionHook = Callable[[type[BaseException], BaseException, "TracebackType | None"], object]
+
+
+def show_exceptions_in(messages: MessageCenter) -> ExceptionHook:
+    """Route unhandled exceptions to ``messages`` instead of a traceback; returns the hook it replaced.
+
+    Qt swallows exceptions raised in slots after printing them, so without this a bug would
+    show the user nothing but a console traceback (or nothing at all).
+    """
+    previous_hook = sys.excepthook
+
+    def show_instead_of_traceback(
+        exception_type: type[BaseException], exception: BaseException, trace: TracebackType | None
+    ) -> None:
+        if issubclass(exception_type, KeyboardInterrupt):
+            previous_hook(exception_type, exception, trace)
+            return
+        messages.unexpected(exception.with_traceback(trace))
+
+    sys.excepthook = show_instead_of_traceback
+    return previous_hook

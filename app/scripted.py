@@ -7,7 +7,6 @@ import tempfile
 import time
 from dataclasses import fields, replace
 from pathlib import Path
-from types import TracebackType
 
 from PySide6.QtCore import QEvent, QEventLoop, QSettings, Signal
 from PySide6.QtGui import QCloseEvent
@@ -15,6 +14,7 @@ from PySide6.QtWidgets import QApplication
 
 from app.api import SimulationDescription
 from app.main_window import MainWindow
+from app.messages import show_exceptions_in
 from app.parameters import Parameters
 from app.runner import STATUS_STOPPED, Clock
 from core import Reference, RunResult, SimulationError
@@ -150,19 +150,9 @@ def run_scripted(
 
 
 def _run_window(window: ScriptedWindow, description: SimulationDescription) -> list[RunResult]:
-    previous_hook = sys.excepthook
     window.setWindowTitle(f"{window.windowTitle()} — {description.mode} from a script")
     window.controls.set_parameters(preset_parameters(description))
-
-    def show_instead_of_traceback(
-        exception_type: type[BaseException], exception: BaseException, trace: TracebackType | None
-    ) -> None:
-        if issubclass(exception_type, KeyboardInterrupt):
-            previous_hook(exception_type, exception, trace)
-            return
-        window.messages.unexpected(exception.with_traceback(trace))
-
-    sys.excepthook = show_instead_of_traceback
+    show_exceptions_in(window.messages)  # run_scripted puts the caller's hook back
     loop = QEventLoop()
     window.closed.connect(loop.quit)
     given = _GivenRuns(window, list(description.references())) if description.mode == "OFFLINE_GIVEN" else None

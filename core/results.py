@@ -4,14 +4,13 @@ from __future__ import annotations
 
 import csv
 import math
-import os
-import tempfile
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Iterable
 
 import numpy as np
 
+from core.atomic import AtomicTextFile
 from core.errors import FileError, FileFormatError
 
 COLUMNS: tuple[str, ...] = ("t", "q1", "q2", "x", "y", "dx", "dy")
@@ -149,31 +148,19 @@ class CsvWriter:
     """
 
     def __init__(self, path: str | Path) -> None:
-        self.path = Path(path)
+        self._file = AtomicTextFile(path)
+        self.path = self._file.path
         self.rows_written = 0
-        folder = self.path.parent if str(self.path.parent) else Path(".")
-        if not folder.is_dir():
-            problem = "is not a folder" if folder.exists() else "does not exist"
-            raise FileError(f"Cannot save to {str(self.path)!r}: {str(folder)!r} {problem}.")
-        try:
-            descriptor, self._temporary = tempfile.mkstemp(prefix=f".{self.path.name}.", suffix=".tmp", dir=folder)
-        except OSError as exc:
-            raise FileError(f"Cannot save to {str(self.path)!r}: {exc.strerror or exc}.") from None
-        self._handle = None
-        try:
-            self._handle = os.fdopen(descriptor, "w", encoding="utf-8", newline="")
-            self._handle.write(",".join(CSV_HEADER) + "\n")
-        except OSError as exc:
-            self._fail(exc)
+        self._file.write(",".join(CSV_HEADER) + "\n")
 
     @property
     def open(self) -> bool:
         """True until :meth:`commit` or :meth:`abort`."""
-        return self._handle is not None
+        return self._file.open
 
     def write_rows(self, run_number: int, table: np.ndarray) -> None:
         """Append ``table`` (an ``(n, 7)`` array in :data:`COLUMNS` order) as rows of run ``run_number``."""
-        if self._handle is None:
+        if not self._file.open:
             raise ValueError("This CSV writer is closed.")
         # %r is repr(): the shortest text that reads back to the identical float.
         row_format = f"{int(run_number)}," + ",".join(["%r"] * len(COLUMNS)) + "\n"
@@ -185,68 +172,21 @@ class CsvWriter:
                 values = table[start:start + _CSV_BLOCK_ROWS].ravel().tolist()
                 rows = len(values) // len(COLUMNS)
                 template = block_format if rows == _CSV_BLOCK_ROWS else row_format * rows
-                self._handle.write(template % tuple(values))
+                self._file.write(template % tuple(values))
                 self.rows_written += rows
-        except OSError as exc:
-            self._fail(exc)
         except BaseException:
-            self.abort()
+            self._file.abort()
             raise
 
     def commit(self) -> Path:
         """Finish the file and put it at ``path`` (keeping an old file's permissions); returns ``path``."""
-        if self._handle is None:
+        if not self._file.open:
             raise ValueError("This CSV writer is closed.")
-        handle, self._handle = self._handle, None
-        try:
-            handle.flush()
-            os.fsync(handle.fileno())
-            handle.close()
-            if self.path.exists():
-                try:
-                    os.chmod(self._temporary, self.path.stat().st_mode & 0o7777)
-                except OSError:
-                    pass
-            else:
-                os.chmod(self._temporary, 0o666 & ~_umask())
-            os.replace(self._temporary, self.path)
-        except OSError as exc:
-            self._handle = handle
-            self._fail(exc)
-        except BaseException:
-            self._handle = handle
-            self.abort()
-            raise
-        return self.path
+        return self._file.commit()
 
     def abort(self) -> None:
         """Drop what was written; any earlier file at ``path`` stays as it was. Safe to call twice."""
-        handle, self._handle = self._handle, None
-        if handle is not None:
-            try:
-                handle.close()
-            except OSError:
-                pass
-            _remove_quietly(self._temporary)
-
-    def _fail(self, exc: OSError):
-        self.abort()
-        raise FileError(
-            f"Cannot save to {str(self.path)!r}: {exc.strerror or exc}. Nothing was overwritten."
-        ) from None
-
-
-def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
-
-
-def _remove_quietly(path: str) -> None:
-    try:
-        os.unlink(path)
-    except OSError:
-        pass
+        self._file.abort()
 
 
 def read_csv(path: str | Path) -> list[RunResult]:

@@ -4,8 +4,6 @@ from __future__ import annotations
 
 import json
 import math
-import os
-import tempfile
 from contextlib import contextmanager
 from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
@@ -15,6 +13,7 @@ from typing import Any, ClassVar, Iterator, Mapping, Sequence, Union
 import numpy as np
 
 from core.arm import ELBOWS, Arm
+from core.atomic import AtomicTextFile
 from core.errors import (
     ERROR_CLASSES,
     ArgError,
@@ -864,44 +863,9 @@ def save_session(path: str | Path, session: Session) -> Path:
     if not isinstance(session, Session):
         raise ArgError(f"save_session needs a Session, got {_describe(session)}.")
     text = session_to_json(session)
-    path = Path(path)
-    folder = path.parent if str(path.parent) else Path(".")
-    if not folder.is_dir():
-        raise FileError(f"Cannot save the session to {str(path)!r}: the folder {str(folder)!r} does not exist.")
-    try:
-        descriptor, temporary = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=folder)
-    except OSError as error:
-        raise FileError(f"Cannot save the session to {str(path)!r}: {error.strerror or error}.") from None
-    try:
-        with os.fdopen(descriptor, "w", encoding="utf-8", newline="\n") as handle:
-            handle.write(text)
-            handle.flush()
-            os.fsync(handle.fileno())
-        # mkstemp creates the file private (0600); give it the mode the file had, or the usual one.
-        if path.exists():
-            mode = path.stat().st_mode & 0o7777
-        else:
-            mask = os.umask(0)
-            os.umask(mask)
-            mode = 0o666 & ~mask
-        os.chmod(temporary, mode)
-        os.replace(temporary, path)
-    except OSError as error:
-        _remove_quietly(temporary)
-        raise FileError(
-            f"Cannot save the session to {str(path)!r}: {error.strerror or error}. Nothing was overwritten."
-        ) from None
-    except BaseException:
-        _remove_quietly(temporary)
-        raise
-    return path
-
-
-def _remove_quietly(path: str) -> None:
-    try:
-        os.unlink(path)
-    except OSError:
-        pass
+    file = AtomicTextFile(path, what="the session", newline="\n")
+    file.write(text)
+    return file.commit()
 
 
 def load_session(path: str | Path) -> Session:

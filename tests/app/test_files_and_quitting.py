@@ -12,7 +12,7 @@ import pytest
 from PySide6.QtWidgets import QFileDialog, QMessageBox
 
 import core
-import core.results
+import core.atomic
 from app import gui
 
 
@@ -39,7 +39,7 @@ def test_a_failed_export_is_shown_and_leaves_the_earlier_file_intact(window, qtb
     def disk_full(descriptor):
         raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
 
-    monkeypatch.setattr(core.results.os, "fsync", disk_full)
+    monkeypatch.setattr(core.atomic.os, "fsync", disk_full)
     save_to(monkeypatch, target)
     with qtbot.waitSignal(window.messages.error_reported) as reported:
         assert window.export_results() is False

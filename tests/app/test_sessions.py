@@ -12,6 +12,7 @@ import pytest
 from PySide6.QtCore import QSettings
 from PySide6.QtWidgets import QFileDialog, QMessageBox
 
+import core.atomic
 import core.session
 from app import session_io
 from core import COLUMNS
@@ -316,7 +317,7 @@ def test_a_failed_save_shows_file_error_and_keeps_the_old_file(make_window, qtbo
     def disk_full(descriptor):
         raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
 
-    monkeypatch.setattr(core.session.os, "fsync", disk_full)
+    monkeypatch.setattr(core.atomic.os, "fsync", disk_full)
     save_to(monkeypatch, target)
     with qtbot.waitSignal(window.messages.error_reported) as reported:
         window.save_session_action.trigger()

@@ -4,10 +4,14 @@ from __future__ import annotations
 
 import doctest
 import importlib
+import pkgutil
 
 import pytest
 
-MODULES = ["core.arm", "core.expression", "core.reference", "core.results", "core.simulator", "core.errors"]
+import core
+
+# Every module of the core, so a new one's examples are run without editing this list.
+MODULES = sorted(f"core.{info.name}" for info in pkgutil.iter_modules(core.__path__))
 
 
 @pytest.mark.parametrize("name", MODULES)
