@@ -21,7 +21,7 @@ from core import Arm, LiveSimulator, Reference, RunResult, simulate, write_csv  
 TMIN, TMAX, H = 0.0, 6.0, 0.001
 X_EXPR, Y_EXPR = "0.7*cos(10*t)", "0.7*sin(10*t) + 0.01"
 VMAX, L1, L2, GAIN = 100.0, 1.0, 0.8, 10.0
-REPEATS = 15
+REPEATS = 31
 # A long live run: 20 s of cursor at 60 Hz, simulated at h = 1e-5 (2,000,001 samples).
 LIVE_H, LIVE_SECONDS, FRAME = 1e-5, 20.0, 1.0 / 60.0
 CSV_ROWS, CSV_REPEATS = 1_000_000, 3

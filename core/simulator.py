@@ -126,6 +126,7 @@ def _integrate_into(
 ) -> tuple[list[float], list[float], bool]:
     """The loops of :func:`integrate`, appending to ``q1_out`` and ``q2_out`` as they go."""
     l1, l2 = arm.l1, arm.l2
+    minus_l1, minus_l2 = -l1, -l2  # negated once here, not twice per step
     tolerance = SINGULAR_TOLERANCE * l1 * l2
     sin, cos = math.sin, math.cos
     add1, add2 = q1_out.append, q2_out.append
@@ -137,8 +138,8 @@ def _integrate_into(
             s12 = sin(q12)
             c12 = cos(q12)
             # J = [[j00, j01], [j10, j11]]; the tip is (j10, -j00).
-            j01 = -l2 * s12
-            j00 = -l1 * sin(q1) + j01
+            j01 = minus_l2 * s12
+            j00 = minus_l1 * sin(q1) + j01
             j11 = l2 * c12
             j10 = l1 * cos(q1) + j11
             det = j00 * j11 - j01 * j10  # = l1 l2 sin q2; singular poses are caught by integrate()
@@ -156,8 +157,8 @@ def _integrate_into(
         a12 = a1 + a2
         s12 = sin(a12)
         c12 = cos(a12)
-        j01 = -l2 * s12
-        j00 = -l1 * s1 + j01
+        j01 = minus_l2 * s12
+        j00 = minus_l1 * s1 + j01
         j11 = l2 * c12
         j10 = l1 * cos(a1) + j11
         det = j00 * j11 - j01 * j10
