@@ -109,6 +109,8 @@ def check_stroke(
     note = "; ".join(parts)
     if violation is not None:
         note += f" — Run will stop at t = {violation.t:.2f} s with {violation.code}"
+        if violation.code == "MAX_SPEED_EXCEEDED_ERROR" and not retime:
+            note += " (tick Retime to vmax to replay it slower)"
     return StrokeCheck(drawn, reference, unreachable, too_fast, retime, violation, note)
 
 

@@ -52,6 +52,7 @@ def test_a_too_fast_part_is_coloured_and_the_note_says_when_and_how_fast(draw_wi
     assert float(match.group(2)) == pytest.approx(0.28, abs=0.011)
     assert float(match.group(3)) == pytest.approx(5.0, rel=0.1)
     assert "MAX_SPEED_EXCEEDED_ERROR" in note
+    assert "tick Retime to vmax" in note  # the note says how to get past it
     assert "Stroke 1:" in window.statusBar().currentMessage()
 
 
