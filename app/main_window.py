@@ -26,6 +26,7 @@ import core
 from app import session_io
 from app.canvas import ArmCanvas, Stroke
 from app.controls import ControlsPanel
+from app.frames_export import FRAMES_PER_SECOND, FramesExport
 from app.messages import ErrorBanner, MessageCenter
 from app.parameters import FILE_PRESET, Parameters, Validation, validate
 from app.picture_export import PICTURE_FILTERS, choice_for, export_picture
@@ -145,6 +146,10 @@ class MainWindow(QMainWindow):
             "openSessionAction", "Open session…", "Open a saved session: its parameters, strokes and runs", "Ctrl+O")
         self.export_picture_action = self._action(
             "exportPictureAction", "Export picture…", "Save the canvas and/or the time plots as PNG or SVG")
+        self.export_frames_action = self._action(
+            "exportFramesAction", "Export animation frames…",
+            "Save the selected run (or the last) as numbered PNG frames of the canvas, "
+            f"{FRAMES_PER_SECOND:g} per simulated second")
         self.quit_action = self._action("quitAction", "Quit", "Close twolink", "Ctrl+Q")
         self.run_action = self._action("runAction", "Run", "Simulate the reference", "F5")
         self.pause_action = self._action("pauseAction", "Pause", "Pause or resume the playback", "Space")
@@ -238,6 +243,7 @@ class MainWindow(QMainWindow):
         file_menu.addAction(self.open_reference_action)
         file_menu.addAction(self.export_csv_action)
         file_menu.addAction(self.export_picture_action)
+        file_menu.addAction(self.export_frames_action)
         file_menu.addSeparator()
         file_menu.addAction(self.quit_action)
         simulation_menu = self.menuBar().addMenu("&Simulation")
@@ -253,6 +259,7 @@ class MainWindow(QMainWindow):
         self.open_reference_action.triggered.connect(self.load_reference)
         self.export_csv_action.triggered.connect(self.export_results)
         self.export_picture_action.triggered.connect(self.export_picture)
+        self.export_frames_action.triggered.connect(self.export_frames)
         self.runner.frame_ready.connect(self._show_readout)
         self.save_session_action.triggered.connect(self.save_session)
         self.open_session_action.triggered.connect(self.open_session)
@@ -413,6 +420,7 @@ class MainWindow(QMainWindow):
         self.open_session_action.setEnabled(not running)
         self.rerun_all_action.setEnabled(not running and self.runs_model.rowCount() > 0)
         self.export_csv_action.setEnabled(self.runs_model.rowCount() > 0)
+        self.export_frames_action.setEnabled(not running and self.runs_model.rowCount() > 0)
         self.delete_runs_action.setEnabled(not running and self.runs_model.rowCount() > 0)
         self.controls.set_locked(running)
         self.canvas.set_drawing_enabled(mode in ("OFFLINE_MANUAL", "ONLINE") and not playback)
@@ -791,6 +799,41 @@ class MainWindow(QMainWindow):
             return False
         self.settings.setValue("files/picture_folder", str(written.parent))
         self.messages.info(f"Saved the picture to {written}")
+        return True
+
+    def export_frames(self) -> bool:
+        """File → Export animation frames…: the selected run (or the last) as numbered PNGs; True when started."""
+        if not self.runs_model.rowCount():
+            self.messages.info("No run to export as frames yet: Run something first.")
+            return False
+        if self.runner.is_running or self.long_work.exporting:
+            self.messages.info("Wait for the run or export going on to end (or Cancel it), then export frames.")
+            return False
+        rows = self._selected_rows()
+        current = self.runs_table.selectionModel().currentIndex()
+        # The run in focus, as the time plots show it; with nothing selected, the last run.
+        row = (current.row() if current.isValid() and current.row() in rows
+               else rows[-1] if rows else self.runs_model.rowCount() - 1)
+        folder = str(self.settings.value("files/frames_folder", str(Path.home())))
+        chosen = QFileDialog.getExistingDirectory(self, "Export animation frames into", folder)
+        if not chosen:
+            return False
+        export = FramesExport(chosen, self.runs_model.record(row), self.canvas.size(), self.clock, self.long_work)
+
+        def ended(written: Path | None, error: SimulationError | None) -> None:
+            if error is not None:
+                self.messages.error(error)
+            elif written is None:
+                self.messages.info("Frame export cancelled: no frames were kept.")
+            else:
+                self.settings.setValue("files/frames_folder", chosen)
+                self.messages.info(export.summary(written))
+
+        try:
+            self.long_work.start_sliced(export, ended, "Exporting frames")
+        except SimulationError as error:
+            self.messages.error(error)
+            return False
         return True
 
     # ============================================================= readouts

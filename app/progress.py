@@ -1,12 +1,12 @@
-"""Long work with a progress bar and Cancel: offline runs computed at once, and results CSV written in slices from the event loop."""
+"""Long work with a progress bar and Cancel: offline runs computed at once, and exports written in slices from the event loop."""
 
 from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import Callable, Sequence
+from typing import Callable, Protocol, Sequence
 
-from PySide6.QtCore import QObject, QTimer, Signal
+from PySide6.QtCore import QObject, QTimer, Signal, SignalInstance
 from PySide6.QtWidgets import QHBoxLayout, QProgressBar, QStatusBar, QToolButton, QWidget
 
 from app.runner import Clock, PlaybackJob, Runner, Samples
@@ -55,6 +55,26 @@ class ProgressIndicator(QWidget):
         self.bar.setFormat(f"{label} %p%")
         if not self.isVisible():
             self.show()
+
+
+class SlicedExport(Protocol):
+    """What :class:`LongWork` needs of an export written in slices (CsvExport, app.frames_export.FramesExport).
+
+    ``progressed`` carries the share done (0..1); ``ended`` carries ``(path or None, error or None)``, once.
+    """
+
+    progressed: SignalInstance
+    ended: SignalInstance
+    started_at: float
+    done: bool
+
+    def start(self) -> None: ...
+
+    def step(self) -> None: ...
+
+    def cancel(self) -> None: ...
+
+    def deleteLater(self) -> None: ...
 
 
 class CsvExport(QObject):
@@ -158,7 +178,8 @@ class LongWork(QObject):
         self.indicator = ProgressIndicator()
         status_bar.addPermanentWidget(self.indicator)
         self.indicator.cancel_requested.connect(self.cancel)
-        self.export: CsvExport | None = None
+        self.export: SlicedExport | None = None
+        self._export_label = "Exporting"
         runner.frame_ready.connect(self._on_frame)
         runner.run_ended.connect(self._on_run_ended)
 
@@ -184,7 +205,17 @@ class LongWork(QObject):
                      on_end: Callable[[Path | None, SimulationError | None], None]) -> CsvExport:
         """Write ``runs`` to ``path`` in slices; ``on_end(path or None, error or None)`` is called once. Raises FILE_ERROR at once."""
         export = CsvExport(path, runs, self._clock, self)
+        self.start_sliced(export, on_end)
+        return export
+
+    def start_sliced(self, export: SlicedExport, on_end: Callable[[Path | None, SimulationError | None], None],
+                     label: str = "Exporting") -> None:
+        """Start ``export`` (a child of this object) with ``label`` on the bar; ``on_end`` is called once.
+
+        Raises FILE_ERROR at once.
+        """
         self.export = export
+        self._export_label = label
         export.progressed.connect(self._export_progressed)
 
         def ended(written: Path | None, error: SimulationError | None) -> None:
@@ -199,12 +230,11 @@ class LongWork(QObject):
             self.export = None
             export.deleteLater()
             raise
-        return export
 
     def _export_progressed(self, fraction: float) -> None:
         export = self.export
         if export is not None and self._clock() - export.started_at >= SHOW_AFTER:
-            self.indicator.show_progress("Exporting", fraction)
+            self.indicator.show_progress(self._export_label, fraction)
 
     def cancel(self) -> None:
         """Cancel: the export (leaving any earlier file), or the run computed at once (keeping its samples)."""

@@ -1,0 +1,235 @@
+"""File → Export animation frames…: a run replayed as numbered PNG files of the arm canvas, rendered off-screen."""
+
+from __future__ import annotations
+
+import math
+import os
+import shutil
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from PySide6.QtCore import QObject, QSize, QTimer, Signal
+
+from app.canvas import STATIC_POINTS_PER_RUN, ArmCanvas
+from app.progress import EXPORT_FIRST_SLICE_SECONDS, EXPORT_SLICE_SECONDS
+from app.runner import Clock
+from app.runs_model import RunRecord
+from core import Arm, FileError, SimulationError
+
+# Frames per second of simulated time: smooth enough to watch, few enough files for a short run.
+FRAMES_PER_SECOND = 25.0
+# A long run gets a lower rate rather than thousands of files.
+MAX_FRAMES = 400
+# Used when the window's canvas has no size yet (never shown).
+FALLBACK_SIZE = QSize(800, 600)
+
+
+@dataclass(frozen=True)
+class FramePlan:
+    """Which sample each frame shows: the last one at or before ``times[k]``; ``fps`` is the rate used."""
+
+    times: np.ndarray
+    indices: np.ndarray
+    fps: float
+
+    def __len__(self) -> int:
+        return int(self.times.size)
+
+
+def plan_frames(t: np.ndarray, fps: float = FRAMES_PER_SECOND, max_frames: int = MAX_FRAMES) -> FramePlan:
+    """Frames every ``1/fps`` s of simulated time from the first sample to the last (always drawn), the rate lowered
+    so that at most ``max_frames`` remain.
+
+    >>> plan = plan_frames(np.arange(1001) * 0.001)  # 1 s at h = 1 ms
+    >>> len(plan), plan.fps, plan.indices[:3].tolist(), int(plan.indices[-1])
+    (26, 25.0, [0, 40, 80], 1000)
+    """
+    t = np.asarray(t, dtype=float)
+    if not t.size:
+        return FramePlan(np.empty(0), np.empty(0, dtype=int), fps)
+    duration = float(t[-1] - t[0])
+    if duration <= 0.0:
+        return FramePlan(t[-1:].copy(), np.array([t.size - 1]), fps)
+    # The small slack keeps a duration of exactly n frames from gaining an (n+1)-th by rounding.
+    count = int(math.ceil(duration * fps - 1e-9)) + 1
+    if count > max_frames:
+        count = max_frames
+        fps = (max_frames - 1) / duration
+    times = np.minimum(t[0] + np.arange(count) / fps, t[-1])
+    # Sample times are sums of h: a frame time equal to a sample's up to rounding must still show that sample.
+    slack = 1e-9 * max(1.0, abs(float(t[0])), abs(float(t[-1])))
+    indices = np.clip(np.searchsorted(t, times + slack, side="right") - 1, 0, t.size - 1)
+    return FramePlan(times, indices, fps)
+
+
+def frame_name(run_number: int, frame: int) -> str:
+    """``run3_frame_0001.png`` for the first frame of run 3."""
+    return f"run{run_number}_frame_{frame:04d}.png"
+
+
+def _remove_tree_quietly(path: Path) -> None:
+    shutil.rmtree(path, ignore_errors=True)
+
+
+class FramesExport(QObject):
+    """Renders a run's frames one at a time on a hidden canvas of its own, from a zero-interval QTimer.
+
+    The window's canvas is never touched. Frames go to a temporary folder beside
+    ``folder``; only a complete set is renamed to ``run<N>_frames`` (or ``_2``, ``_3``…
+    if that exists). ``ended`` carries ``(path, error)`` as :class:`app.progress.CsvExport`'s does.
+    """
+
+    progressed = Signal(float)
+    ended = Signal(object, object)
+
+    def __init__(self, folder: str | Path, record: RunRecord, size: QSize, clock: Clock,
+                 parent: QObject | None = None, fps: float | None = None, max_frames: int | None = None) -> None:
+        super().__init__(parent)
+        self.folder = Path(folder)
+        self.record = record
+        self.size = size if size.width() > 0 and size.height() > 0 else FALLBACK_SIZE
+        self._clock = clock
+        run = record.result
+        # Read when called, not when defined, so a changed module setting applies.
+        self.requested_fps = FRAMES_PER_SECOND if fps is None else fps
+        self.plan = plan_frames(run.t, self.requested_fps, MAX_FRAMES if max_frames is None else max_frames)
+        self.started_at = math.nan
+        self.done = False
+        self.written = 0
+        self._temporary: Path | None = None
+        self._canvas: ArmCanvas | None = None
+        # The trace is drawn thinned like a finished run's; each frame adds its own last sample exactly.
+        self._stride = max(1, int(math.ceil(len(run) / STATIC_POINTS_PER_RUN)))
+        self._timer = QTimer(self)
+        self._timer.setObjectName("framesExportTimer")
+        self._timer.setInterval(0)
+        self._timer.timeout.connect(self.step)
+
+    @property
+    def fraction(self) -> float:
+        """Share of the frames written so far."""
+        return self.written / len(self.plan) if len(self.plan) else 1.0
+
+    @property
+    def name(self) -> str:
+        """The folder the frames end up in, before any ``_2`` is added: ``run3_frames``."""
+        return f"run{self.record.number}_frames"
+
+    def summary(self, written: Path) -> str:
+        """What to tell the user once ``written`` holds every frame, including the rate used."""
+        rate = f"{self.plan.fps:.3g} frames per simulated second"
+        if self.plan.fps < self.requested_fps:
+            rate += f" (lowered from {self.requested_fps:g} to keep at most {len(self.plan)} frames)"
+        return f"Saved {len(self.plan)} frames of run {self.record.number} at {rate} to {written}"
+
+    def start(self) -> None:
+        """Create the temporary folder and write a first slice (FILE_ERROR on failure); the rest from the event loop."""
+        self.started_at = self._clock()
+        run = self.record.result
+        if not len(run):
+            raise FileError(f"Run {self.record.number} has no samples: there is nothing to animate.")
+        if not self.folder.is_dir():
+            problem = "is not a folder" if self.folder.exists() else "does not exist"
+            raise FileError(f"Cannot save frames to {str(self.folder)!r}: it {problem}.")
+        try:
+            self._temporary = Path(tempfile.mkdtemp(prefix=f".{self.name}.", suffix=".tmp", dir=self.folder))
+        except OSError as exc:
+            raise FileError(f"Cannot save frames to {str(self.folder)!r}: {exc.strerror or exc}.") from None
+        self._canvas = self._make_canvas()
+        self._write_for(EXPORT_FIRST_SLICE_SECONDS)
+        if not self.done:
+            self._timer.start()
+
+    def step(self) -> None:
+        """One slice of frames (the timer calls this; tests may too)."""
+        if not self.done:
+            self._write_for(EXPORT_SLICE_SECONDS)
+
+    def cancel(self) -> None:
+        """Stop and remove the frames written so far: nothing is left in the folder."""
+        if self.done:
+            return
+        self._finish(None, None)
+
+    def _make_canvas(self) -> ArmCanvas:
+        """A hidden canvas the size of the window's, showing the run's arm and its whole reference."""
+        run = self.record.result
+        canvas = ArmCanvas(self._clock)
+        canvas.resize(self.size)
+        if run.l1 > 0 and run.l2 > 0:
+            # The run's own arm: the panel's lengths may have changed since it ran.
+            canvas.set_arm(Arm(run.l1, run.l2))
+        reference = self.record.reference
+        if reference is None:
+            reference = (run.x - run.dx, run.y - run.dy)
+        canvas.run_references.setData(np.asarray(reference[0], dtype=float), np.asarray(reference[1], dtype=float),
+                                      connect="finite")
+        return canvas
+
+    def _draw_frame(self, canvas: ArmCanvas, frame: int) -> None:
+        run = self.record.result
+        index = int(self.plan.indices[frame])
+        stride = self._stride
+        trace_x = np.append(run.x[:index + 1:stride], run.x[index])
+        trace_y = np.append(run.y[:index + 1:stride], run.y[index])
+        canvas.trace.setData(trace_x, trace_y)
+        canvas.show_pose(float(run.q1[index]), float(run.q2[index]))
+        canvas.target.setData([float(run.x[index] - run.dx[index])], [float(run.y[index] - run.dy[index])])
+        last = frame == len(self.plan) - 1
+        if last and not run.ok and run.status != "stopped":
+            # Where an error ended the run, marked as the window marks it, once the arm gets there.
+            canvas.stop_markers.setData([float(run.x[-1] - run.dx[-1])], [float(run.y[-1] - run.dy[-1])])
+
+    def _write_for(self, seconds: float) -> None:
+        canvas, temporary = self._canvas, self._temporary
+        assert canvas is not None and temporary is not None
+        deadline = self._clock() + seconds
+        try:
+            while self.written < len(self.plan):
+                self._draw_frame(canvas, self.written)
+                path = temporary / frame_name(self.record.number, self.written + 1)
+                if not canvas.grab().save(str(path), "PNG"):
+                    raise FileError(f"Cannot write the frame {str(path)!r}: the folder may be full or read-only. "
+                                    "No frames were kept.")
+                self.written += 1
+                # At least one frame per slice, so the export always moves on.
+                if self.written < len(self.plan) and self._clock() >= deadline:
+                    self.progressed.emit(self.fraction)
+                    return
+            written = self._commit(temporary)
+        except SimulationError as error:
+            self._finish(None, error)
+            return
+        self._finish(written, None)
+
+    def _commit(self, temporary: Path) -> Path:
+        """Rename the complete temporary folder to a name not yet taken; FILE_ERROR (frames removed) on failure."""
+        target = self.folder / self.name
+        number = 2
+        while target.exists():
+            target = self.folder / f"{self.name}_{number}"
+            number += 1
+        try:
+            # mkdtemp makes a private folder; the result should look like any folder the user makes.
+            mask = os.umask(0)
+            os.umask(mask)
+            os.chmod(temporary, 0o777 & ~mask)
+            os.rename(temporary, target)
+        except OSError as exc:
+            raise FileError(f"Cannot save frames to {str(target)!r}: {exc.strerror or exc}. "
+                            "No frames were kept.") from None
+        self._temporary = None
+        return target
+
+    def _finish(self, path: Path | None, error: SimulationError | None) -> None:
+        self.done = True
+        self._timer.stop()
+        if self._temporary is not None:
+            _remove_tree_quietly(self._temporary)
+            self._temporary = None
+        if self._canvas is not None:
+            self._canvas.deleteLater()
+            self._canvas = None
+        self.ended.emit(path, error)
