@@ -750,6 +750,10 @@ class MainWindow(QMainWindow):
         if not rows:
             self.messages.info("No runs to export yet: Run something first.")
             return False
+        if self.long_work.exporting:
+            # One export at a time: the progress bar and its Cancel follow a single export.
+            self.messages.info("An export is going on: wait for it to end (or Cancel it), then export again.")
+            return False
         folder = Path(str(self.settings.value("files/export_folder", str(Path.home()))))
         path, _ = QFileDialog.getSaveFileName(self, "Export results CSV", str(folder / "twolink-results.csv"),
                                               "CSV files (*.csv);;All files (*)")

@@ -131,3 +131,16 @@ def test_quitting_with_save_during_a_long_export_closes_once_it_is_written(expor
         window.long_work.export.step()
     assert not window.isVisible()
     assert len(read_csv(path)) == 2
+
+
+def test_a_second_export_waits_for_the_first(export_window, tmp_path):
+    """One export at a time: the progress bar and its Cancel belong to a single export."""
+    window, path = export_window
+    assert window.export_results()
+    first = window.long_work.export
+    assert window.long_work.exporting
+    assert not window.export_results()
+    assert "An export is going on" in window.statusBar().currentMessage()
+    assert window.long_work.export is first
+    window.long_work.indicator.cancel_button.click()
+    assert path.read_text(encoding="utf-8") == "an older export\n"
