@@ -50,3 +50,22 @@ def release(canvas, x: float, y: float, timestamp_ms: int | None = None) -> QPoi
     point = canvas.viewport_point(x, y)
     _send(canvas, QEvent.Type.MouseButtonRelease, point, Qt.MouseButton.LeftButton, Qt.MouseButton.NoButton, timestamp_ms)
     return point
+
+
+class SteppingClock:
+    """Every reading is ``step`` seconds after the previous one: long work looks long without real waiting."""
+
+    def __init__(self, step: float, start: float = 1000.0) -> None:
+        self.now = start
+        self.step = step
+
+    def __call__(self) -> float:
+        self.now += self.step
+        return self.now
+
+
+def choose(combo, data) -> None:
+    """Select the item of ``combo`` whose data is ``data``, as a user picking it would."""
+    index = combo.findData(data)
+    assert index >= 0, f"{combo.objectName()} has no item {data!r}"
+    combo.setCurrentIndex(index)

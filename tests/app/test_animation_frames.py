@@ -11,25 +11,9 @@ from PySide6.QtWidgets import QFileDialog
 
 from app import frames_export
 from app.frames_export import MAX_FRAMES, frame_name, plan_frames
-from tests.app.helpers import DrivenClock
+from tests.app.helpers import DrivenClock, SteppingClock, choose
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
-
-
-class SteppingClock:
-    """Every reading is ``step`` seconds after the previous one: the export looks long without real waiting."""
-
-    def __init__(self, step: float, start: float = 1000.0) -> None:
-        self.now = start
-        self.step = step
-
-    def __call__(self) -> float:
-        self.now += self.step
-        return self.now
-
-
-def choose(combo, data) -> None:
-    combo.setCurrentIndex(combo.findData(data))
 
 
 def run_given_at_once(window) -> None:

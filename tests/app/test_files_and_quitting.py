@@ -14,10 +14,7 @@ from PySide6.QtWidgets import QFileDialog, QMessageBox
 import core
 import core.atomic
 from app import gui
-
-
-def choose(combo, data) -> None:
-    combo.setCurrentIndex(combo.findData(data))
+from tests.app.helpers import choose
 
 
 def run_once(window, qtbot, preset: str = "example1") -> None:

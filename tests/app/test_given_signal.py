@@ -11,13 +11,7 @@ from PySide6.QtCore import Qt
 from PySide6.QtWidgets import QFileDialog
 
 import core
-from tests.app.helpers import DrivenClock
-
-
-def choose(combo, data) -> None:
-    index = combo.findData(data)
-    assert index >= 0, data
-    combo.setCurrentIndex(index)
+from tests.app.helpers import DrivenClock, choose
 
 
 def as_fast_as_possible(window) -> None:

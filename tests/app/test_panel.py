@@ -11,15 +11,12 @@ from PySide6.QtWidgets import QComboBox, QDoubleSpinBox, QLineEdit, QMainWindow,
 
 from app.main_window import MainWindow
 from app.parameters import PRESETS_BY_KEY
+from tests.app.helpers import choose
 
 FIELDS = {
     "l1Spin": " m", "l2Spin": " m", "vmaxSpin": " m/s", "hStepSpin": " s", "gainSpin": " 1/s",
     "tminSpin": " s", "tmaxSpin": " s",
 }
-
-
-def choose(combo: QComboBox, data) -> None:
-    combo.setCurrentIndex(combo.findData(data))
 
 
 def test_widgets_have_the_names_units_tooltips_and_item_data_of_the_issue(window):

@@ -9,22 +9,7 @@ import pytest
 from PySide6.QtWidgets import QFileDialog, QProgressBar
 
 from core import RunResult, read_csv, write_csv
-
-
-class SteppingClock:
-    """Every reading is ``step`` seconds after the previous one: long work looks long without real waiting."""
-
-    def __init__(self, step: float, start: float = 1000.0) -> None:
-        self.now = start
-        self.step = step
-
-    def __call__(self) -> float:
-        self.now += self.step
-        return self.now
-
-
-def choose(combo, data) -> None:
-    combo.setCurrentIndex(combo.findData(data))
+from tests.app.helpers import SteppingClock, choose
 
 
 def test_a_long_run_computed_at_once_shows_progress_and_cancel_keeps_what_was_computed(make_window, qtbot):

@@ -12,14 +12,10 @@ from PySide6.QtGui import QImage
 from PySide6.QtWidgets import QFileDialog
 
 from app.picture_export import PICTURE_FILTERS
-from tests.app.helpers import DrivenClock, drag_to, press, release
+from tests.app.helpers import DrivenClock, choose, drag_to, press, release
 
 FRAME = 1 / 60
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
-
-
-def choose(combo, data) -> None:
-    combo.setCurrentIndex(combo.findData(data))
 
 
 def run_given_at_once(window) -> None:

@@ -16,15 +16,9 @@ import core.atomic
 import core.session
 from app import session_io
 from core import COLUMNS
-from tests.app.helpers import DrivenClock, drag_to, press, release
+from tests.app.helpers import DrivenClock, choose, drag_to, press, release
 
 FRAME = 1 / 60
-
-
-def choose(combo, data) -> None:
-    index = combo.findData(data)
-    assert index >= 0, data
-    combo.setCurrentIndex(index)
 
 
 def save_to(monkeypatch, path) -> None:
