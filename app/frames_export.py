@@ -10,13 +10,13 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from PySide6.QtCore import QObject, QSize, QTimer, Signal
+from PySide6.QtCore import QObject, QSize
 
 from app.canvas import STATIC_POINTS_PER_RUN, ArmCanvas
-from app.progress import EXPORT_FIRST_SLICE_SECONDS, EXPORT_SLICE_SECONDS
+from app.progress import SlicedExport
 from app.runner import Clock
 from app.runs_model import RunRecord
-from core import Arm, FileError, SimulationError
+from core import Arm, FileError
 
 # Frames per second of simulated time: smooth enough to watch, few enough files for a short run.
 FRAMES_PER_SECOND = 25.0
@@ -73,7 +73,7 @@ def _remove_tree_quietly(path: Path) -> None:
     shutil.rmtree(path, ignore_errors=True)
 
 
-class FramesExport(QObject):
+class FramesExport(SlicedExport):
     """Renders a run's frames one at a time on a hidden canvas of its own, from a zero-interval QTimer.
 
     The window's canvas is never touched. Frames go to a temporary folder beside
@@ -81,31 +81,21 @@ class FramesExport(QObject):
     if that exists). ``ended`` carries ``(path, error)`` as :class:`app.progress.CsvExport`'s does.
     """
 
-    progressed = Signal(float)
-    ended = Signal(object, object)
-
     def __init__(self, folder: str | Path, record: RunRecord, size: QSize, clock: Clock,
                  parent: QObject | None = None, fps: float | None = None, max_frames: int | None = None) -> None:
-        super().__init__(parent)
+        super().__init__(clock, "framesExportTimer", parent)
         self.folder = Path(folder)
         self.record = record
         self.size = size if size.width() > 0 and size.height() > 0 else FALLBACK_SIZE
-        self._clock = clock
         run = record.result
         # Read when called, not when defined, so a changed module setting applies.
         self.requested_fps = FRAMES_PER_SECOND if fps is None else fps
         self.plan = plan_frames(run.t, self.requested_fps, MAX_FRAMES if max_frames is None else max_frames)
-        self.started_at = math.nan
-        self.done = False
         self.written = 0
         self._temporary: Path | None = None
         self._canvas: ArmCanvas | None = None
         # The trace is drawn thinned like a finished run's; each frame adds its own last sample exactly.
         self._stride = max(1, int(math.ceil(len(run) / STATIC_POINTS_PER_RUN)))
-        self._timer = QTimer(self)
-        self._timer.setObjectName("framesExportTimer")
-        self._timer.setInterval(0)
-        self._timer.timeout.connect(self.step)
 
     @property
     def fraction(self) -> float:
@@ -124,9 +114,8 @@ class FramesExport(QObject):
             rate += f" (lowered from {self.requested_fps:g} to keep at most {len(self.plan)} frames)"
         return f"Saved {len(self.plan)} frames of run {self.record.number} at {rate} to {written}"
 
-    def start(self) -> None:
-        """Create the temporary folder and write a first slice (FILE_ERROR on failure); the rest from the event loop."""
-        self.started_at = self._clock()
+    def _open(self) -> None:
+        """Create the temporary folder and the hidden canvas; FILE_ERROR if the folder cannot be used."""
         run = self.record.result
         if not len(run):
             raise FileError(f"Run {self.record.number} has no samples: there is nothing to animate.")
@@ -138,20 +127,6 @@ class FramesExport(QObject):
         except OSError as exc:
             raise FileError(f"Cannot save frames to {str(self.folder)!r}: {exc.strerror or exc}.") from None
         self._canvas = self._make_canvas()
-        self._write_for(EXPORT_FIRST_SLICE_SECONDS)
-        if not self.done:
-            self._timer.start()
-
-    def step(self) -> None:
-        """One slice of frames (the timer calls this; tests may too)."""
-        if not self.done:
-            self._write_for(EXPORT_SLICE_SECONDS)
-
-    def cancel(self) -> None:
-        """Stop and remove the frames written so far: nothing is left in the folder."""
-        if self.done:
-            return
-        self._finish(None, None)
 
     def _make_canvas(self) -> ArmCanvas:
         """A hidden canvas the size of the window's, showing the run's arm and its whole reference."""
@@ -182,30 +157,25 @@ class FramesExport(QObject):
             # Where an error ended the run, marked as the window marks it, once the arm gets there.
             canvas.stop_markers.setData([float(run.x[-1] - run.dx[-1])], [float(run.y[-1] - run.dy[-1])])
 
-    def _write_for(self, seconds: float) -> None:
+    def _write_until(self, deadline: float) -> bool:
         canvas, temporary = self._canvas, self._temporary
         assert canvas is not None and temporary is not None
-        deadline = self._clock() + seconds
-        try:
-            while self.written < len(self.plan):
-                self._draw_frame(canvas, self.written)
-                path = temporary / frame_name(self.record.number, self.written + 1)
-                if not canvas.grab().save(str(path), "PNG"):
-                    raise FileError(f"Cannot write the frame {str(path)!r}: the folder may be full or read-only. "
-                                    "No frames were kept.")
-                self.written += 1
-                # At least one frame per slice, so the export always moves on.
-                if self.written < len(self.plan) and self._clock() >= deadline:
-                    self.progressed.emit(self.fraction)
-                    return
-            written = self._commit(temporary)
-        except SimulationError as error:
-            self._finish(None, error)
-            return
-        self._finish(written, None)
+        while self.written < len(self.plan):
+            self._draw_frame(canvas, self.written)
+            path = temporary / frame_name(self.record.number, self.written + 1)
+            if not canvas.grab().save(str(path), "PNG"):
+                raise FileError(f"Cannot write the frame {str(path)!r}: the folder may be full or read-only. "
+                                "No frames were kept.")
+            self.written += 1
+            # At least one frame per slice, so the export always moves on.
+            if self.written < len(self.plan) and self._clock() >= deadline:
+                return False
+        return True
 
-    def _commit(self, temporary: Path) -> Path:
+    def _commit(self) -> Path:
         """Rename the complete temporary folder to a name not yet taken; FILE_ERROR (frames removed) on failure."""
+        temporary = self._temporary
+        assert temporary is not None
         target = self.folder / self.name
         number = 2
         while target.exists():
@@ -223,13 +193,10 @@ class FramesExport(QObject):
         self._temporary = None
         return target
 
-    def _finish(self, path: Path | None, error: SimulationError | None) -> None:
-        self.done = True
-        self._timer.stop()
+    def _discard(self) -> None:
         if self._temporary is not None:
             _remove_tree_quietly(self._temporary)
             self._temporary = None
         if self._canvas is not None:
             self._canvas.deleteLater()
             self._canvas = None
-        self.ended.emit(path, error)

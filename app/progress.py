@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import Callable, Protocol, Sequence
+from typing import Callable, Sequence
 
-from PySide6.QtCore import QObject, QTimer, Signal, SignalInstance
+from PySide6.QtCore import QObject, QTimer, Signal
 from PySide6.QtWidgets import QHBoxLayout, QProgressBar, QStatusBar, QToolButton, QWidget
 
 from app.runner import Clock, PlaybackJob, Runner, Samples
@@ -57,100 +57,58 @@ class ProgressIndicator(QWidget):
             self.show()
 
 
-class SlicedExport(Protocol):
-    """What :class:`LongWork` needs of an export written in slices (CsvExport, app.frames_export.FramesExport).
+class SlicedExport(QObject):
+    """An export written a slice at a time from a zero-interval QTimer, so the window keeps painting and Cancel works.
 
-    ``progressed`` carries the share done (0..1); ``ended`` carries ``(path or None, error or None)``, once.
-    """
-
-    progressed: SignalInstance
-    ended: SignalInstance
-    started_at: float
-    done: bool
-
-    def start(self) -> None: ...
-
-    def step(self) -> None: ...
-
-    def cancel(self) -> None: ...
-
-    def deleteLater(self) -> None: ...
-
-
-class CsvExport(QObject):
-    """Writes runs with :class:`core.CsvWriter` a slice at a time from a zero-interval QTimer.
-
-    ``ended`` carries ``(path, error)``: the written path, or ``None`` when cancelled or
-    failed (``error`` is the SimulationError, or ``None`` for a cancel). An earlier file
-    at the target is replaced only by a complete one.
+    ``start`` opens the work and writes a first slice (small exports finish before it
+    returns); the timer writes the rest. ``progressed`` carries the share done (0..1);
+    ``ended`` carries ``(path, error)`` once: the written path, or ``None`` when cancelled
+    or failed (``error`` is the SimulationError, or ``None`` for a cancel). Subclasses say
+    how to open, write until a deadline, commit and discard; nothing half-written is kept.
     """
 
     progressed = Signal(float)
     ended = Signal(object, object)
 
-    def __init__(self, path: str | Path, runs: Sequence[RunResult], clock: Clock,
-                 parent: QObject | None = None) -> None:
+    def __init__(self, clock: Clock, timer_name: str, parent: QObject | None = None) -> None:
         super().__init__(parent)
-        self.path = Path(path)
-        self._runs = list(runs)
         self._clock = clock
-        self.total_rows = sum(len(run) for run in self._runs)
-        self._writer: CsvWriter | None = None
-        self._run_index = 0
-        self._row_index = 0
         self.started_at = math.nan
         self.done = False
         self._timer = QTimer(self)
-        self._timer.setObjectName("exportTimer")
+        self._timer.setObjectName(timer_name)
         self._timer.setInterval(0)
         self._timer.timeout.connect(self.step)
 
     @property
     def fraction(self) -> float:
-        """Share of the rows written so far."""
-        if self._writer is None or not self.total_rows:
-            return 1.0 if self.done else 0.0
-        return self._writer.rows_written / self.total_rows
+        """Share of the work done so far (0..1)."""
+        raise NotImplementedError
 
     def start(self) -> None:
-        """Open the temporary file and write a first slice; raises FILE_ERROR. Continues from the event loop if not done."""
+        """Open and write a first slice; raises FILE_ERROR at once. Continues from the event loop if not done."""
         self.started_at = self._clock()
-        self._writer = CsvWriter(self.path)
-        self._write_for(EXPORT_FIRST_SLICE_SECONDS)
+        self._open()
+        self._run_slice(EXPORT_FIRST_SLICE_SECONDS)
         if not self.done:
             self._timer.start()
 
     def step(self) -> None:
         """One slice of writing (the timer calls this; tests may too)."""
         if not self.done:
-            self._write_for(EXPORT_SLICE_SECONDS)
+            self._run_slice(EXPORT_SLICE_SECONDS)
 
     def cancel(self) -> None:
-        """Stop writing and remove the temporary file; the target is left as it was."""
-        if self.done:
-            return
-        if self._writer is not None:
-            self._writer.abort()
-        self._finish(None, None)
+        """Stop and drop what was written: any earlier file at the target is left as it was."""
+        if not self.done:
+            self._finish(None, None)
 
-    def _write_for(self, seconds: float) -> None:
-        writer = self._writer
-        assert writer is not None
-        deadline = self._clock() + seconds
+    def _run_slice(self, seconds: float) -> None:
         try:
-            while self._run_index < len(self._runs):
-                table = self._runs[self._run_index].columns()
-                if self._row_index < len(table):
-                    stop = self._row_index + EXPORT_ROWS_PER_CHUNK
-                    writer.write_rows(self._run_index + 1, table[self._row_index:stop])
-                    self._row_index = stop
-                if self._row_index >= len(table):
-                    self._run_index += 1
-                    self._row_index = 0
-                if self._clock() >= deadline:
-                    self.progressed.emit(self.fraction)
-                    return
-            written = writer.commit()
+            if not self._write_until(self._clock() + seconds):
+                self.progressed.emit(self.fraction)
+                return
+            written = self._commit()
         except SimulationError as error:
             self._finish(None, error)
             return
@@ -159,7 +117,73 @@ class CsvExport(QObject):
     def _finish(self, path: Path | None, error: SimulationError | None) -> None:
         self.done = True
         self._timer.stop()
+        self._discard()
         self.ended.emit(path, error)
+
+    # What each export does.
+    def _open(self) -> None:
+        """Create the temporary target; raise FILE_ERROR if that is not possible."""
+        raise NotImplementedError
+
+    def _write_until(self, deadline: float) -> bool:
+        """Write until the clock reaches ``deadline`` (at least one piece); True when everything is written."""
+        raise NotImplementedError
+
+    def _commit(self) -> Path:
+        """Put the complete work in place and return its path; FILE_ERROR on failure."""
+        raise NotImplementedError
+
+    def _discard(self) -> None:
+        """Remove whatever is temporary (nothing after a commit). Called once, at the end."""
+        raise NotImplementedError
+
+
+class CsvExport(SlicedExport):
+    """Writes runs with :class:`core.CsvWriter` a slice at a time; an earlier file is replaced only by a complete one."""
+
+    def __init__(self, path: str | Path, runs: Sequence[RunResult], clock: Clock,
+                 parent: QObject | None = None) -> None:
+        super().__init__(clock, "exportTimer", parent)
+        self.path = Path(path)
+        self._runs = list(runs)
+        self.total_rows = sum(len(run) for run in self._runs)
+        self._writer: CsvWriter | None = None
+        self._run_index = 0
+        self._row_index = 0
+
+    @property
+    def fraction(self) -> float:
+        """Share of the rows written so far."""
+        if self._writer is None or not self.total_rows:
+            return 1.0 if self.done else 0.0
+        return self._writer.rows_written / self.total_rows
+
+    def _open(self) -> None:
+        self._writer = CsvWriter(self.path)
+
+    def _write_until(self, deadline: float) -> bool:
+        writer = self._writer
+        assert writer is not None
+        while self._run_index < len(self._runs):
+            table = self._runs[self._run_index].columns()
+            if self._row_index < len(table):
+                stop = self._row_index + EXPORT_ROWS_PER_CHUNK
+                writer.write_rows(self._run_index + 1, table[self._row_index:stop])
+                self._row_index = stop
+            if self._row_index >= len(table):
+                self._run_index += 1
+                self._row_index = 0
+            if self._clock() >= deadline and self._run_index < len(self._runs):
+                return False
+        return True
+
+    def _commit(self) -> Path:
+        assert self._writer is not None
+        return self._writer.commit()
+
+    def _discard(self) -> None:
+        if self._writer is not None:
+            self._writer.abort()  # does nothing after a commit
 
 
 class LongWork(QObject):
