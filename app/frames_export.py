@@ -157,7 +157,7 @@ class FramesExport(SlicedExport):
             # Where an error ended the run, marked as the window marks it, once the arm gets there.
             canvas.stop_markers.setData([float(run.x[-1] - run.dx[-1])], [float(run.y[-1] - run.dy[-1])])
 
-    def _write_until(self, deadline: float) -> bool:
+    def _work_until(self, deadline: float) -> bool:
         canvas, temporary = self._canvas, self._temporary
         assert canvas is not None and temporary is not None
         while self.written < len(self.plan):

@@ -44,9 +44,10 @@ from app.runner import (
     Samples,
 )
 from app.runs_model import RunsModel
+from app.session_work import RerunCheck, SessionReplay
 from core import LiveSimulator, Reference, RunResult, SimulationError, Simulator
 from core.session import RunRecord as ReplayRecord
-from core.session import load_session, replay_run, save_session
+from core.session import Session, load_session, save_session
 
 WINDOW_TITLE = "twolink — planar two-link arm"
 # The status bar shows the running time every this many frames (about 6 times a second).
@@ -111,6 +112,7 @@ class MainWindow(QMainWindow):
         self._live_job: LiveJob | None = None
         self._frames_since_status = 0
         self._last_export_ok = False
+        self._last_open_ok = False
         self._close_after_export = False
 
         self._build_actions()
@@ -397,10 +399,14 @@ class MainWindow(QMainWindow):
         running = self.runner.is_running
         mode = self.parameters.mode
         playback = running and isinstance(self.runner.job, PlaybackJob)
-        can_run = (not running and self._validation.ok and mode != "ONLINE"
+        # Opening a session or re-running replays runs from the event loop: nothing may add or change runs meanwhile.
+        replaying = self.long_work.replaying
+        can_run = (not running and not replaying and self._validation.ok and mode != "ONLINE"
                    and (mode != "OFFLINE_MANUAL" or bool(self._pending_strokes)))
         self.run_action.setEnabled(can_run)
-        if mode == "ONLINE":
+        if replaying:
+            self.run_action.setToolTip(f"{self.long_work.what} is going on: wait for it to end (or Cancel it)")
+        elif mode == "ONLINE":
             self.run_action.setToolTip("In Live follow a run starts when you press inside the ring")
         elif not self._validation.ok:
             self.run_action.setToolTip("Fix the fields marked in red first")
@@ -416,19 +422,19 @@ class MainWindow(QMainWindow):
         self.stop_action.setEnabled(running)
         self.clear_action.setEnabled(not running)
         self.open_reference_action.setEnabled(not running)
-        self.save_session_action.setEnabled(not running)
-        self.open_session_action.setEnabled(not running)
-        self.rerun_all_action.setEnabled(not running and self.runs_model.rowCount() > 0)
-        self.export_csv_action.setEnabled(self.runs_model.rowCount() > 0)
-        self.export_frames_action.setEnabled(not running and self.runs_model.rowCount() > 0)
-        self.delete_runs_action.setEnabled(not running and self.runs_model.rowCount() > 0)
+        self.save_session_action.setEnabled(not running and not replaying)
+        self.open_session_action.setEnabled(not running and not replaying)
+        self.rerun_all_action.setEnabled(not running and not replaying and self.runs_model.rowCount() > 0)
+        self.export_csv_action.setEnabled(not replaying and self.runs_model.rowCount() > 0)
+        self.export_frames_action.setEnabled(not running and not replaying and self.runs_model.rowCount() > 0)
+        self.delete_runs_action.setEnabled(not running and not replaying and self.runs_model.rowCount() > 0)
         self.controls.set_locked(running)
         self.canvas.set_drawing_enabled(mode in ("OFFLINE_MANUAL", "ONLINE") and not playback)
 
     # ================================================================ running
     def run(self) -> None:
         """Run (F5): simulate the given signal, or each drawn stroke in turn."""
-        if self.runner.is_running:
+        if self.runner.is_running or self.long_work.replaying:
             return
         self._revalidate()
         if not self._validation.ok:
@@ -608,6 +614,9 @@ class MainWindow(QMainWindow):
             self.canvas.cancel_stroke()
 
     def _start_live(self, t: float, x: float, y: float, parameters: Parameters, arm: core.Arm) -> None:
+        if self.long_work.replaying and self._refuse_while_busy("press again"):
+            self.canvas.cancel_stroke()
+            return
         if self.runner.is_running:
             self.canvas.cancel_stroke()
             self.messages.info("Live follow: the previous run is still catching up — press again in a moment")
@@ -750,9 +759,7 @@ class MainWindow(QMainWindow):
         if not rows:
             self.messages.info("No runs to export yet: Run something first.")
             return False
-        if self.long_work.exporting:
-            # One export at a time: the progress bar and its Cancel follow a single export.
-            self.messages.info("An export is going on: wait for it to end (or Cancel it), then export again.")
+        if self._refuse_while_busy("export again"):
             return False
         folder = Path(str(self.settings.value("files/export_folder", str(Path.home()))))
         path, _ = QFileDialog.getSaveFileName(self, "Export results CSV", str(folder / "twolink-results.csv"),
@@ -810,8 +817,8 @@ class MainWindow(QMainWindow):
         if not self.runs_model.rowCount():
             self.messages.info("No run to export as frames yet: Run something first.")
             return False
-        if self.runner.is_running or self.long_work.exporting:
-            self.messages.info("Wait for the run or export going on to end (or Cancel it), then export frames.")
+        if self.runner.is_running or self.long_work.busy:
+            self.messages.info("Wait for the run, export or replay going on to end (or Cancel it), then export frames.")
             return False
         rows = self._selected_rows()
         current = self.runs_table.selectionModel().currentIndex()
@@ -865,7 +872,7 @@ class MainWindow(QMainWindow):
 
     def save_session(self) -> bool:
         """File → Save session… (Ctrl+S): write the session as JSON (atomically); returns True when written."""
-        if self.runner.is_running:
+        if self.runner.is_running or self.long_work.replaying:
             return False
         folder = Path(str(self.settings.value("files/session_folder", str(Path.home()))))
         path, _ = QFileDialog.getSaveFileName(self, "Save session", str(folder / "twolink-session.json"),
@@ -887,26 +894,45 @@ class MainWindow(QMainWindow):
         return True
 
     def open_session(self) -> bool:
-        """File → Open session… (Ctrl+O): restore a saved session, replaying its runs; returns True when opened.
+        """File → Open session… (Ctrl+O): restore a saved session, replaying its runs; True when opened (or opening).
 
         The file is read and every run replayed before anything changes: a bad file is
-        reported (FILE_FORMAT_ERROR) and the window stays exactly as it was.
+        reported (FILE_FORMAT_ERROR) and the window stays exactly as it was. A long replay
+        goes on from the event loop with progress, and Cancel leaves the window as it was.
         """
-        if self.runner.is_running:
+        if self.runner.is_running or self._refuse_while_busy("open the session"):
             return False
         folder = str(self.settings.value("files/session_folder", str(Path.home())))
         path, _ = QFileDialog.getOpenFileName(self, "Open session", folder, "twolink sessions (*.json);;All files (*)")
         if not path:
             return False
-        self.messages.info(f"Opening {Path(path).name}…")
+        name = Path(path).name
+        self.messages.info(f"Opening {name}…")
         try:
             session = load_session(path)
-            restored = session_io.replay_session_runs(session, path)
+            session_io.check_session_size(session, path)
             parameters = session_io.panel_parameters(session.parameters)
             loaded, loaded_name = session_io.loaded_reference_of(session)
         except SimulationError as error:
             self.messages.error(error)
             return False
+
+        def replayed(restored: list[session_io.RestoredRun] | None, _: SimulationError | None) -> None:
+            if restored is None:
+                self._update_state()
+                self.messages.info(f"Opening {name} cancelled: the window is unchanged.")
+                return
+            self._last_open_ok = self._open_replayed(path, session, parameters, loaded, loaded_name, restored)
+
+        self._last_open_ok = False
+        self.long_work.start_sliced(SessionReplay(session.runs, self.clock, self.long_work), replayed,
+                                    "Opening session")
+        self._update_state()
+        return self.long_work.replaying or self._last_open_ok
+
+    def _open_replayed(self, path: str, session: Session, parameters: Parameters, loaded: Reference | None,
+                       loaded_name: str, restored: list[session_io.RestoredRun]) -> bool:
+        """Put an opened session's replayed runs in the window, unless the user keeps unsaved runs; True when put."""
         unsaved = self.runs_model.unexported_count()
         if unsaved:
             answer = QMessageBox.question(
@@ -917,6 +943,7 @@ class MainWindow(QMainWindow):
                 QMessageBox.StandardButton.Cancel,
             )
             if answer != QMessageBox.StandardButton.Discard:
+                self._update_state()
                 self.messages.info("Open session cancelled: nothing changed.")
                 return False
         self._apply_session(parameters, loaded, loaded_name, session_io.strokes_of(session), restored)
@@ -947,24 +974,32 @@ class MainWindow(QMainWindow):
             self._select_rows([len(restored) - 1])
 
     def rerun_all(self) -> None:
-        """Simulation → Re-run all runs: replay each run from its record and say whether it is identical."""
-        if self.runner.is_running:
+        """Simulation → Re-run all runs: replay each run from its record and say whether it is identical.
+
+        A long re-run goes on from the event loop with progress; Cancel says how many were checked.
+        """
+        if self.runner.is_running or self._refuse_while_busy("re-run"):
             return
-        differing, count = [], 0
-        for row in range(self.runs_model.rowCount()):
-            record = self.runs_model.record(row)
-            if record.replay is None:
-                continue
-            count += 1
-            if not session_io.same_run(replay_run(record.replay), record.result):
-                differing.append(str(record.number))
-        if not count:
+        records = [self.runs_model.record(row) for row in range(self.runs_model.rowCount())]
+        runs = [(record.number, record.replay, record.result) for record in records if record.replay is not None]
+        if not runs:
             self.messages.info("No runs to re-run yet: Run something first.")
-        elif differing:
-            self.messages.info(f"Re-ran {count} run{'s' if count > 1 else ''}: run {', '.join(differing)} "
-                               "came out different")
-        else:
-            self.messages.info(f"Re-ran {count} run{'s' if count > 1 else ''}: every one reproduced bit for bit")
+            return
+        check = RerunCheck(runs, self.clock, self.long_work)
+
+        def ended(*_: object) -> None:
+            self._update_state()
+            self.messages.info(check.report())
+
+        self.long_work.start_sliced(check, ended, "Re-running")
+        self._update_state()
+
+    def _refuse_while_busy(self, then: str) -> bool:
+        """True, saying why, while sliced work is going on: one at a time, as the progress bar follows one."""
+        if not self.long_work.busy:
+            return False
+        self.messages.info(f"{self.long_work.what} is going on: wait for it to end (or Cancel it), then {then}.")
+        return True
 
     # ================================================================= misc
     def show_about(self) -> None:
@@ -974,8 +1009,8 @@ class MainWindow(QMainWindow):
     def closeEvent(self, event: QCloseEvent) -> None:
         if self.runner.is_running:
             self.stop()
-        if self.long_work.exporting and not self._close_after_export:
-            # Closed by hand mid-export: drop the half-written file, then ask as usual.
+        if self.long_work.busy and not self._close_after_export:
+            # Closed by hand mid-export or mid-replay: drop the half-done work, then ask as usual.
             self.long_work.cancel()
         elif self.long_work.exporting:
             event.ignore()

@@ -1,10 +1,10 @@
-"""Long work with a progress bar and Cancel: offline runs computed at once, and exports written in slices from the event loop."""
+"""Long work with a progress bar and Cancel: offline runs computed at once, and exports or replays done in slices from the event loop."""
 
 from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import Callable, Sequence
+from typing import Any, Callable, Sequence
 
 from PySide6.QtCore import QObject, QTimer, Signal
 from PySide6.QtWidgets import QHBoxLayout, QProgressBar, QStatusBar, QToolButton, QWidget
@@ -41,7 +41,8 @@ class ProgressIndicator(QWidget):
         self.cancel_button = QToolButton()
         self.cancel_button.setObjectName("progressCancelButton")
         self.cancel_button.setText("Cancel")
-        self.cancel_button.setToolTip("Stop this work: a run keeps what was computed, an export writes nothing")
+        self.cancel_button.setToolTip("Stop this work: a run keeps what was computed, an export writes nothing, "
+                                       "opening a session changes nothing")
         self.cancel_button.clicked.connect(self.cancel_requested)
         layout.addWidget(self.bar)
         layout.addWidget(self.cancel_button)
@@ -57,18 +58,21 @@ class ProgressIndicator(QWidget):
             self.show()
 
 
-class SlicedExport(QObject):
-    """An export written a slice at a time from a zero-interval QTimer, so the window keeps painting and Cancel works.
+class SlicedWork(QObject):
+    """Long work done a slice at a time from a zero-interval QTimer, so the window keeps painting and Cancel works.
 
-    ``start`` opens the work and writes a first slice (small exports finish before it
-    returns); the timer writes the rest. ``progressed`` carries the share done (0..1);
-    ``ended`` carries ``(path, error)`` once: the written path, or ``None`` when cancelled
-    or failed (``error`` is the SimulationError, or ``None`` for a cancel). Subclasses say
-    how to open, write until a deadline, commit and discard; nothing half-written is kept.
+    ``start`` opens the work and does a first slice (small work is done before it
+    returns); the timer does the rest. ``progressed`` carries the share done (0..1);
+    ``ended`` carries ``(outcome, error)`` once: what the work made, or ``None`` when
+    cancelled or failed (``error`` is the SimulationError, or ``None`` for a cancel).
+    Subclasses say how to open, work until a deadline, commit and discard, and name
+    themselves in :attr:`what` for messages.
     """
 
     progressed = Signal(float)
     ended = Signal(object, object)
+    #: The work in a sentence: "<what> is going on".
+    what = "Long work"
 
     def __init__(self, clock: Clock, timer_name: str, parent: QObject | None = None) -> None:
         super().__init__(parent)
@@ -86,7 +90,7 @@ class SlicedExport(QObject):
         raise NotImplementedError
 
     def start(self) -> None:
-        """Open and write a first slice; raises FILE_ERROR at once. Continues from the event loop if not done."""
+        """Open and do a first slice; raises FILE_ERROR at once. Continues from the event loop if not done."""
         self.started_at = self._clock()
         self._open()
         self._run_slice(EXPORT_FIRST_SLICE_SECONDS)
@@ -94,47 +98,57 @@ class SlicedExport(QObject):
             self._timer.start()
 
     def step(self) -> None:
-        """One slice of writing (the timer calls this; tests may too)."""
+        """One slice of the work (the timer calls this; tests may too)."""
         if not self.done:
             self._run_slice(EXPORT_SLICE_SECONDS)
 
     def cancel(self) -> None:
-        """Stop and drop what was written: any earlier file at the target is left as it was."""
+        """Stop and drop what was done (an export leaves any earlier file at its target as it was)."""
         if not self.done:
             self._finish(None, None)
 
     def _run_slice(self, seconds: float) -> None:
         try:
-            if not self._write_until(self._clock() + seconds):
+            if not self._work_until(self._clock() + seconds):
                 self.progressed.emit(self.fraction)
                 return
-            written = self._commit()
+            outcome = self._commit()
         except SimulationError as error:
             self._finish(None, error)
             return
-        self._finish(written, None)
+        self._finish(outcome, None)
 
-    def _finish(self, path: Path | None, error: SimulationError | None) -> None:
+    def _finish(self, outcome: object, error: SimulationError | None) -> None:
         self.done = True
         self._timer.stop()
         self._discard()
-        self.ended.emit(path, error)
+        self.ended.emit(outcome, error)
 
-    # What each export does.
+    # What each kind of work does.
     def _open(self) -> None:
-        """Create the temporary target; raise FILE_ERROR if that is not possible."""
+        """Get ready (an export creates its temporary target); raise FILE_ERROR if that is not possible."""
         raise NotImplementedError
 
-    def _write_until(self, deadline: float) -> bool:
-        """Write until the clock reaches ``deadline`` (at least one piece); True when everything is written."""
+    def _work_until(self, deadline: float) -> bool:
+        """Work until the clock reaches ``deadline`` (at least one piece); True when everything is done."""
         raise NotImplementedError
 
-    def _commit(self) -> Path:
-        """Put the complete work in place and return its path; FILE_ERROR on failure."""
+    def _commit(self) -> object:
+        """Put the complete work in place and return the outcome; FILE_ERROR on failure."""
         raise NotImplementedError
 
     def _discard(self) -> None:
         """Remove whatever is temporary (nothing after a commit). Called once, at the end."""
+        raise NotImplementedError
+
+
+class SlicedExport(SlicedWork):
+    """An export written in slices: the outcome ``ended`` carries is the written path; nothing half-written is kept."""
+
+    what = "An export"
+
+    def _commit(self) -> Path:
+        """Put the complete file(s) in place and return the path; FILE_ERROR on failure."""
         raise NotImplementedError
 
 
@@ -161,7 +175,7 @@ class CsvExport(SlicedExport):
     def _open(self) -> None:
         self._writer = CsvWriter(self.path)
 
-    def _write_until(self, deadline: float) -> bool:
+    def _work_until(self, deadline: float) -> bool:
         writer = self._writer
         assert writer is not None
         while self._run_index < len(self._runs):
@@ -187,7 +201,7 @@ class CsvExport(SlicedExport):
 
 
 class LongWork(QObject):
-    """Shows progress for offline runs computed as fast as possible and for long exports, and cancels them.
+    """Shows progress for offline runs computed as fast as possible and for sliced work (exports, replays), and cancels them.
 
     ``stop_run`` is the window's Stop (a cancelled run keeps its samples, status
     "stopped"); progress appears once work has gone on for :data:`SHOW_AFTER` seconds.
@@ -202,19 +216,40 @@ class LongWork(QObject):
         self.indicator = ProgressIndicator()
         status_bar.addPermanentWidget(self.indicator)
         self.indicator.cancel_requested.connect(self.cancel)
-        self.export: SlicedExport | None = None
-        self._export_label = "Exporting"
+        # One piece of sliced work at a time: the bar and its Cancel follow a single one.
+        self.work: SlicedWork | None = None
+        self._work_label = "Exporting"
         runner.frame_ready.connect(self._on_frame)
         runner.run_ended.connect(self._on_run_ended)
 
     @property
+    def busy(self) -> bool:
+        """True while sliced work (an export, opening a session, re-running) is going on."""
+        return self.work is not None and not self.work.done
+
+    @property
+    def export(self) -> SlicedExport | None:
+        """The latest sliced work if it is an export."""
+        return self.work if isinstance(self.work, SlicedExport) else None
+
+    @property
     def exporting(self) -> bool:
         """True while an export is being written."""
-        return self.export is not None and not self.export.done
+        return self.busy and self.export is not None
+
+    @property
+    def what(self) -> str:
+        """The sliced work going on, in words ("An export"), or "" when none is."""
+        return self.work.what if self.work is not None and self.busy else ""
+
+    @property
+    def replaying(self) -> bool:
+        """True while sliced work other than an export (opening a session, re-running) is going on."""
+        return self.busy and self.export is None
 
     def _on_frame(self, samples: Samples) -> None:
         job = self._runner.job
-        if not isinstance(job, PlaybackJob) or not math.isinf(job.speed) or self.exporting:
+        if not isinstance(job, PlaybackJob) or not math.isinf(job.speed) or self.busy:
             return
         if self._clock() - self._runner.statistics.started_at < SHOW_AFTER:
             return
@@ -222,7 +257,7 @@ class LongWork(QObject):
         self.indicator.show_progress("Computing", len(simulator) / max(1, len(simulator.reference)))
 
     def _on_run_ended(self, *_: object) -> None:
-        if not self.exporting:
+        if not self.busy:
             self.indicator.hide()
 
     def start_export(self, path: str | Path, runs: Sequence[RunResult],
@@ -232,39 +267,39 @@ class LongWork(QObject):
         self.start_sliced(export, on_end)
         return export
 
-    def start_sliced(self, export: SlicedExport, on_end: Callable[[Path | None, SimulationError | None], None],
+    def start_sliced(self, work: SlicedWork, on_end: Callable[[Any, SimulationError | None], None],
                      label: str = "Exporting") -> None:
-        """Start ``export`` (a child of this object) with ``label`` on the bar; ``on_end`` is called once.
+        """Start ``work`` (a child of this object) with ``label`` on the bar; ``on_end(outcome, error)`` is called once.
 
         Raises FILE_ERROR at once.
         """
-        self.export = export
-        self._export_label = label
-        export.progressed.connect(self._export_progressed)
+        self.work = work
+        self._work_label = label
+        work.progressed.connect(self._work_progressed)
 
-        def ended(written: Path | None, error: SimulationError | None) -> None:
+        def ended(outcome: Any, error: SimulationError | None) -> None:
             self.indicator.hide()
-            export.deleteLater()
-            on_end(written, error)
+            work.deleteLater()
+            on_end(outcome, error)
 
-        export.ended.connect(ended)
+        work.ended.connect(ended)
         try:
-            export.start()
+            work.start()
         except SimulationError:
-            self.export = None
-            export.deleteLater()
+            self.work = None
+            work.deleteLater()
             raise
 
-    def _export_progressed(self, fraction: float) -> None:
-        export = self.export
-        if export is not None and self._clock() - export.started_at >= SHOW_AFTER:
-            self.indicator.show_progress(self._export_label, fraction)
+    def _work_progressed(self, fraction: float) -> None:
+        work = self.work
+        if work is not None and self._clock() - work.started_at >= SHOW_AFTER:
+            self.indicator.show_progress(self._work_label, fraction)
 
     def cancel(self) -> None:
-        """Cancel: the export (leaving any earlier file), or the run computed at once (keeping its samples)."""
-        if self.exporting:
-            assert self.export is not None
-            self.export.cancel()
+        """Cancel: the sliced work (an export leaves any earlier file), or the run computed at once (keeping its samples)."""
+        if self.busy:
+            assert self.work is not None
+            self.work.cancel()
         elif self._runner.is_running:
             self._stop_run()
         self.indicator.hide()

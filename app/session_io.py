@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, fields
-from typing import Any, Callable, Mapping, Sequence
+from typing import Any, Mapping, Sequence
 
 import numpy as np
 
@@ -21,7 +21,6 @@ from core.session import (
     SamplesInput,
     Session,
     StrokeInput,
-    replay_run,
 )
 
 # Beyond this many samples over all runs (about 1.1 GB of results) a session is refused:
@@ -139,14 +138,8 @@ class RestoredRun:
     matches_summary: bool
 
 
-def replay_session_runs(
-    session: Session, source: str, progress: Callable[[int, int], None] | None = None
-) -> list[RestoredRun]:
-    """Replay every run of ``session``; FILE_FORMAT_ERROR (naming ``source``) if it asks for absurdly much.
-
-    A run whose replay differs from its saved summary is kept (a newer core may round a
-    last bit differently) and flagged; one that replays to nothing is left out.
-    """
+def check_session_size(session: Session, source: str) -> float:
+    """About how many samples replaying ``session`` computes; FILE_FORMAT_ERROR (naming ``source``) if absurdly many."""
     total = sum(estimated_samples(record) for record in session.runs)
     if total > MAX_SESSION_SAMPLES:
         gigabytes = total * 7 * 8 / 1e9
@@ -154,20 +147,23 @@ def replay_session_runs(
             f"{source!r} describes runs of about {total:.3g} samples in all (about {gigabytes:.3g} GB), more than "
             f"the {MAX_SESSION_SAMPLES:,} a window holds: the file is corrupted or was not written by twolink."
         )
-    restored = []
-    for index, record in enumerate(session.runs):
-        if progress is not None:
-            progress(index, len(session.runs))
-        result = replay_run(record)
-        if not len(result):
-            continue
-        try:
-            path = reference_path(record)
-        except SimulationError:
-            path = (result.x - result.dx, result.y - result.dy)
-        matches = record.summary is None or record.summary == RunSummary.of(result)
-        restored.append(RestoredRun(result, record, path, matches))
-    return restored
+    return total
+
+
+def restored_run(record: RunRecord, result: RunResult) -> RestoredRun | None:
+    """The opened run of ``record`` replayed as ``result``, or ``None`` when it replayed to nothing (left out).
+
+    A run whose replay differs from its saved summary is kept (a newer core may round a
+    last bit differently) and flagged.
+    """
+    if not len(result):
+        return None
+    try:
+        path = reference_path(record)
+    except SimulationError:
+        path = (result.x - result.dx, result.y - result.dy)
+    matches = record.summary is None or record.summary == RunSummary.of(result)
+    return RestoredRun(result, record, path, matches)
 
 
 def build_session(

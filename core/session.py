@@ -8,7 +8,7 @@ from contextlib import contextmanager
 from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 from types import MappingProxyType
-from typing import Any, ClassVar, Iterator, Mapping, Sequence, Union
+from typing import Any, Callable, ClassVar, Iterator, Mapping, Sequence, Union
 
 import numpy as np
 
@@ -577,44 +577,126 @@ def replay_run(record: RunRecord) -> RunResult:
     Stop (``record.stopped_after``); live runs through a
     :class:`core.LiveSimulator` that is started at the first cursor sample, pushed every
     other one and finished, which reproduces a live run bit for bit.
+    :class:`RunReplay` does the same a piece at a time.
     """
-    if not isinstance(record, RunRecord):
-        raise ArgError(f"replay_run needs a RunRecord, got {_describe(record)}.")
-    parameters = record.parameters
-    metadata = dict(
-        mode=record.mode, l1=parameters.l1, l2=parameters.l2, vmax=parameters.vmax, h=parameters.h,
-        gain=parameters.gain, solver=parameters.solver, elbow=parameters.elbow,
-    )
-    try:
+    replay = RunReplay(record)
+    replay.step()
+    assert replay.result is not None
+    return replay.result
+
+
+class RunReplay:
+    """:func:`replay_run` a piece at a time: each :meth:`step` computes about ``samples`` more samples.
+
+    The pieces give the same run bit for bit as one call: an offline run advances its
+    :class:`core.Simulator` in pieces; a live run pushes the cursor samples a piece covers
+    (and the next one, so the path up to there is complete) and advances to the piece's end,
+    which :class:`core.LiveSimulator` makes independent of when it is advanced.
+    ``result`` is ``None`` until the replay is done.
+    """
+
+    def __init__(self, record: RunRecord) -> None:
+        if not isinstance(record, RunRecord):
+            raise ArgError(f"replay_run needs a RunRecord, got {_describe(record)}.")
+        self.record = record
+        self.result: RunResult | None = None
+        parameters = record.parameters
+        self._metadata = dict(
+            mode=record.mode, l1=parameters.l1, l2=parameters.l2, vmax=parameters.vmax, h=parameters.h,
+            gain=parameters.gain, solver=parameters.solver, elbow=parameters.elbow,
+        )
+        self._simulator: Simulator | None = None
+        self._live: LiveSimulator | None = None
+        self._pushed = 1
+        self._guarded(self._begin)
+
+    @property
+    def done(self) -> bool:
+        """True once ``result`` holds the replayed run."""
+        return self.result is not None
+
+    @property
+    def samples(self) -> int:
+        """Samples computed so far."""
+        if self.result is not None:
+            return len(self.result)
+        simulator = self._simulator if self._simulator is not None else self._live
+        return 0 if simulator is None else len(simulator)
+
+    def step(self, samples: int | None = None) -> bool:
+        """Compute up to about ``samples`` more samples (all the rest when ``None``); True once done."""
+        if self.result is None:
+            self._guarded(lambda: self._step(samples))
+        return self.result is not None
+
+    def _guarded(self, work: Callable[[], None]) -> None:
+        try:
+            work()
+        except SimulationError as error:
+            if error.partial is not None and error.partial.status == error.code:
+                self.result = error.partial
+            else:
+                self.result = RunResult.empty(**self._metadata, status=error.code, message=error.message)
+
+    def _begin(self) -> None:
+        record, parameters = self.record, self.record.parameters
         arm = parameters.arm()
-        if isinstance(record.input, CursorInput):
-            return _replay_live(arm, parameters, record.input, metadata)
-        simulator = Simulator(arm, record.reference(), parameters.vmax, parameters.gain, parameters.solver,
-                              parameters.elbow, record.mode)
-        if record.stopped_after is None:
-            return simulator.run()
-        # Simulator starts with its first sample computed: compute the rest up to the Stop.
-        simulator.advance(record.stopped_after - 1)
-        message = record.summary.message if record.summary is not None else (
-            f"Stopped by the user after {record.stopped_after} samples.")
-        return simulator.result().with_status(STATUS_STOPPED, message)
-    except SimulationError as error:
-        if error.partial is not None and error.partial.status == error.code:
-            return error.partial
-        return RunResult.empty(**metadata, status=error.code, message=error.message)
+        if not isinstance(record.input, CursorInput):
+            self._simulator = Simulator(arm, record.reference(), parameters.vmax, parameters.gain, parameters.solver,
+                                        parameters.elbow, record.mode)
+            return
+        cursor = record.input
+        live = LiveSimulator(arm, parameters.vmax, parameters.h, parameters.gain, parameters.solver,
+                             parameters.elbow, edge=parameters.edge)
+        try:
+            live.start(float(cursor.t[0]), float(cursor.x[0]), float(cursor.y[0]))
+        except FirstPointNotReachableError as error:
+            # The live run never began; its partial says "ok" as it has no error yet.
+            self.result = RunResult.empty(**self._metadata, status=error.code, message=error.message,
+                                          extra={"edge": parameters.edge})
+            return
+        self._live = live
 
+    def _step(self, samples: int | None) -> None:
+        if self._simulator is not None:
+            self._step_offline(self._simulator, samples)
+        else:
+            assert self._live is not None
+            self._step_live(self._live, samples)
 
-def _replay_live(arm: Arm, parameters: RunParameters, cursor: CursorInput, metadata: dict) -> RunResult:
-    simulator = LiveSimulator(arm, parameters.vmax, parameters.h, parameters.gain, parameters.solver,
-                              parameters.elbow, edge=parameters.edge)
-    try:
-        simulator.start(float(cursor.t[0]), float(cursor.x[0]), float(cursor.y[0]))
-    except FirstPointNotReachableError as error:
-        # The live run never began; its partial says "ok" as it has no error yet.
-        return RunResult.empty(**metadata, status=error.code, message=error.message, extra={"edge": parameters.edge})
-    for t, x, y in zip(cursor.t[1:].tolist(), cursor.x[1:].tolist(), cursor.y[1:].tolist()):
-        simulator.push(t, x, y)
-    return simulator.finish()
+    def _step_offline(self, simulator: Simulator, samples: int | None) -> None:
+        stopped_after = self.record.stopped_after
+        goal = len(simulator.reference) if stopped_after is None else stopped_after
+        remaining = goal - len(simulator)
+        # Simulator starts with its first sample computed; advance raises the run's error with its partial.
+        simulator.advance(remaining if samples is None else min(samples, remaining))
+        if len(simulator) < goal and not simulator.finished:
+            return
+        result = simulator.result()
+        if stopped_after is not None:
+            summary = self.record.summary
+            message = summary.message if summary is not None else f"Stopped by the user after {stopped_after} samples."
+            result = result.with_status(STATUS_STOPPED, message)
+        self.result = result
+
+    def _step_live(self, live: LiveSimulator, samples: int | None) -> None:
+        cursor = self.record.input
+        assert isinstance(cursor, CursorInput)
+        # Two steps at least: advance_to leaves out a step whose time rounds past ``until``, so one could stall.
+        until = math.inf if samples is None else live.time + max(2, samples) * live.h
+        # Every sample up to ``until`` and the one after it, so the path is known all the way there.
+        end = min(cursor.t.size, int(np.searchsorted(cursor.t, until, side="right")) + 1)
+        for t, x, y in zip(cursor.t[self._pushed:end].tolist(), cursor.x[self._pushed:end].tolist(),
+                           cursor.y[self._pushed:end].tolist()):
+            live.push(t, x, y)
+        self._pushed = max(self._pushed, end)
+        if until < float(cursor.t[-1]):
+            try:
+                live.advance_to(until)
+                return
+            except SimulationError:
+                pass  # the run ended there, as finish() reports
+        self.result = live.finish()
 
 
 def replay_session(session: Session) -> list[RunResult]:

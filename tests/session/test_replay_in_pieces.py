@@ -1,0 +1,66 @@
+"""RunReplay in pieces gives replay_run's run bit for bit: given, drawn and live records, ended by errors or Stop too."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from core.session import RunRecord, RunReplay, replay_run
+from tests.session.test_roundtrip import L1, L2, assert_identical
+
+SETTINGS = dict(l1=L1, l2=L2, vmax=1.0, h=0.001)
+
+
+def live_cursor(seconds: float, leave_ring: bool = False) -> np.ndarray:
+    """Cursor samples at about 60 Hz with uneven gaps, a jump faster than vmax, and (if asked) a way out of the ring."""
+    t = np.cumsum(np.r_[0.0, np.tile([0.013, 0.021, 0.016], int(seconds * 60 / 3))])
+    x = 1.0 + 0.2 * np.sin(t)
+    y = 0.3 * np.sin(2.0 * t)
+    y[len(t) // 2:] += 0.4  # faster than vmax: the arm falls behind, then catches up
+    if leave_ring:
+        x[-len(t) // 4:] = 2.5
+    return np.column_stack((t, x, y))
+
+
+RECORDS = {
+    "given": RunRecord.given("0.6*cos(t)", "0.6*sin(t)", 0.0, 12.0, **SETTINGS),
+    # Stopped by the user after 4,321 samples: the replay stops there too.
+    "given stopped": replace(RunRecord.given("0.6*cos(t)", "0.6*sin(t)", 0.0, 12.0, **SETTINGS), stopped_after=4_321),
+    "given too fast": RunRecord.given("0.6*cos(3*t)", "0.6*sin(3*t)", 0.0, 5.0, **SETTINGS),
+    "drawn": RunRecord.stroke([0.0, 1.0, 2.0, 3.5], [1.2, 1.0, 0.6, 0.0], [0.0, 0.5, 0.9, 1.1], **SETTINGS),
+    "drawn retimed": RunRecord.stroke([0.0, 0.1, 0.2], [1.2, 0.6, 0.0], [0.0, 0.9, 1.1], retime_vmax=1.0,
+                                      **SETTINGS),
+    "live": RunRecord.live(live_cursor(8.0), **SETTINGS),
+    "live leaving the ring": RunRecord.live(live_cursor(8.0, leave_ring=True), **SETTINGS),
+    "live following the edge": RunRecord.live(live_cursor(8.0, leave_ring=True), edge="follow", **SETTINGS),
+    "live not started": RunRecord.live([[0.0, 3.0, 0.0], [0.1, 3.0, 0.1]], **SETTINGS),
+}
+
+
+@pytest.mark.parametrize("name", sorted(RECORDS))
+@pytest.mark.parametrize("piece", [1, 2, 97, 5_000])
+def test_a_replay_in_pieces_is_replay_run_bit_for_bit(name, piece):
+    record = RECORDS[name]
+    replay = RunReplay(record)
+    pieces = 0
+    while not replay.step(piece):
+        pieces += 1
+        assert pieces < 100_000
+    assert replay.done and replay.result is not None
+    assert_identical(replay.result, replay_run(record))
+    assert replay.samples == len(replay.result)
+
+
+def test_the_records_end_as_meant():
+    """The cases above cover what they say: errors, Stop and a live run that never started."""
+    statuses = {name: replay_run(record).status for name, record in RECORDS.items()}
+    assert statuses["given"] == statuses["drawn"] == statuses["live"] == "ok"
+    assert statuses["given stopped"] == "stopped"
+    assert len(replay_run(RECORDS["given stopped"])) == 4_321
+    assert statuses["given too fast"] == "MAX_SPEED_EXCEEDED_ERROR"
+    assert statuses["live leaving the ring"] == "POINT_NOT_REACHABLE_ERROR"
+    assert statuses["live following the edge"] == "ok"
+    assert statuses["live not started"] == "FIRST_POINT_NOT_REACHABLE_ERROR"
+    assert len(replay_run(RECORDS["live"])) > 7_000
