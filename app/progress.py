@@ -16,10 +16,10 @@ from core import CsvWriter, RunResult, SimulationError
 SHOW_AFTER = 0.5
 # Each slice of an export writes this many rows, then checks the budget.
 EXPORT_ROWS_PER_CHUNK = 20_000
-# An export writes for at most this long per event-loop turn, so the window keeps painting and Cancel works.
-EXPORT_SLICE_SECONDS = 0.030
-# Export() writes this long synchronously first: small exports are done before it returns.
-EXPORT_FIRST_SLICE_SECONDS = 0.25
+# Sliced work (exports, replays) runs for at most this long per event-loop turn, so the window keeps painting and Cancel works.
+SLICE_SECONDS = 0.030
+# Sliced work runs this long synchronously first: small exports and replays are done before the call returns.
+FIRST_SLICE_SECONDS = 0.25
 PROGRESS_STEPS = 1000
 
 
@@ -93,14 +93,14 @@ class SlicedWork(QObject):
         """Open and do a first slice; raises FILE_ERROR at once. Continues from the event loop if not done."""
         self.started_at = self._clock()
         self._open()
-        self._run_slice(EXPORT_FIRST_SLICE_SECONDS)
+        self._run_slice(FIRST_SLICE_SECONDS)
         if not self.done:
             self._timer.start()
 
     def step(self) -> None:
         """One slice of the work (the timer calls this; tests may too)."""
         if not self.done:
-            self._run_slice(EXPORT_SLICE_SECONDS)
+            self._run_slice(SLICE_SECONDS)
 
     def cancel(self) -> None:
         """Stop and drop what was done (an export leaves any earlier file at its target as it was)."""
