@@ -650,8 +650,13 @@ class LiveSimulator:
         if last_index < count:
             return count
         times = self._t0 + np.arange(count - 1, last_index + 1) * self.h
-        x_ref = np.interp(times, cursor[:, 0], cursor[:, 1])
-        y_ref = np.interp(times, cursor[:, 0], cursor[:, 2])
+        # Interpolate in the few cursor samples around these times only: the whole history
+        # grows with the run, and interp over all of it would make long runs ever slower.
+        # The samples bracketing each time are the same, so the values are identical.
+        first, last = np.searchsorted(cursor[:, 0], (times[0], times[-1]))
+        window = cursor[max(0, int(first) - 1):int(last) + 1]
+        x_ref = np.interp(times, window[:, 0], window[:, 1])
+        y_ref = np.interp(times, window[:, 0], window[:, 2])
         if self.edge == "follow":
             x_goal, y_goal = nearest_reachable(self.arm, x_ref, y_ref)
             unreachable = np.empty(0, dtype=int)

@@ -243,3 +243,22 @@ def test_absurd_gain_never_escapes_as_value_error(edge: str, solver: str) -> Non
         assert error.partial is not None
     result = live.finish()
     assert np.all(np.isfinite(result.columns()))
+
+
+def test_the_reference_is_the_cursor_path_interpolated_over_the_whole_history() -> None:
+    """Interpolating near the current time only must give exactly what the whole history gives."""
+    live = LiveSimulator(ARM, vmax=1.0, h=0.001, solver="euler")
+    live.start(0.0, 1.0, 0.3)
+    rng = np.random.default_rng(7)
+    t = 0.0
+    for frame in range(600):  # 10 s of cursor at 60 Hz, advanced every frame
+        t += 1.0 / 60.0
+        live.push(t, 1.0 + 0.2 * math.sin(t) + 0.001 * rng.standard_normal(), 0.3 + 0.2 * math.cos(t))
+        live.advance_to(t)
+    run = live.finish()
+    cursor = live.cursor_samples
+    assert len(cursor) == 601
+    x_ref = np.interp(run.t, cursor[:, 0], cursor[:, 1])
+    y_ref = np.interp(run.t, cursor[:, 0], cursor[:, 2])
+    assert np.array_equal(run.dx, run.x - x_ref)
+    assert np.array_equal(run.dy, run.y - y_ref)
