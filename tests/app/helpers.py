@@ -1,10 +1,10 @@
-"""Helpers for the app tests: a clock driven by hand, and real mouse events sent to the canvas viewport."""
+"""Helpers for the app tests: clocks driven by hand, real mouse events sent to the canvas viewport, dialog answers."""
 
 from __future__ import annotations
 
 from PySide6.QtCore import QEvent, QPoint, QPointF, Qt
 from PySide6.QtGui import QMouseEvent
-from PySide6.QtWidgets import QApplication
+from PySide6.QtWidgets import QApplication, QFileDialog
 
 
 class DrivenClock:
@@ -69,3 +69,19 @@ def choose(combo, data) -> None:
     index = combo.findData(data)
     assert index >= 0, f"{combo.objectName()} has no item {data!r}"
     combo.setCurrentIndex(index)
+
+
+def save_to(monkeypatch, path) -> None:
+    """Answer the next Save dialogs with ``path``, as a user typing it would."""
+    monkeypatch.setattr(QFileDialog, "getSaveFileName", staticmethod(lambda *args, **kwargs: (str(path), "")))
+
+
+def drag_right_until_the_run_ends(window, clock: DrivenClock, x: float, y: float, frames: int,
+                                  step: float = 0.01, frame: float = 1 / 60) -> None:
+    """Hold the button and move ``step`` m to the right each frame from ``(x, y)``, until the live run ends."""
+    for k in range(1, frames + 1):
+        clock.advance(frame)
+        drag_to(window.canvas, x + step * k, y)
+        window.runner.tick()
+        if not window.runner.is_running:
+            break

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from app.main_window import MainWindow
-from tests.app.helpers import DrivenClock, drag_to, press, release
+from tests.app.helpers import DrivenClock, drag_right_until_the_run_ends, drag_to, press, release
 
 FRAME = 1 / 60
 
@@ -72,12 +72,7 @@ def test_with_stop_the_same_drag_ends_the_run(live_window, qtbot):
     canvas = window.canvas
     press(canvas, 1.0, 0.5)
     with qtbot.waitSignal(window.messages.error_reported) as reported:
-        for k in range(1, 121):
-            clock.advance(FRAME)
-            drag_to(canvas, 1.0 + 0.01 * k, 0.5)
-            window.runner.tick()
-            if not window.runner.is_running:
-                break
+        drag_right_until_the_run_ends(window, clock, 1.0, 0.5, frames=120)
     assert reported.args[0] == "POINT_NOT_REACHABLE_ERROR"
 
 

@@ -2,9 +2,7 @@
 
 from __future__ import annotations
 
-import errno
 import math
-import os
 import sys
 
 import numpy as np
@@ -12,9 +10,8 @@ import pytest
 from PySide6.QtWidgets import QFileDialog, QMessageBox
 
 import core
-import core.atomic
 from app import gui
-from tests.app.helpers import choose
+from tests.app.helpers import choose, save_to
 
 
 def run_once(window, qtbot, preset: str = "example1") -> None:
@@ -24,19 +21,11 @@ def run_once(window, qtbot, preset: str = "example1") -> None:
         window.run_action.trigger()
 
 
-def save_to(monkeypatch, path) -> None:
-    monkeypatch.setattr(QFileDialog, "getSaveFileName", staticmethod(lambda *args, **kwargs: (str(path), "")))
-
-
-def test_a_failed_export_is_shown_and_leaves_the_earlier_file_intact(window, qtbot, tmp_path, monkeypatch):
+def test_a_failed_export_is_shown_and_leaves_the_earlier_file_intact(window, qtbot, tmp_path, monkeypatch, request):
     run_once(window, qtbot)
     target = tmp_path / "results.csv"
     target.write_text("earlier results\n")
-
-    def disk_full(descriptor):
-        raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
-
-    monkeypatch.setattr(core.atomic.os, "fsync", disk_full)
+    request.getfixturevalue("full_disk")
     save_to(monkeypatch, target)
     with qtbot.waitSignal(window.messages.error_reported) as reported:
         assert window.export_results() is False

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from tests.app.helpers import DrivenClock, drag_to, press, release
+from tests.app.helpers import DrivenClock, drag_right_until_the_run_ends, drag_to, press, release
 
 FRAME = 1 / 60
 
@@ -88,12 +88,7 @@ def test_a_drag_out_of_the_ring_ends_the_run_with_the_code_and_keeps_the_data(li
     canvas = window.canvas
     press(canvas, 1.0, 0.5)
     with qtbot.waitSignal(window.messages.error_reported) as reported:
-        for k in range(1, 200):
-            clock.advance(FRAME)
-            drag_to(canvas, 1.0 + 0.01 * k, 0.5)
-            window.runner.tick()
-            if not window.runner.is_running:
-                break
+        drag_right_until_the_run_ends(window, clock, 1.0, 0.5, frames=199)
     assert reported.args[0] == "POINT_NOT_REACHABLE_ERROR"
     assert not window.runner.is_running and not window.runner.timer.isActive()
     result = window.runs_model.record(0).result

@@ -2,27 +2,20 @@
 
 from __future__ import annotations
 
-import errno
 import json
 import math
-import os
 
 import numpy as np
 import pytest
 from PySide6.QtCore import QSettings
 from PySide6.QtWidgets import QFileDialog, QMessageBox
 
-import core.atomic
 import core.session
 from app import session_io
 from core import COLUMNS
-from tests.app.helpers import DrivenClock, choose, drag_to, press, release
+from tests.app.helpers import DrivenClock, choose, drag_to, press, release, save_to
 
 FRAME = 1 / 60
-
-
-def save_to(monkeypatch, path) -> None:
-    monkeypatch.setattr(QFileDialog, "getSaveFileName", staticmethod(lambda *args, **kwargs: (str(path), "")))
 
 
 def open_from(monkeypatch, path) -> None:
@@ -302,16 +295,12 @@ def test_opening_over_unsaved_runs_asks_and_cancel_keeps_them(make_window, tmp_p
 
 
 # --------------------------------------------------------------------------- saving
-def test_a_failed_save_shows_file_error_and_keeps_the_old_file(make_window, qtbot, tmp_path, monkeypatch):
+def test_a_failed_save_shows_file_error_and_keeps_the_old_file(make_window, qtbot, tmp_path, monkeypatch, request):
     window = make_window(DrivenClock())
     given_run(window)
     target = tmp_path / "session.json"
     target.write_text("the earlier session\n")
-
-    def disk_full(descriptor):
-        raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
-
-    monkeypatch.setattr(core.atomic.os, "fsync", disk_full)
+    request.getfixturevalue("full_disk")
     save_to(monkeypatch, target)
     with qtbot.waitSignal(window.messages.error_reported) as reported:
         window.save_session_action.trigger()

@@ -192,15 +192,11 @@ def test_folder_instead_of_a_file_is_a_file_error(tmp_path: Path) -> None:
 
 
 # --------------------------------------------------------------------------- atomic save
-def test_failed_write_leaves_the_old_file_intact(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+def test_failed_write_leaves_the_old_file_intact(tmp_path: Path, request: pytest.FixtureRequest) -> None:
     path = tmp_path / "session.json"
     save_session(path, valid_session())
     before = path.read_bytes()
-
-    def disk_full(descriptor: int) -> None:
-        raise OSError(errno.ENOSPC, "No space left on device")
-
-    monkeypatch.setattr(os, "fsync", disk_full)
+    request.getfixturevalue("full_disk")
     with pytest.raises(FileError) as caught:
         save_session(path, Session())
     assert str(path) in caught.value.message and "No space left" in caught.value.message
