@@ -729,9 +729,17 @@ class MainWindow(QMainWindow):
         self._show_selection()
 
     # ================================================================ files
+    def _last_folder(self, kind: str) -> Path:
+        """The folder the user last chose for ``kind`` of file ("export", "session", …), else home."""
+        return Path(str(self.settings.value(f"files/{kind}_folder", str(Path.home()))))
+
+    def _remember_folder(self, kind: str, folder: str | Path) -> None:
+        """Open the next dialog for ``kind`` of file where the user went this time."""
+        self.settings.setValue(f"files/{kind}_folder", str(folder))
+
     def load_reference(self) -> None:
         """File → Load reference CSV…: use a file's samples as the given signal."""
-        folder = str(self.settings.value("files/reference_folder", str(Path.home())))
+        folder = str(self._last_folder("reference"))
         path, _ = QFileDialog.getOpenFileName(self, "Load reference CSV", folder,
                                               "CSV files (*.csv);;All files (*)")
         if not path:
@@ -741,7 +749,7 @@ class MainWindow(QMainWindow):
         except SimulationError as error:
             self.messages.error(error)
             return
-        self.settings.setValue("files/reference_folder", str(Path(path).parent))
+        self._remember_folder("reference", Path(path).parent)
         self.use_reference(reference, Path(path).name)
         self.messages.info(f"Loaded {Path(path).name}: {len(reference):,} samples, h = {reference.h:g} s")
 
@@ -761,7 +769,7 @@ class MainWindow(QMainWindow):
             return False
         if self._refuse_while_busy("export again"):
             return False
-        folder = Path(str(self.settings.value("files/export_folder", str(Path.home()))))
+        folder = self._last_folder("export")
         path, _ = QFileDialog.getSaveFileName(self, "Export results CSV", str(folder / "twolink-results.csv"),
                                               "CSV files (*.csv);;All files (*)")
         if not path:
@@ -783,7 +791,7 @@ class MainWindow(QMainWindow):
         if written is None:
             self.messages.info("Export cancelled: no file was written (an earlier file is unchanged).")
             return
-        self.settings.setValue("files/export_folder", str(written.parent))
+        self._remember_folder("export", written.parent)
         # By identity: rows may have been deleted while a long export was being written.
         exported = {id(result) for result in results}
         self.runs_model.mark_exported([row for row in range(self.runs_model.rowCount())
@@ -797,7 +805,7 @@ class MainWindow(QMainWindow):
 
     def export_picture(self) -> bool:
         """File → Export picture…: the canvas and/or the time plots as PNG or SVG; returns True when written."""
-        folder = Path(str(self.settings.value("files/picture_folder", str(Path.home()))))
+        folder = self._last_folder("picture")
         path, selected = QFileDialog.getSaveFileName(self, "Export picture", str(folder / "twolink.png"),
                                                      ";;".join(PICTURE_FILTERS))
         if not path:
@@ -808,7 +816,7 @@ class MainWindow(QMainWindow):
         except SimulationError as error:
             self.messages.error(error)
             return False
-        self.settings.setValue("files/picture_folder", str(written.parent))
+        self._remember_folder("picture", written.parent)
         self.messages.info(f"Saved the picture to {written}")
         return True
 
@@ -825,7 +833,7 @@ class MainWindow(QMainWindow):
         # The run in focus, as the time plots show it; with nothing selected, the last run.
         row = (current.row() if current.isValid() and current.row() in rows
                else rows[-1] if rows else self.runs_model.rowCount() - 1)
-        folder = str(self.settings.value("files/frames_folder", str(Path.home())))
+        folder = str(self._last_folder("frames"))
         chosen = QFileDialog.getExistingDirectory(self, "Export animation frames into", folder)
         if not chosen:
             return False
@@ -837,7 +845,7 @@ class MainWindow(QMainWindow):
             elif written is None:
                 self.messages.info("Frame export cancelled: no frames were kept.")
             else:
-                self.settings.setValue("files/frames_folder", chosen)
+                self._remember_folder("frames", chosen)
                 self.messages.info(export.summary(written))
 
         try:
@@ -874,7 +882,7 @@ class MainWindow(QMainWindow):
         """File → Save session… (Ctrl+S): write the session as JSON (atomically); returns True when written."""
         if self.runner.is_running or self.long_work.replaying:
             return False
-        folder = Path(str(self.settings.value("files/session_folder", str(Path.home()))))
+        folder = self._last_folder("session")
         path, _ = QFileDialog.getSaveFileName(self, "Save session", str(folder / "twolink-session.json"),
                                               "twolink sessions (*.json);;All files (*)")
         if not path:
@@ -886,7 +894,7 @@ class MainWindow(QMainWindow):
         except SimulationError as error:
             self.messages.error(error)
             return False
-        self.settings.setValue("files/session_folder", str(Path(path).parent))
+        self._remember_folder("session", Path(path).parent)
         # A saved session replays every run bit for bit: quitting need not ask about them.
         self.runs_model.mark_exported()
         count = self.runs_model.rowCount()
@@ -902,7 +910,7 @@ class MainWindow(QMainWindow):
         """
         if self.runner.is_running or self._refuse_while_busy("open the session"):
             return False
-        folder = str(self.settings.value("files/session_folder", str(Path.home())))
+        folder = str(self._last_folder("session"))
         path, _ = QFileDialog.getOpenFileName(self, "Open session", folder, "twolink sessions (*.json);;All files (*)")
         if not path:
             return False
@@ -947,7 +955,7 @@ class MainWindow(QMainWindow):
                 self.messages.info("Open session cancelled: nothing changed.")
                 return False
         self._apply_session(parameters, loaded, loaded_name, session_io.strokes_of(session), restored)
-        self.settings.setValue("files/session_folder", str(Path(path).parent))
+        self._remember_folder("session", Path(path).parent)
         differing = [str(row + 1) for row, run in enumerate(restored) if not run.matches_summary]
         note = f"; run {', '.join(differing)} replayed differently from the saved summary" if differing else ""
         skipped = len(session.runs) - len(restored)
