@@ -35,6 +35,7 @@ from app.description import (
     plot_mode_num_of,
     read_only,
     row_vector,
+    start_fields,
 )
 from core import (
     DEFAULT_GAIN,
@@ -50,10 +51,13 @@ from core import (
     RunResult,
     SimulationError,
     Solver,
+    StartPose,
     simulate,
 )
 from core.checks import checked_choice, finite_number, link_length, positive_number
 from core.reference import colon
+from core.simulator import singular_start, start_angles
+from core.start import Pair
 from core.vocabulary import FloatArray
 
 #: The original clamps a larger step to this, with a warning.
@@ -100,6 +104,8 @@ def prepare_simulation(
     solver: Solver | str = Solver.EULER,
     elbow: Elbow | str = Elbow.UP,
     edge: EdgePolicy | str = EdgePolicy.STOP,
+    start_offset: Pair | None = None,
+    start_q: Pair | None = None,
 ) -> SimulationDescription:
     """Check the parameters and, for OFFLINE_GIVEN, the signal; return the description ``start_simulation`` runs.
 
@@ -108,8 +114,11 @@ def prepare_simulation(
     ``xs``, ``ys`` must have the length of MATLAB's ``tmin:h_step:tmax``; an ``h_step`` over
     0.01 s is set to 0.01 s with a warning, the signal then interpolated at that step; the
     runs integrate with forward Euler (the original's ``ode1``; ``solver="rk4"`` for the
-    continuous law). Raises ARG_ERROR, PLOT_MODE_ERROR, MODE_ERROR, INVALID_INPUT_SIZE_ERROR,
-    INFINITE_SIGNAL_ERROR or FIRST_POINT_NOT_REACHABLE_ERROR, as the original did.
+    continuous law). ``start_offset=(dx0, dy0)`` or ``start_q=(q1, q2)`` (at most one; headless
+    OFFLINE_GIVEN only) start the run off its path, as in :func:`core.simulate`; ``q1_initial``,
+    ``q2_initial`` then hold that pose. Raises ARG_ERROR, PLOT_MODE_ERROR, MODE_ERROR,
+    INVALID_INPUT_SIZE_ERROR, INFINITE_SIGNAL_ERROR or FIRST_POINT_NOT_REACHABLE_ERROR, as the
+    original did, and SINGULAR_CONFIGURATION_ERROR for a singular start pose.
     """
     vmax = positive_number("vmax", vmax, "m/s")
     l1 = link_length("l1", l1)
@@ -119,6 +128,8 @@ def prepare_simulation(
     chosen_mode = checked_mode(mode)
     check_mode_pair(chosen_mode, number_of_plot_mode)
     settings = _controller_settings(gain, solver, elbow, edge)
+    start = StartPose.of(start_offset, start_q)
+    settings.update(start_fields(start, headless=chosen_mode is Mode.GIVEN and number_of_plot_mode == 0))
     given_step, h_step = h_step, _clamped_step(h_step)
     description: dict[str, Any] = dict(
         h_step=h_step, l1=l1, l2=l2, vmax=vmax, sw=SWITCH_BY_MODE[chosen_mode], plot_mode_num=number_of_plot_mode
@@ -128,7 +139,15 @@ def prepare_simulation(
     reference = _given_signal(given_step, tmin, tmax, xs, ys)
     if h_step != given_step:
         reference = _resampled(reference, h_step)
-    q1_initial, q2_initial = _first_pose(Arm(l1, l2), reference, settings["elbow"])
+    return _given_description(description, settings, reference, start)
+
+
+def _given_description(
+    description: dict[str, Any], settings: dict[str, Any], reference: Reference, start: StartPose | None
+) -> SimulationDescription:
+    """The OFFLINE_GIVEN description of one run of ``reference``, with the pose it starts from."""
+    arm = Arm(description["l1"], description["l2"])
+    q1_initial, q2_initial = _first_pose(arm, reference, settings["elbow"], start)
     return SimulationDescription(
         **description,
         n=1,
@@ -190,15 +209,22 @@ def _given_signal(h_step: float, tmin: object, tmax: object, xs: object, ys: obj
         raise InfiniteSignalError(f"Reference signal 1 is not finite: {error.message}") from None
 
 
-def _first_pose(arm: Arm, reference: Reference, elbow: Elbow) -> tuple[float, float]:
-    """The joint angles the run starts from; the original's FIRST_POINT_NOT_REACHABLE_ERROR when there are none."""
+def _first_pose(arm: Arm, reference: Reference, elbow: Elbow, start: StartPose | None) -> tuple[float, float]:
+    """The joint angles the run starts from; the original's FIRST_POINT_NOT_REACHABLE_ERROR when there are none.
+
+    A start off the path (``start``) is checked as :class:`core.Simulator` checks it.
+    """
     x0, y0 = float(reference.x[0]), float(reference.y[0])
     if not arm.reachable(x0, y0):
         raise FirstPointNotReachableError(
             f"First point of reference signal 1 is not reachable: ({x0:.3g}, {y0:.3g}) is outside the ring "
             f"{arm.describe_ring()} (r = {math.hypot(x0, y0):.3g} m). Move the signal inside the ring or change l1, l2."
         )
-    return arm.inverse(x0, y0, elbow)
+    q1, q2 = start_angles(arm, x0, y0, elbow, start)
+    singular = singular_start(start, q2)
+    if singular is not None:
+        raise singular
+    return q1, q2
 
 
 def run_simulation(sim: SimulationDescription | Mapping[str, Any]) -> list[RunResult]:
@@ -206,6 +232,7 @@ def run_simulation(sim: SimulationDescription | Mapping[str, Any]) -> list[RunRe
     description = SimulationDescription.from_struct(sim)
     if description.headless:
         return _run_headless(description)
+    start_fields(description.start, headless=False)  # the window starts every run on its path
     return _run_in_window(description)
 
 
@@ -227,9 +254,18 @@ def start_simulation(sim: SimulationDescription | Mapping[str, Any]) -> Outputs:
 
 def _run_headless(description: SimulationDescription) -> list[RunResult]:
     arm = description.arm()
+    start = description.start
+    keywords = {} if start is None else start.keywords()
     return [
         simulate(
-            arm, reference, description.vmax, description.gain, description.solver, description.elbow, description.mode
+            arm,
+            reference,
+            description.vmax,
+            description.gain,
+            description.solver,
+            description.elbow,
+            description.mode,
+            **keywords,
         )
         for reference in description.references()
     ]

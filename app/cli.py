@@ -13,6 +13,8 @@ EXIT_OK = 0
 EXIT_USAGE = 2
 EXIT_SIMULATION_ERROR = 3
 EXIT_INTERNAL_ERROR = 4
+#: Options that take two numbers; a negative one among them cannot be joined to the option with ``=``.
+PAIR_OPTIONS = ("--start-offset", "--start-q")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -51,6 +53,7 @@ def build_parser() -> argparse.ArgumentParser:
         default=Elbow.UP.value,
         help="start pose branch (default up)",
     )
+    _add_start_options(run)
     run.add_argument("--out", metavar="CSV", help="write the results here (run,t,q1,q2,x,y,dx,dy)")
     replay = commands.add_parser(
         "replay",
@@ -60,6 +63,27 @@ def build_parser() -> argparse.ArgumentParser:
     replay.add_argument("session", metavar="SESSION.json", help="a session saved by the app")
     replay.add_argument("--out", metavar="CSV", help="write every replayed run here (run,t,q1,q2,x,y,dx,dy)")
     return parser
+
+
+def _add_start_options(run: argparse.ArgumentParser) -> None:
+    """``--start-offset DX DY`` or ``--start-q Q1 Q2`` (at most one): a start off the path."""
+    start = run.add_argument_group(
+        "start pose (default: on the path, at the first point)"
+    ).add_mutually_exclusive_group()
+    start.add_argument(
+        "--start-offset",
+        nargs=2,
+        type=float,
+        metavar=("DX", "DY"),
+        help="start off the path: at the first point moved by (DX, DY) m",
+    )
+    start.add_argument(
+        "--start-q",
+        nargs=2,
+        type=float,
+        metavar=("Q1", "Q2"),
+        help="start at the joint angles Q1, Q2 (rad)",
+    )
 
 
 def _run_replay(args: argparse.Namespace) -> int:
@@ -123,7 +147,16 @@ def _run_simulate(args: argparse.Namespace, parser: argparse.ArgumentParser) -> 
     status = EXIT_OK
     run_result: RunResult | None
     try:
-        run_result = simulate(arm, reference, args.vmax, args.gain, args.solver, args.elbow)
+        run_result = simulate(
+            arm,
+            reference,
+            args.vmax,
+            args.gain,
+            args.solver,
+            args.elbow,
+            start_offset=args.start_offset,
+            start_q=args.start_q,
+        )
     except SimulationError as error:
         print(f"twolink: {error.code}: {error.message}", file=sys.stderr)
         run_result = error.partial
@@ -145,13 +178,23 @@ def _run_simulate(args: argparse.Namespace, parser: argparse.ArgumentParser) -> 
 
 
 def _joined_negative_numbers(arguments: Sequence[str]) -> list[str]:
-    """``--tmin -1e-3`` as ``--tmin=-1e-3``: argparse takes ``-1e-3`` for an option, not a number."""
+    """``--tmin -1e-3`` as ``--tmin=-1e-3``: argparse takes ``-1e-3`` for an option, not a number.
+
+    The two numbers of a :data:`PAIR_OPTIONS` option cannot be joined; a negative one is
+    given a leading space instead, which argparse does not take for an option and float() ignores.
+    """
     joined: list[str] = []
+    pair_values = 0
     for argument in arguments:
-        if joined and joined[-1].startswith("--") and "=" not in joined[-1] and _is_negative_number(argument):
+        if pair_values:
+            pair_values -= 1
+            joined.append(f" {argument}" if _is_negative_number(argument) else argument)
+        elif joined and joined[-1].startswith("--") and "=" not in joined[-1] and _is_negative_number(argument):
             joined[-1] = f"{joined[-1]}={argument}"
         else:
             joined.append(argument)
+        if argument in PAIR_OPTIONS:
+            pair_values = 2
     return joined
 
 

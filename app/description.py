@@ -24,6 +24,7 @@ from core import (
     PlotModeError,
     Reference,
     Solver,
+    StartPose,
 )
 from core.checks import checked_choice, positive_number, shown
 from core.vocabulary import FloatArray
@@ -98,8 +99,10 @@ class SimulationDescription:
     ``tmin``, ``tmax``, ``q1_initial``, ``q2_initial`` have one entry per run and
     ``xstar[i]`` / ``xstardot[i]`` are ``(samples, 3)`` arrays ``[t x y]`` and ``[t xdot ydot]``
     (filled for OFFLINE_GIVEN only: in the other modes the curves are drawn in the window
-    that :func:`start_simulation` opens, so ``n`` is 0). ``gain``, ``solver``, ``elbow``
-    and ``edge`` are this project's additions, with the original's behaviour as default.
+    that :func:`start_simulation` opens, so ``n`` is 0). ``gain``, ``solver``, ``elbow``,
+    ``edge``, ``start_offset`` and ``start_q`` are this project's additions, with the
+    original's behaviour as default (``q1_initial``, ``q2_initial`` then hold the start pose
+    they give, headless OFFLINE_GIVEN only).
     """
 
     h_step: float
@@ -119,6 +122,8 @@ class SimulationDescription:
     solver: Solver = Solver.EULER
     elbow: Elbow = Elbow.UP
     edge: EdgePolicy = EdgePolicy.STOP
+    start_offset: tuple[float, float] | None = None
+    start_q: tuple[float, float] | None = None
 
     @property
     def mode(self) -> Mode:
@@ -138,6 +143,11 @@ class SimulationDescription:
     def arm(self) -> Arm:
         """The arm of the description."""
         return Arm(self.l1, self.l2)
+
+    @property
+    def start(self) -> StartPose | None:
+        """Where each run starts off its path (``start_offset`` or ``start_q``); ``None``: on it."""
+        return StartPose.of(self.start_offset, self.start_q)
 
     def references(self) -> list[Reference]:
         """The given reference signals (OFFLINE_GIVEN), one per run, with step ``h_step``."""
@@ -180,14 +190,14 @@ class SimulationDescription:
         if plot_number not in (0, 1, 2):
             raise PlotModeError(f"Given plot mode is not valid: plot_mode_num = {shown(plot_number)} (use 0, 1 or 2).")
         check_mode_pair(MODE_BY_SWITCH[int(switch)], int(plot_number))
-        extras = _struct_extras(sim)
+        extras = _struct_extras(sim, headless=switch == 1 and plot_number == 0)
         offline: dict[str, Any] = {}
         if switch == 1:
             offline = _struct_runs(sim)
         return cls(**values, sw=int(switch), plot_mode_num=int(plot_number), **offline, **extras)
 
 
-def _struct_extras(sim: Mapping[str, Any]) -> dict[str, Any]:
+def _struct_extras(sim: Mapping[str, Any], headless: bool) -> dict[str, Any]:
     extras: dict[str, Any] = {}
     if "gain" in sim:
         if not _is_number(sim["gain"]):
@@ -203,7 +213,35 @@ def _struct_extras(sim: Mapping[str, Any]) -> dict[str, Any]:
             if not isinstance(sim[name], str):
                 raise InvalidStructError(f"Field {name!r} of sim_struct must be text, got {shown(sim[name])}.")
             extras[name] = checked_choice(name, sim[name], kind)
+    for name in ("start_offset", "start_q"):
+        if sim.get(name) is not None and not _is_pair(sim[name]):
+            raise InvalidStructError(
+                f"Field {name!r} of sim_struct must be two numbers or None, got {shown(sim[name])}."
+            )
+    start = StartPose.of(sim.get("start_offset"), sim.get("start_q"))
+    extras.update(start_fields(start, headless=headless))
     return extras
+
+
+def _is_pair(value: object) -> bool:
+    if isinstance(value, np.ndarray):
+        value = value.tolist() if value.ndim == 1 else None
+    return isinstance(value, (list, tuple)) and len(value) == 2 and all(_is_number(item) for item in value)
+
+
+def start_fields(start: StartPose | None, *, headless: bool) -> dict[str, tuple[float, float]]:
+    """The description's ``start_offset`` or ``start_q`` field for ``start`` (none for a start on the path).
+
+    The window starts every run on its path for now: a start off it there is ARG_ERROR.
+    """
+    if start is None:
+        return {}
+    if not headless:
+        raise ArgError(
+            f"A start off the path ({start.describe()}) works headless only, OFFLINE_GIVEN with NO_PLOT, for now: "
+            "the window starts every run on its path."
+        )
+    return start.keywords()
 
 
 def _per_run_numbers(sim: Mapping[str, Any], name: str, runs: int) -> tuple[float, ...]:

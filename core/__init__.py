@@ -25,6 +25,7 @@ from core.reference import Reference, Violation, colon, sample_count
 from core.results import COLUMNS, RunResult, SampleBlock
 from core.results_csv import CsvWriter, read_csv, read_numbered_csv, write_csv
 from core.simulator import DEFAULT_GAIN, LiveSimulator, Simulator, simulate
+from core.start import StartPose
 from core.version import __version__
 from core.vocabulary import EdgePolicy, Elbow, Mode, PlotMode, RunStatus, Solver
 
@@ -42,6 +43,7 @@ __all__ = [
     "Simulator",
     "LiveSimulator",
     "simulate",
+    "StartPose",
     "DEFAULT_GAIN",
     "Mode",
     "PlotMode",

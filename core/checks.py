@@ -14,6 +14,8 @@ from enum import StrEnum
 from pathlib import Path
 from typing import TypeVar
 
+import numpy as np
+
 from core.errors import ArgError, FileError, SimulationError
 
 Choice = TypeVar("Choice", bound=StrEnum)
@@ -122,6 +124,27 @@ def positive_number(name: str, value: object, unit: str = "") -> float:
 def finite_number(name: str, value: object) -> float:
     """A finite number (a time), else ARG_ERROR naming ``name``."""
     return checked_number(name, value)
+
+
+def number_pair(name: str, value: object, parts: tuple[str, str], unit: str = "") -> tuple[float, float]:
+    """Two finite numbers (a tuple, a list or a vector of two), else ARG_ERROR naming ``name`` and the bad part.
+
+    Example:
+        >>> number_pair("start_offset", [0.05, 0], ("dx0", "dy0"), "m")
+        (0.05, 0.0)
+    """
+    items: list[object] = []
+    if isinstance(value, np.ndarray) and value.ndim == 1:
+        items = value.tolist()
+    elif isinstance(value, (tuple, list)):
+        items = list(value)
+    if len(items) != 2:
+        raise ArgError(f"{name} must be a pair of numbers ({parts[0]}, {parts[1]}), found {shown(value)}.")
+    first, second = items
+    return (
+        checked_number(f"{name} {parts[0]}", first, unit=unit),
+        checked_number(f"{name} {parts[1]}", second, unit=unit),
+    )
 
 
 def length_problem(value: object) -> str | None:

@@ -22,6 +22,7 @@ from core.inputs import INPUT_KINDS_BY_MODE, CursorInput, ExpressionInput, RunIn
 from core.reference import Reference
 from core.results import RunResult
 from core.simulator import DEFAULT_GAIN, LiveSimulator, Simulator
+from core.start import StartPose
 from core.version import __version__
 from core.vocabulary import EdgePolicy, Elbow, FloatArray, Mode, PlotMode, RunStatus, Solver
 
@@ -112,7 +113,11 @@ def validate_parameters(parameters: Mapping[str, Any], *, fill_defaults: bool = 
 
 @dataclass(frozen=True)
 class RunParameters:
-    """The arm and controller settings of one run; ``edge`` matters for live runs, ``retime_vmax`` for strokes."""
+    """The arm and controller settings of one run; ``edge`` matters for live runs, ``retime_vmax`` for strokes.
+
+    ``start`` is where the run starts off its path (``None``: on it, at the inverse
+    kinematics of its first point); a file holds it only when it is set.
+    """
 
     l1: float
     l2: float
@@ -123,6 +128,7 @@ class RunParameters:
     elbow: Elbow = Elbow.UP
     edge: EdgePolicy = EdgePolicy.STOP
     retime_vmax: float | None = None
+    start: StartPose | None = None
 
     def __post_init__(self) -> None:
         for name in ("l1", "l2"):
@@ -133,6 +139,8 @@ class RunParameters:
         object.__setattr__(self, "elbow", check.choice(self.elbow, "elbow", Elbow))
         object.__setattr__(self, "edge", check.choice(self.edge, "edge", EdgePolicy))
         object.__setattr__(self, "retime_vmax", check.optional_number(self.retime_vmax, "retime_vmax", positive=True))
+        if self.start is not None and not isinstance(self.start, StartPose):
+            raise InvalidField("start", f"must be a StartPose or null, found {shown(self.start)}.")
 
     @classmethod
     def of(
@@ -146,6 +154,7 @@ class RunParameters:
         elbow: Elbow | str = Elbow.UP,
         edge: EdgePolicy | str = EdgePolicy.STOP,
         retime_vmax: float | None = None,
+        start: StartPose | None = None,
     ) -> RunParameters:
         """Run parameters whose choices may be given as text (``"euler"``), each checked under its name."""
         return cls(
@@ -158,11 +167,16 @@ class RunParameters:
             check.choice(elbow, "elbow", Elbow),
             check.choice(edge, "edge", EdgePolicy),
             retime_vmax,
+            start,
         )
 
     def arm(self) -> Arm:
         """The arm these parameters describe."""
         return Arm(self.l1, self.l2)
+
+    def start_keywords(self) -> dict[str, tuple[float, float]]:
+        """``start_offset`` or ``start_q`` for the simulators, as the run was made; none for a start on the path."""
+        return {} if self.start is None else self.start.keywords()
 
 
 # --------------------------------------------------------------------------- runs
@@ -265,11 +279,12 @@ class RunRecord:
         gain: float = DEFAULT_GAIN,
         solver: Solver | str = Solver.RK4,
         elbow: Elbow | str = Elbow.UP,
+        start: StartPose | None = None,
     ) -> RunRecord:
         """A Given-signal run of the expressions ``x_expr, y_expr`` on ``tmin:h:tmax``."""
         return cls(
             Mode.GIVEN,
-            RunParameters.of(l1, l2, vmax, h, gain, solver, elbow),
+            RunParameters.of(l1, l2, vmax, h, gain, solver, elbow, start=start),
             ExpressionInput(x_expr, y_expr, tmin, tmax),
         )
 
@@ -288,10 +303,11 @@ class RunRecord:
         solver: Solver | str = Solver.RK4,
         elbow: Elbow | str = Elbow.UP,
         name: str = "",
+        start: StartPose | None = None,
     ) -> RunRecord:
         """A Given-signal run of samples (a loaded CSV: pass its reference's ``t, x, y, h`` and the file name)."""
         samples = SamplesInput(check.samples(t, "t"), check.samples(x, "x"), check.samples(y, "y"), h, name)
-        return cls(Mode.GIVEN, RunParameters.of(l1, l2, vmax, h, gain, solver, elbow), samples)
+        return cls(Mode.GIVEN, RunParameters.of(l1, l2, vmax, h, gain, solver, elbow, start=start), samples)
 
     @classmethod
     def stroke(
@@ -308,11 +324,12 @@ class RunRecord:
         solver: Solver | str = Solver.RK4,
         elbow: Elbow | str = Elbow.UP,
         retime_vmax: float | None = None,
+        start: StartPose | None = None,
     ) -> RunRecord:
         """A Draw-then-simulate run of one stroke's raw points (``Reference.from_stroke`` inputs)."""
         return cls(
             Mode.DRAWN,
-            RunParameters.of(l1, l2, vmax, h, gain, solver, elbow, retime_vmax=retime_vmax),
+            RunParameters.of(l1, l2, vmax, h, gain, solver, elbow, retime_vmax=retime_vmax, start=start),
             Stroke(check.samples(times, "times"), check.samples(xs, "xs"), check.samples(ys, "ys")),
         )
 
@@ -329,11 +346,12 @@ class RunRecord:
         solver: Solver | str = Solver.RK4,
         elbow: Elbow | str = Elbow.UP,
         edge: EdgePolicy | str = EdgePolicy.STOP,
+        start: StartPose | None = None,
     ) -> RunRecord:
         """A Live-follow run from its pushed cursor samples, an ``(n, 3)`` array of ``t, x, y`` rows."""
         return cls(
             Mode.LIVE,
-            RunParameters.of(l1, l2, vmax, h, gain, solver, elbow, edge),
+            RunParameters.of(l1, l2, vmax, h, gain, solver, elbow, edge, start=start),
             CursorInput.from_array(cursor_samples),
         )
 
@@ -353,6 +371,7 @@ class RunRecord:
             solver=simulator.solver,
             elbow=simulator.elbow,
             edge=simulator.edge,
+            start=simulator.start_pose,
         )
         return record.with_summary(simulator.result() if run_result is None else run_result)
 
@@ -463,6 +482,7 @@ class RunReplay:
                 parameters.solver,
                 parameters.elbow,
                 record.mode,
+                **parameters.start_keywords(),
             )
             return
         cursor = record.input
@@ -474,6 +494,7 @@ class RunReplay:
             parameters.solver,
             parameters.elbow,
             edge=parameters.edge,
+            **parameters.start_keywords(),
         )
         try:
             live.start(float(cursor.t[0]), float(cursor.x[0]), float(cursor.y[0]))
@@ -614,6 +635,31 @@ def _input_document(run_input: RunInput) -> dict[str, Any]:
     return _arrays_document(run_input)
 
 
+def _parameters_document(parameters: RunParameters) -> dict[str, Any]:
+    document = {entry.name: getattr(parameters, entry.name) for entry in fields(parameters) if entry.name != "start"}
+    # Optional, so a run on its path is written as before a start could be chosen (and such files read as before).
+    start = parameters.start
+    if start is not None and start.offset is not None:
+        document["start"] = {"offset": list(start.offset)}
+    elif start is not None and start.q is not None:
+        document["start"] = {"q": list(start.q)}
+    return document
+
+
+def _start_from_document(document: object, name: str) -> StartPose | None:
+    """``{"offset": [dx0, dy0]}`` or ``{"q": [q1, q2]}``; ``null`` is a start on the path."""
+    if document is None:
+        return None
+    if not isinstance(document, dict) or len(document) != 1 or next(iter(document)) not in ("offset", "q"):
+        raise InvalidField(name, f'must be {{"offset": [dx0, dy0]}} or {{"q": [q1, q2]}}, found {shown(document)}.')
+    key, value = next(iter(document.items()))
+    values = check.samples(value, f"{name}.{key}")
+    if values.size != 2:
+        raise InvalidField(f"{name}.{key}", f"must hold two numbers, found {values.size}.")
+    pair = (float(values[0]), float(values[1]))
+    return StartPose(offset=pair) if key == "offset" else StartPose(q=pair)
+
+
 def _run_document(record: RunRecord) -> dict[str, Any]:
     summary = (
         None
@@ -622,7 +668,7 @@ def _run_document(record: RunRecord) -> dict[str, Any]:
     )
     document = {
         "mode": record.mode,
-        "parameters": {entry.name: getattr(record.parameters, entry.name) for entry in fields(record.parameters)},
+        "parameters": _parameters_document(record.parameters),
         "input": _input_document(record.input),
         "summary": summary,
         "stopped_after": record.stopped_after,
@@ -719,8 +765,10 @@ def _input_from_document(document: object, name: str) -> RunInput:
 
 def _run_from_document(document: object, name: str) -> RunRecord:
     data = _keys(document, name, ["mode", "parameters", "input", "summary", "stopped_after"], ["number"])
-    parameter_names = [entry.name for entry in fields(RunParameters)]
-    parameters = _keys(data["parameters"], f"{name}.parameters", parameter_names)
+    parameter_names = [entry.name for entry in fields(RunParameters) if entry.name != "start"]
+    parameters = dict(_keys(data["parameters"], f"{name}.parameters", parameter_names, ["start"]))
+    if "start" in parameters:
+        parameters["start"] = _start_from_document(parameters["start"], f"{name}.parameters.start")
     with within(f"{name}.parameters"):
         run_parameters = RunParameters(**parameters)
     run_input = _input_from_document(data["input"], f"{name}.input")

@@ -4,9 +4,10 @@ The control law, in one place::
 
     qdot = J(q)^-1 (xdot*(t) - K (x(q) - x*(t))),   K = gain * I
 
-With the arm started at the inverse kinematics of the first reference point, the
-error ``x(q) - x*`` obeys ``d/dt error = -K error`` and stays at zero up to the
-integration error.
+The error ``δ = x(q) - x*`` obeys ``d/dt δ = -K δ``. With the arm started at the inverse
+kinematics of the first reference point (the default) it stays at zero up to the
+integration error; started off the path (``start_offset`` or ``start_q``, a
+:class:`core.start.StartPose`) it dies out as ``δ0 e^(-K t)``.
 """
 
 from __future__ import annotations
@@ -31,6 +32,7 @@ from core.errors import (
 )
 from core.reference import Reference, Violation
 from core.results import COLUMNS, RunResult
+from core.start import Pair, StartPose
 from core.vocabulary import EdgePolicy, Elbow, FloatArray, Mode, RunStatus, Solver
 
 DEFAULT_GAIN = 10.0
@@ -328,11 +330,46 @@ def integrate_damped(
     return _as_arrays(q1_out, q2_out, False)
 
 
+def start_angles(arm: Arm, x0: float, y0: float, elbow: Elbow, start: StartPose | None) -> tuple[float, float]:
+    """The joint angles a run with first reference point ``(x0, y0)`` starts from: its inverse kinematics, or ``start``.
+
+    Without ``start`` this is ``arm.inverse(x0, y0, elbow)``, as it always was. An offset
+    start point outside the ring raises FIRST_POINT_NOT_REACHABLE_ERROR, without a partial
+    run (the caller adds its own); :func:`singular_start` then judges the pose.
+    """
+    if start is None:
+        return arm.inverse(x0, y0, elbow)
+    if start.q is not None:
+        return start.q
+    assert start.offset is not None
+    x, y = x0 + start.offset[0], y0 + start.offset[1]
+    if not arm.reachable(x, y):
+        raise FirstPointNotReachableError(
+            f"The start point ({x:.4g}, {y:.4g}), {start.describe()} ({x0:.4g}, {y0:.4g}), is outside the "
+            f"reachable ring {arm.describe_ring()} (r = {math.hypot(x, y):.4g} m): choose a smaller offset."
+        )
+    return arm.inverse(x, y, elbow)
+
+
+def singular_start(start: StartPose | None, q2: float) -> SingularConfigurationError | None:
+    """SINGULAR_CONFIGURATION_ERROR for a start off the path at ``|sin q2| <=`` :data:`SINGULAR_TOLERANCE`, or ``None``.
+
+    The test every step makes; a run on its path meets it at its first step, as it always did.
+    """
+    if start is None or abs(math.sin(q2)) > SINGULAR_TOLERANCE:
+        return None
+    return SingularConfigurationError(
+        f"The start pose, {start.describe()}, is singular (|sin q2| = {abs(math.sin(q2)):.3g}): the arm is "
+        "stretched or folded flat and the Jacobian cannot be inverted there. Start away from the ring's edges."
+    )
+
+
 class Simulator:
     """An offline run (modes 1 and 2) that can be advanced in pieces, for animation, or run to the end.
 
     Construction checks everything that can be checked before the first step: the
-    parameters (ARG_ERROR) and the first point (FIRST_POINT_NOT_REACHABLE_ERROR). The
+    parameters (ARG_ERROR), the first point (FIRST_POINT_NOT_REACHABLE_ERROR) and a start
+    off the path (``start_offset`` or ``start_q``, see :func:`start_angles`). The
     first later violation of the reference (unreachable point, speed over vmax) is found
     up front too, and raised, with the partial run, when the run gets there. The tip
     position and the error of each sample are computed as the sample is, so
@@ -348,6 +385,9 @@ class Simulator:
         solver: Solver | str = Solver.RK4,
         elbow: Elbow | str = Elbow.UP,
         mode: Mode | str = Mode.GIVEN,
+        *,
+        start_offset: Pair | None = None,
+        start_q: Pair | None = None,
     ) -> None:
         if not isinstance(arm, Arm):
             raise ArgError(f"arm must be an Arm, got {shown(arm)}.")
@@ -360,6 +400,8 @@ class Simulator:
         self.solver = checked_choice("solver", solver, Solver)
         self.elbow = checked_choice("elbow", elbow, Elbow)
         self.mode = checked_choice("mode", mode, Mode, ModeError)
+        #: Where the run starts off its path; ``None``: at the inverse kinematics of its first point.
+        self.start_pose = StartPose.of(start_offset, start_q)
         # Checked as the run goes only when K·h is beyond the solver's limit: a stable run never is.
         self._unstable = stability_problem(self.solver, self.gain, reference.h)
         self._diverged_at = DIVERGED_SHARE * arm.outer_radius
@@ -382,11 +424,22 @@ class Simulator:
         else:
             self._stop = self.violation.index + 1
         if self._stop > 0:
-            self._columns[0, 0], self._columns[1, 0] = arm.inverse(
-                float(reference.x[0]), float(reference.y[0]), self.elbow
-            )
-            self._count = 1
+            self._place()
         self._x_ref, self._y_ref, self._vx, self._vy = reference.as_lists
+
+    def _place(self) -> None:
+        """The first sample: the arm at its start pose (an unusable start raises its error with the partial run)."""
+        x0, y0 = float(self.reference.x[0]), float(self.reference.y[0])
+        try:
+            self._columns[0, 0], self._columns[1, 0] = start_angles(self.arm, x0, y0, self.elbow, self.start_pose)
+        except FirstPointNotReachableError as error:
+            error.partial = self._result_of(0, error.code, error.message)
+            raise
+        self._count = 1
+        singular = singular_start(self.start_pose, float(self._columns[1, 0]))
+        if singular is not None:
+            # As a singular first point is at its first step: the run keeps its first sample.
+            self._fail(singular)
 
     def __len__(self) -> int:
         return self._count
@@ -556,8 +609,15 @@ def simulate(
     solver: Solver | str = Solver.RK4,
     elbow: Elbow | str = Elbow.UP,
     mode: Mode | str = Mode.GIVEN,
+    *,
+    start_offset: Pair | None = None,
+    start_q: Pair | None = None,
 ) -> RunResult:
     """Simulate ``reference`` from start to end; errors after the first step carry ``error.partial``.
+
+    The arm starts at the inverse kinematics of the first point (δ0 = 0), or off the path:
+    ``start_offset=(dx0, dy0)`` at that of the first point moved by the offset (δ0 = the
+    offset), ``start_q=(q1, q2)`` at those joint angles (δ0 = x(q) - x*(t0)); at most one.
 
     Example:
         >>> ref = Reference.from_expression("0.6*cos(t)", "0.6*sin(t)", -0.1, 1, 0.001)
@@ -565,7 +625,7 @@ def simulate(
         >>> len(run), str(run.status), run.max_error < 1e-9
         (1101, 'ok', True)
     """
-    return Simulator(arm, reference, vmax, gain, solver, elbow, mode).run()
+    return Simulator(arm, reference, vmax, gain, solver, elbow, mode, start_offset=start_offset, start_q=start_q).run()
 
 
 class _ChunkedTable:
@@ -658,6 +718,9 @@ class LiveSimulator:
         solver: Solver | str = Solver.RK4,
         elbow: Elbow | str = Elbow.UP,
         edge: EdgePolicy | str = EdgePolicy.STOP,
+        *,
+        start_offset: Pair | None = None,
+        start_q: Pair | None = None,
     ) -> None:
         if not isinstance(arm, Arm):
             raise ArgError(f"arm must be an Arm, got {shown(arm)}.")
@@ -670,6 +733,8 @@ class LiveSimulator:
         self.gain = positive_number("gain", gain, "1/s")
         self.solver = checked_choice("solver", solver, Solver)
         self.elbow = checked_choice("elbow", elbow, Elbow)
+        #: Where :meth:`start` places the arm off the path; ``None``: at the inverse kinematics of the first point.
+        self.start_pose = StartPose.of(start_offset, start_q)
         self._table = _ChunkedTable(len(COLUMNS))
         self._cursor = _GrowingSamples()
         self._t0 = math.nan
@@ -716,25 +781,35 @@ class LiveSimulator:
 
     # ------------------------------------------------------------- driving
     def start(self, t: float, x: float, y: float) -> None:
-        """Place the arm at the inverse kinematics of ``(x, y)`` at time ``t``: the first sample, zero error."""
+        """Place the arm at its start pose for the first point ``(x, y)`` at time ``t``: the first sample.
+
+        The start pose is the inverse kinematics of ``(x, y)`` (zero error) unless the run was
+        made with ``start_offset`` or ``start_q`` (see :func:`start_angles`).
+        """
         if self.started:
             raise ArgError("This live run has already started: make a new LiveSimulator for the next run.")
         t, x, y = self._finite_sample(t, x, y)
-        if not self.arm.reachable(x, y):
-            r = math.hypot(x, y)
-            error = FirstPointNotReachableError(
-                f"First point ({x:.2f}, {y:.2f}) is outside the reachable ring {self.arm.describe_ring()} "
-                f"(r = {r:.3f} m): start inside the ring."
-            )
+        try:
+            if not self.arm.reachable(x, y):
+                r = math.hypot(x, y)
+                raise FirstPointNotReachableError(
+                    f"First point ({x:.2f}, {y:.2f}) is outside the reachable ring {self.arm.describe_ring()} "
+                    f"(r = {r:.3f} m): start inside the ring."
+                )
+            q1, q2 = start_angles(self.arm, x, y, self.elbow, self.start_pose)
+        except FirstPointNotReachableError as error:
             # The run never began: its (empty) partial says why.
             error.partial = self.result().with_status(error.code, error.message)
-            raise error
-        q1, q2 = self.arm.inverse(x, y, self.elbow)
+            raise
         self._q = (q1, q2)
         self._t0 = t
         self._cursor.append(t, x, y)
         tip_x, tip_y = self.arm.forward(q1, q2)
         self._table.append_block(np.array([[t, q1, q2, tip_x, tip_y, tip_x - x, tip_y - y]]))
+        singular = singular_start(self.start_pose, q2)
+        if singular is not None:
+            # As a singular first point is at its first step: the run keeps its first sample.
+            self._fail(singular)
 
     def push(self, t: float, x: float, y: float) -> None:
         """Add a cursor sample; times must not decrease, and a sample at the previous sample's time is ignored.
