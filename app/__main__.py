@@ -15,6 +15,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         from app.cli import main as cli_main
 
         return cli_main(arguments)
+    from app.system_check import EXIT_MISSING_LIBRARIES, report_missing_libraries
+
+    if report_missing_libraries(arguments):  # before Qt: without its libraries Qt aborts with a generic message
+        return EXIT_MISSING_LIBRARIES
     from app.gui import main as gui_main  # Qt is imported only here
 
     return gui_main(arguments)

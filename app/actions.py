@@ -8,6 +8,16 @@ from PySide6.QtWidgets import QMainWindow, QPushButton
 
 from app.frames_export import FRAMES_PER_SECOND
 from app.model import UiState
+from app.model.texts import wrap_tip
+
+#: What Clear does (WindowModel.clear), for the action and the Clear button.
+CLEAR_TIP = (
+    "Forget the strokes drawn and not yet run, and clear the canvas and the time plots "
+    "(the runs stay in the table); Ctrl+Z brings them back"
+)
+#: Redo's first keys on every platform (Windows' own are Ctrl+Y first); the platform's own follow.
+REDO_KEYS = "Ctrl+Shift+Z"
+COMMAND_NAME = "commandName"
 
 
 class WindowActions:
@@ -45,7 +55,11 @@ class WindowActions:
         self.pause = make("pauseAction", "Pause", "Pause or resume the playback", "Space")
         self.pause.setCheckable(True)
         self.stop = make("stopAction", "Stop", "End the run now, keeping what was computed", "Esc")
-        self.clear = make("clearAction", "Clear", "Forget drawn strokes and clear the canvas")
+        self.clear = make("clearAction", "Clear", CLEAR_TIP)
+        self.undo = make("undoAction", "Undo", "Take back the last drawn stroke, deletion of runs, or Clear")
+        self._standard_keys(self.undo, QKeySequence.StandardKey.Undo)
+        self.redo = make("redoAction", "Redo", "Make the last undone edit again")
+        self._standard_keys(self.redo, QKeySequence.StandardKey.Redo, first=REDO_KEYS)
         self.rerun_all = make(
             "rerunAllAction",
             "Re-run all runs",
@@ -57,20 +71,47 @@ class WindowActions:
         # Del acts in the runs table only: elsewhere it edits text.
         self.delete_runs.setShortcutContext(Qt.ShortcutContext.WidgetShortcut)
         self.about = make("aboutAction", "About twolink", "Version, modes and the control law")
+        self.guide = make(
+            "guideAction", "twolink guide", "The modes, the control law, the error codes and the shortcuts"
+        )
+        self._standard_keys(self.guide, QKeySequence.StandardKey.HelpContents)
 
     def _action(self, name: str, text: str, tip: str, shortcut: str | None = None) -> QAction:
         action = QAction(text, self._window)
         action.setObjectName(name)
+        action.setProperty(COMMAND_NAME, text)  # the text may change (Undo Clear, Resume): the guide uses this
         if shortcut is not None:
             action.setShortcut(QKeySequence(shortcut))
             tip = f"{tip} ({QKeySequence(shortcut).toString(QKeySequence.SequenceFormat.NativeText)})"
-        action.setToolTip(tip)
+        action.setToolTip(wrap_tip(tip))
         action.setStatusTip(tip)
         self._window.addAction(action)
         return action
 
+    def _standard_keys(self, action: QAction, key: QKeySequence.StandardKey, first: str | None = None) -> None:
+        """Give ``action`` the platform's keys for ``key`` (``first`` ahead of them), and say the first in its tip."""
+        keys = QKeySequence.keyBindings(key)
+        if first is not None:
+            keys = [QKeySequence(first)] + [sequence for sequence in keys if sequence != QKeySequence(first)]
+        action.setShortcuts(keys)
+        if keys:
+            # From the status tip: the tooltip is wrapped already.
+            tip = f"{action.statusTip()} ({keys[0].toString(QKeySequence.SequenceFormat.NativeText)})"
+            action.setToolTip(wrap_tip(tip))
+            action.setStatusTip(tip)
+
+    def shortcut_rows(self) -> list[tuple[str, str]]:
+        """``(command, keys)`` for every action with keys, read from the actions (for the guide)."""
+        rows = []
+        for action in vars(self).values():
+            if isinstance(action, QAction) and action.shortcuts():
+                keys = ", ".join(key.toString(QKeySequence.SequenceFormat.NativeText) for key in action.shortcuts())
+                where = " (in the runs table)" if action.shortcutContext() == Qt.ShortcutContext.WidgetShortcut else ""
+                rows.append((str(action.property(COMMAND_NAME) or action.text()) + where, keys))
+        return rows
+
     def build_menus(self) -> None:
-        """File, Simulation and Help."""
+        """File, Edit, Simulation and Help."""
         menu_bar = self._window.menuBar()
         file_menu = menu_bar.addMenu("&File")
         for action in (
@@ -88,6 +129,9 @@ class WindowActions:
                 file_menu.addSeparator()
             else:
                 file_menu.addAction(action)
+        edit_menu = menu_bar.addMenu("&Edit")
+        edit_menu.addAction(self.undo)
+        edit_menu.addAction(self.redo)
         simulation_menu = menu_bar.addMenu("&Simulation")
         for action in (self.run, self.pause, self.stop, self.clear):
             simulation_menu.addAction(action)
@@ -95,17 +139,18 @@ class WindowActions:
         simulation_menu.addAction(self.rerun_all)
         simulation_menu.addAction(self.delete_runs)
         help_menu = menu_bar.addMenu("&Help")
+        help_menu.addAction(self.guide)
         help_menu.addAction(self.about)
 
     @staticmethod
     def bind_button(button: QPushButton, action: QAction) -> None:
         """Make ``button`` trigger ``action`` and follow its enabled, checked and text state."""
-        button.setToolTip(action.toolTip())
+        button.setToolTip(wrap_tip(action.toolTip()))
         button.clicked.connect(action.trigger)
 
         def mirror() -> None:
             button.setEnabled(action.isEnabled())
-            button.setToolTip(action.toolTip())
+            button.setToolTip(wrap_tip(action.toolTip()))
             if action.isCheckable():
                 button.setChecked(action.isChecked())
                 button.setText(action.text())
@@ -116,13 +161,13 @@ class WindowActions:
     def apply(self, state: UiState) -> None:
         """Enable, check and explain every action as ``state`` says."""
         self.run.setEnabled(state.run_enabled)
-        self.run.setToolTip(state.run_tip)
+        self.run.setToolTip(wrap_tip(state.run_tip))
         self.pause.setEnabled(state.pause_enabled)
         if self.pause.isChecked() != state.paused:
             self.pause.setChecked(state.paused)
         self.pause.setText("Resume" if state.paused else "Pause")
         self.stop.setEnabled(state.stop_enabled)
-        self.stop.setToolTip(state.stop_tip)
+        self.stop.setToolTip(wrap_tip(state.stop_tip))
         self.clear.setEnabled(state.clear_enabled)
         self.open_reference.setEnabled(state.open_reference_enabled)
         self.save_session.setEnabled(state.save_session_enabled)

@@ -45,6 +45,7 @@ from core import (
     FirstPointNotReachableError,
     InfiniteSignalError,
     InvalidInputSizeError,
+    InvalidStructError,
     Mode,
     Reference,
     RunResult,
@@ -52,7 +53,7 @@ from core import (
     Solver,
     simulate,
 )
-from core.checks import checked_choice, finite_number, link_length, positive_number
+from core.checks import checked_choice, finite_number, link_length, number_array, positive_number
 from core.reference import colon
 from core.vocabulary import FloatArray
 
@@ -181,7 +182,9 @@ def _given_signal(h_step: float, tmin: object, tmax: object, xs: object, ys: obj
     if start > end:
         raise ArgError(f"tmin cannot be greater than tmax (tmin = {start!r} s, tmax = {end!r} s).")
     try:
-        return Reference.from_samples(row_vector("xs", xs), row_vector("ys", ys), h_step, tmin=start, tmax=end)
+        # Through core's number gate first: text, None, booleans and integers beyond the floats are ARG_ERROR.
+        x_values, y_values = row_vector("xs", number_array("xs", xs)), row_vector("ys", number_array("ys", ys))
+        return Reference.from_samples(x_values, y_values, h_step, tmin=start, tmax=end)
     except InvalidInputSizeError as error:
         raise InvalidInputSizeError(
             f"At least one component of the given reference signal has invalid dimension: {error.message}"
@@ -203,10 +206,23 @@ def _first_pose(arm: Arm, reference: Reference, elbow: Elbow) -> tuple[float, fl
 
 def run_simulation(sim: SimulationDescription | Mapping[str, Any]) -> list[RunResult]:
     """Like :func:`start_simulation`, but returns the runs as :class:`core.RunResult` (with status and metadata)."""
-    description = SimulationDescription.from_struct(sim)
+    description = _description(sim)
     if description.headless:
         return _run_headless(description)
     return _run_in_window(description)
+
+
+def _description(sim: object) -> SimulationDescription:
+    """``sim`` read by :meth:`SimulationDescription.from_struct`; a field it cannot even read (an array where a
+    number belongs, an integer beyond the floats, complex numbers) is INVALID_STRUCT_ERROR too."""
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("error", np.exceptions.ComplexWarning)
+            return SimulationDescription.from_struct(sim)  # type: ignore[arg-type]  # checked there
+    except (TypeError, ValueError, OverflowError, np.exceptions.ComplexWarning) as error:
+        raise InvalidStructError(
+            f"The argument sim_struct has a field of the wrong type or value: {str(error)[:200]}."
+        ) from None
 
 
 def start_simulation(sim: SimulationDescription | Mapping[str, Any]) -> Outputs:

@@ -14,6 +14,7 @@ import pyqtgraph as pg
 
 from app.decimation import DecimatedSeries, GrowingColumns
 from app.model import Run
+from app.model.texts import wrap_tip
 from core import Arm, SampleBlock, Stroke
 
 # The original draws references in red and the arm in blue; the ring in black.
@@ -107,10 +108,13 @@ class ArmCanvas(pg.PlotWidget):
         self.setViewportUpdateMode(QGraphicsView.ViewportUpdateMode.BoundingRectViewportUpdate)
         # Smooth circles and links; the 1x benchmark keeps the display rate with it.
         self.setAntialiasing(True)
+        # Pixels at the top kept clear of the ring, for the check note that floats there.
+        self._top_margin = 0
         self._set_up_axes()
         self._add_ring_items()
         self._add_curves()
         self.set_arm(self._arm)
+        self.getPlotItem().getViewBox().sigResized.connect(self._fit)
 
     def _set_up_axes(self) -> None:
         """Fixed axes in metres, a square aspect, no mouse panning or zooming."""
@@ -149,8 +153,10 @@ class ArmCanvas(pg.PlotWidget):
             # region under the moving arm, where a translucent ring fill would otherwise be redone.
             band.setCacheMode(QGraphicsItem.CacheMode.DeviceCoordinateCache)
             band.setToolTip(
-                f"Near the ring's edges the arm is close to singular (|sin q2| < {conditioning:g}): "
-                "small moves of the tip need large joint speeds"
+                wrap_tip(
+                    f"Near the ring's edges the arm is close to singular (|sin q2| < {conditioning:g}): "
+                    "small moves of the tip need large joint speeds"
+                )
             )
             plot.addItem(band)
             self.singular_band_items.append(band)
@@ -219,8 +225,26 @@ class ArmCanvas(pg.PlotWidget):
         self._ring_fill.setPath(ring)
         for band, (conditioning, _) in zip(self.singular_band_items, SINGULAR_BANDS, strict=True):
             band.setPath(self._singular_band_path(arm, conditioning))
-        extent = RANGE_MARGIN * outer
-        self.getPlotItem().getViewBox().setRange(xRange=(-extent, extent), yRange=(-extent, extent), padding=0.0)
+        self._fit()
+
+    def set_top_margin(self, pixels: int) -> None:
+        """Keep ``pixels`` at the top of the view clear of the ring (0: the ring centred)."""
+        if pixels != self._top_margin:
+            self._top_margin = pixels
+            # Never while a stroke is held: the points under the pointer would move (refit at release).
+            if not self._stroke_active:
+                self._fit()
+
+    def _fit(self) -> None:
+        """Fit the view to the ring, with the top margin above it when the view is tall enough to spare it."""
+        extent = RANGE_MARGIN * self._arm.outer_radius
+        view = self.getPlotItem().getViewBox()
+        height = view.height()
+        top = 0.0
+        if 0 < self._top_margin < height / 2:
+            # The y range binds the scale (the canvas is wider than tall): 2·extent + top span the height.
+            top = self._top_margin * 2.0 * extent / (height - self._top_margin)
+        view.setRange(xRange=(-extent, extent), yRange=(-extent, extent + top), padding=0.0)
 
     @staticmethod
     def _singular_band_path(arm: Arm, conditioning: float) -> QPainterPath:
@@ -303,6 +327,7 @@ class ArmCanvas(pg.PlotWidget):
                     self._stroke.append(t, x, y)
             self._stroke_active = False
             self._stroke_cancelled = False
+            self._fit()
             if not cancelled:
                 stroke = Stroke(*self._stroke.copy_columns())
                 self.stroke_curve.setData([], [])

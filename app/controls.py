@@ -2,11 +2,12 @@
 
 from __future__ import annotations
 
+import html
 from collections.abc import Iterable
 from dataclasses import dataclass
 
-from PySide6.QtCore import QSettings, QSignalBlocker, Qt, Signal
-from PySide6.QtGui import QStandardItemModel
+from PySide6.QtCore import QRectF, QSettings, QSignalBlocker, Qt, Signal
+from PySide6.QtGui import QColor, QPainter, QPaintEvent, QPen, QStandardItemModel, QWheelEvent
 from PySide6.QtWidgets import (
     QAbstractSpinBox,
     QCheckBox,
@@ -25,6 +26,7 @@ from PySide6.QtWidgets import (
     QWidget,
 )
 
+from app.model.texts import wrap_tip
 from app.panel_settings import save_parameters, stored_parameters
 from app.parameters import (
     CUSTOM_PRESET,
@@ -42,14 +44,10 @@ from app.parameters import (
 )
 from core import EdgePolicy, Mode, PlotMode
 
-INVALID_STYLE = "border: 1px solid #d00000; background: #fff3f3;"
-WARNING_STYLE = "border: 1px solid #e08000; background: #fff8ec;"
-MODE_HINTS = {
-    Mode.GIVEN: "Type x(t) and y(t) or pick a preset, then Run (F5).",
-    Mode.DRAWN: "Drag with the left button inside the ring to draw strokes; Run simulates each at the "
-    "speed it was drawn.",
-    Mode.LIVE: "Press and drag inside the ring: the arm follows the cursor in real time until you release.",
-}
+INVALID_COLOR, INVALID_BACKGROUND = "#d00000", "#fff3f3"
+WARNING_COLOR, WARNING_BACKGROUND = "#e08000", "#fff8ec"
+INVALID_STYLE = f"border: 1px solid {INVALID_COLOR}; background: {INVALID_BACKGROUND};"
+WARNING_STYLE = f"border: 1px solid {WARNING_COLOR}; background: {WARNING_BACKGROUND};"
 
 
 @dataclass(frozen=True)
@@ -88,26 +86,90 @@ SPINS: dict[str, Spin] = {
 }  # fmt: skip
 
 
+def _frame(widget: QWidget, style: str) -> None:
+    """Mark ``widget`` with ``style`` (a border and background), or unmark it with ``""``.
+
+    A spin box's own style sheet would replace its native frame and hide the step arrows, so a
+    :class:`NumberField` draws the border itself and tints only its text field: the arrows stay.
+    """
+    if isinstance(widget, NumberField):
+        color = INVALID_COLOR if style == INVALID_STYLE else WARNING_COLOR if style == WARNING_STYLE else None
+        widget.set_mark(color)
+        text_field = widget.findChild(QLineEdit)
+        if text_field is not None:
+            background = {INVALID_COLOR: INVALID_BACKGROUND, WARNING_COLOR: WARNING_BACKGROUND}.get(color or "")
+            text_field.setStyleSheet(f"background: {background};" if background else "")
+        return
+    widget.setStyleSheet(style)
+
+
+class NumberField(QDoubleSpinBox):
+    """A spin box the mouse wheel changes only once it has focus (clicked or tabbed into).
+
+    Otherwise the wheel scrolls the panel: a user scrolling past gain K must not change it.
+    """
+
+    def __init__(self, parent: QWidget | None = None) -> None:
+        super().__init__(parent)
+        # StrongFocus, not WheelFocus: the wheel alone never gives it focus.
+        self.setFocusPolicy(Qt.FocusPolicy.StrongFocus)
+        self.mark: str | None = None
+
+    def set_mark(self, color: str | None) -> None:
+        """Draw a border of ``color`` over the native frame (``None``: no border)."""
+        if color != self.mark:
+            self.mark = color
+            self.update()
+
+    def paintEvent(self, event: QPaintEvent) -> None:
+        super().paintEvent(event)
+        if self.mark is not None:
+            painter = QPainter(self)
+            painter.setPen(QPen(QColor(self.mark), 2.0))
+            painter.drawRoundedRect(QRectF(self.rect()).adjusted(1.0, 1.0, -1.0, -1.0), 2.0, 2.0)
+            painter.end()
+
+    def wheelEvent(self, event: QWheelEvent) -> None:
+        if self.hasFocus():
+            super().wheelEvent(event)
+        else:
+            event.ignore()  # passed on to the scroll area
+
+
+class ChoiceField(QComboBox):
+    """A combo box the mouse wheel changes only once it has focus, like :class:`NumberField`."""
+
+    def __init__(self, parent: QWidget | None = None) -> None:
+        super().__init__(parent)
+        self.setFocusPolicy(Qt.FocusPolicy.StrongFocus)
+
+    def wheelEvent(self, event: QWheelEvent) -> None:
+        if self.hasFocus():
+            super().wheelEvent(event)
+        else:
+            event.ignore()
+
+
 def _spin(spin: Spin) -> QDoubleSpinBox:
-    field = QDoubleSpinBox()
+    field = NumberField()
     field.setObjectName(spin.name)
     field.setRange(spin.minimum, spin.maximum)
     field.setDecimals(spin.decimals)
     field.setSingleStep(spin.step)
     field.setSuffix(spin.suffix)
-    field.setToolTip(spin.tooltip)
+    field.setToolTip(wrap_tip(spin.tooltip))
     field.setAccelerated(True)
     field.setSizePolicy(QSizePolicy.Policy.Expanding, QSizePolicy.Policy.Fixed)
     return field
 
 
 def _combo(name: str, items: Iterable[tuple[object, str]], tooltip: str) -> QComboBox:
-    combo = QComboBox()
+    combo = ChoiceField()
     combo.setObjectName(name)
     for data, label in items:
         # Enum members are kept as their plain values: what Qt stores and the settings file holds.
         combo.addItem(label, str(data) if isinstance(data, str) else data)
-    combo.setToolTip(tooltip)
+    combo.setToolTip(wrap_tip(tooltip))
     return combo
 
 
@@ -201,29 +263,33 @@ class ControlsPanel(QWidget):
         self.retime_check = QCheckBox("Retime to vmax")
         self.retime_check.setObjectName("retimeCheck")
         self.retime_check.setToolTip(
-            "Draw, then simulate: replay the parts of a stroke drawn faster than vmax "
-            "more slowly, so the run follows the path instead of stopping with "
-            "MAX_SPEED_EXCEEDED_ERROR"
+            wrap_tip(
+                "Given signal and Draw, then simulate: replay the parts of the signal or stroke "
+                "faster than vmax more slowly, so the run follows the path instead of stopping "
+                "with MAX_SPEED_EXCEEDED_ERROR"
+            )
         )
 
     def _make_signal_fields(self) -> None:
-        self.preset_combo = QComboBox()
+        self.preset_combo = ChoiceField()
         self.preset_combo.setObjectName("presetCombo")
         self.preset_combo.addItem("Custom", CUSTOM_PRESET)
         for preset in PRESETS:
             self.preset_combo.addItem(preset.label, preset.key)
-        self.preset_combo.setToolTip("Ready-made signals; the report's examples also set l1, l2, vmax and h")
+        self.preset_combo.setToolTip(wrap_tip("Ready-made signals; the report's examples also set l1, l2, vmax and h"))
         self.load_reference_button = QPushButton("Load reference CSV…")
         self.load_reference_button.setObjectName("loadReferenceButton")
-        self.load_reference_button.setToolTip("Use samples from a CSV file with header t,x,y and a uniform t")
+        self.load_reference_button.setToolTip(wrap_tip("Use samples from a CSV file with header t,x,y and a uniform t"))
         self.x_edit = QLineEdit()
         self.x_edit.setObjectName("xExprEdit")
         self.y_edit = QLineEdit()
         self.y_edit.setObjectName("yExprEdit")
         for edit, axis in ((self.x_edit, "x"), (self.y_edit, "y")):
             edit.setToolTip(
-                f"{axis}*(t) in metres, a formula in t: numbers, + - * / **, sin, cos, sqrt, exp, "
-                "abs, minimum, where, pi, e …"
+                wrap_tip(
+                    f"{axis}*(t) in metres, a formula in t: numbers, + - * / **, sin, cos, sqrt, exp, "
+                    "abs, minimum, where, pi, e …"
+                )
             )
             edit.setPlaceholderText("a formula in t")
         self.tmin_spin = _spin(SPINS["tmin"])
@@ -242,6 +308,12 @@ class ControlsPanel(QWidget):
         self.stop_button.setObjectName("stopButton")
         self.clear_button = QPushButton("Clear")
         self.clear_button.setObjectName("clearButton")
+        self.clear_button.setToolTip(
+            wrap_tip(
+                "Forget the strokes drawn and not yet run, and clear the canvas and the time plots "
+                "(the runs stay in the table); Ctrl+Z brings them back"
+            )
+        )
         self.hint_label = QLabel()
         self.hint_label.setObjectName("modeHintLabel")
         self.hint_label.setWordWrap(True)
@@ -413,14 +485,15 @@ class ControlsPanel(QWidget):
             warning = warnings.get(name) if reason is None else None
             widget.setProperty("invalid", reason is not None)
             widget.setProperty("warned", warning is not None)
-            widget.setStyleSheet(INVALID_STYLE if reason else WARNING_STYLE if warning else "")
+            _frame(widget, INVALID_STYLE if reason else WARNING_STYLE if warning else "")
+            # Rich text, so a formula's own "<" (x < 1) is escaped to show as typed.
             if reason:
-                tip = f"<b>Invalid:</b> {reason}<br><br>{self._tooltips[name]}"
+                tip = f"<b>Invalid:</b> {html.escape(reason)}<br><br>{html.escape(self._tooltips[name])}"
             elif warning:
-                tip = f"<b>Warning:</b> {warning}<br><br>{self._tooltips[name]}"
+                tip = f"<b>Warning:</b> {html.escape(warning)}<br><br>{html.escape(self._tooltips[name])}"
             else:
                 tip = self._tooltips[name]
-            widget.setToolTip(tip)
+            widget.setToolTip(wrap_tip(tip))
 
     def field(self, name: str) -> QWidget:
         """The field widget with objectName ``name``."""
@@ -463,7 +536,7 @@ class ControlsPanel(QWidget):
             no_plot_item = model.item(self.plot_mode_combo.findData(PlotMode.NONE.value))
             no_plot_item.setEnabled(not live)
             no_plot_item.setToolTip(
-                "Not in Live follow: the original refused ONLINE with NO_PLOT (MODE_ERROR)" if live else ""
+                wrap_tip("Not in Live follow: the original refused ONLINE with NO_PLOT (MODE_ERROR)" if live else "")
             )
         if live and self.plot_mode_combo.currentData() == PlotMode.NONE:
             with QSignalBlocker(self.plot_mode_combo):
@@ -472,9 +545,8 @@ class ControlsPanel(QWidget):
         self.speed_combo.setEnabled(not live)
         # Each applies to one mode only; greyed out elsewhere so nobody expects it to act.
         self.edge_combo.setEnabled(live)
-        self.retime_check.setEnabled(mode == Mode.DRAWN)
+        self.retime_check.setEnabled(mode != Mode.LIVE)
         self.pause_button.setVisible(not live)
-        self.hint_label.setText(MODE_HINTS.get(mode, ""))
         self._update_given_fields()
         if not self._applying:
             self.parameters_changed.emit()

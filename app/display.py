@@ -67,10 +67,15 @@ class RunDisplay:
         # The stability warning leads the note in every mode: every run made now would diverge.
         lines = [f"⚠ {warning}" for warning in model.validation.warnings.values()]
         if mode is Mode.GIVEN:
-            reference = model.given_reference
-            canvas.show_pending_references([] if reference is None else [(reference.x, reference.y)])
-            violation = model.validation.violation
-            canvas.mark_violation(None if violation is None else (violation.x, violation.y))
+            # The signal as given is previewed, its flagged parts coloured as a stroke's are.
+            check = model.validation.given_check
+            canvas.show_pending_references([] if check is None else [(check.drawn.x, check.drawn.y)])
+            canvas.mark_violations(
+                [] if check is None or check.violation is None else [(check.violation.x, check.violation.y)]
+            )
+            lines += self._show_checks([] if check is None else [check], [])
+            if check is not None and check.note:
+                lines.append(f"Given signal: {check.note}")
         elif mode is Mode.DRAWN:
             canvas.show_pending_references([(stroke.xs, stroke.ys) for stroke in model.pending.strokes])
             every = model.pending.checks
@@ -80,7 +85,7 @@ class RunDisplay:
         else:
             canvas.show_pending_references([])
             canvas.mark_violation(None)
-        if mode is not Mode.DRAWN:
+        if mode is Mode.LIVE:
             canvas.show_check_segments()
         self.check_note.set_note("\n".join(lines))
 

@@ -129,7 +129,12 @@ class PlaybackJob:
 
 
 class LiveJob:
-    """A live-follow run: the cursor is pushed as it moves (and while it rests), and the arm is advanced to the clock."""
+    """A live-follow run: the cursor is pushed as it moves (and while it rests), and the arm is advanced to the clock.
+
+    After the release the arm goes on with the clock, the cursor held at the release point,
+    until the core's catch-up ends (:meth:`core.LiveSimulator.release`): the user watches it
+    catch up. :meth:`complete` computes the rest at once; :meth:`stop` cuts it short.
+    """
 
     def __init__(self, simulator: LiveSimulator) -> None:
         self.simulator = simulator
@@ -175,9 +180,13 @@ class LiveJob:
         self._last_event = self._last_push
 
     def release(self, t: float, x: float, y: float) -> None:
-        """The button was released at ``(x, y)``: the run ends once the arm has been advanced to ``t``."""
+        """The button was released at ``(x, y)``: the arm goes on toward it, with the clock, until it has caught up."""
         if self.finished or self.released:
             return
+        self._let_go(t, x, y)
+        self.simulator.release()
+
+    def _let_go(self, t: float, x: float, y: float) -> None:
         self._push(t, x, y)
         self._release_time = self._last_push
 
@@ -207,7 +216,8 @@ class LiveJob:
                 self._push(now, *self._cursor)
             target = self._last_push
         else:
-            target = self._release_time
+            # Released: the arm catches up with the clock (the core holds x* at the release point).
+            target = max(elapsed, self._release_time)
         simulator = self.simulator
         deadline = now + budget
         chunk = CHUNK_STEPS * simulator.h
@@ -220,9 +230,11 @@ class LiveJob:
             caught_up = len(simulator) == before or self._whole_steps_until(target) < 1
             if clock() >= deadline:
                 break
-        # Behind the clock (while held) or behind the release (while catching up).
-        self.max_lag = max(self.max_lag, (target if self.released else elapsed) - simulator.time)
-        if self._release_time is not None and caught_up:
+        if not self.released or simulator.catching_up:
+            # Behind the clock, while held or while catching up.
+            self.max_lag = max(self.max_lag, target - simulator.time if self.released else elapsed - simulator.time)
+        if self._release_time is not None and not simulator.catching_up:
+            # Caught up (or its time bound reached); a stop while held never released the core.
             self._result = simulator.finish()
 
     def _whole_steps_until(self, target: float) -> int:
@@ -239,13 +251,22 @@ class LiveJob:
         """The run so far (the finished run once released and caught up)."""
         return self._result if self._result is not None else self.simulator.result()
 
+    def complete(self) -> tuple[RunResult, SimulationError | None]:
+        """Compute the rest of a released run's catch-up at once (a new press is waiting); the run and its error.
+
+        The same run as one watched to its end: the catch-up depends on the pushed samples alone.
+        """
+        if self._result is None:
+            self._result = self.simulator.finish()
+        return self._result, self.simulator.error
+
     def stop(self, now: float) -> RunResult:
-        """End the run as if the button were released now."""
+        """Stop (Esc): while held, end the run at the cursor now (no catch-up); while catching up, end it where it is."""
         if self._result is None:
             if not self.released:
-                self.release(now, *self._cursor)
+                self._let_go(now, *self._cursor)
             try:
-                self._result = self.simulator.finish()
-            except SimulationError as error:  # finish() keeps errors in the status; this is a safety net
+                self._result = self.simulator.stop()
+            except SimulationError as error:  # stop() keeps errors in the status; this is a safety net
                 self._result = error.partial if error.partial is not None else self.simulator.result()
         return self._result

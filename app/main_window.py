@@ -14,6 +14,7 @@ from app.canvas import ArmCanvas
 from app.controls import ControlsPanel
 from app.display import RunDisplay
 from app.file_commands import FileCommands
+from app.help import GuideDock
 from app.jobs import Clock
 from app.messages import ErrorBanner, MessageCenter
 from app.model import ActiveRun, WindowModel, ui_state
@@ -22,6 +23,7 @@ from app.progress import LongWork
 from app.readouts import CheckNote, ReadoutPanel
 from app.runner import NO_PLOT_COMPUTE_BUDGET, Runner
 from app.runs_table import RunsTable
+from app.undo import UndoHistory
 from core import PlotMode, RunResult, SimulationError, Stroke
 
 WINDOW_TITLE = "twolink — planar two-link arm"
@@ -90,6 +92,7 @@ class MainWindow(QMainWindow):
         self.runs_table = RunsTable(model)
         self.readouts = ReadoutPanel()
         self.check_note = CheckNote(self.canvas)
+        self.check_note.space_changed.connect(self.canvas.set_top_margin)
         self.long_work = LongWork(self.runner, self.statusBar(), self.stop, self.clock, model, self)
         self.display = RunDisplay(
             model, self.canvas, self.time_plots, self.readouts, self.check_note, self.controls, self.messages
@@ -98,6 +101,7 @@ class MainWindow(QMainWindow):
             self, model, self.settings, self.long_work, self.messages, self.canvas, self.time_plots, self.clock
         )
         self.commands = WindowActions(self)
+        self.history = UndoHistory(model, self.commands.undo, self.commands.redo, self.messages, self)
 
     def _build_layout(self) -> None:
         central = QWidget()
@@ -119,6 +123,10 @@ class MainWindow(QMainWindow):
         self.splitDockWidget(self.parameters_dock, self.runs_dock, Qt.Orientation.Vertical)
         self.resizeDocks([self.parameters_dock], [460], Qt.Orientation.Horizontal)
         self.resizeDocks([self.parameters_dock, self.runs_dock], [640, 200], Qt.Orientation.Vertical)
+        self.guide = GuideDock(self.commands.shortcut_rows, self)
+        # A tab over the panel, as wide as it: beside the canvas it would squeeze the window past 1024 px.
+        self.addDockWidget(Qt.DockWidgetArea.RightDockWidgetArea, self.guide)
+        self.tabifyDockWidget(self.parameters_dock, self.guide)
         commands, controls = self.commands, self.controls
         self.runs_table.addAction(commands.export_csv)
         self.runs_table.addAction(commands.delete_runs)
@@ -155,9 +163,10 @@ class MainWindow(QMainWindow):
             (actions.run, model.run),
             (actions.pause, self._pause_toggled),
             (actions.stop, self.stop),
-            (actions.clear, model.clear),
-            (actions.delete_runs, model.delete_selected),
+            (actions.clear, self.history.edits.clear),
+            (actions.delete_runs, self.history.edits.delete_selected),
             (actions.about, self.show_about),
+            (actions.guide, self.guide.show_guide),
         )
         for action, slot in triggered:
             action.triggered.connect(slot)
@@ -168,12 +177,17 @@ class MainWindow(QMainWindow):
         self.canvas.stroke_started.connect(self._stroke_started)
         self.canvas.stroke_extended.connect(model.cursor_moved)
         self.canvas.stroke_finished.connect(self._stroke_finished)
+        self.readouts.follow_pointer(self.canvas)
+        self.statusBar().addPermanentWidget(self.readouts.pointer_strip)
         model.parameters_replaced.connect(self._show_model_parameters)
         model.run_started.connect(self._start_job)
         model.state_changed.connect(self._apply_ui_state)
         model.info.connect(self.messages.info)
         model.error.connect(self.messages.error)
         model.dismissed.connect(self.messages.dismiss)
+        # A message about the inputs goes once they change: it would describe what is gone.
+        model.inputs_changed.connect(self._inputs_changed)
+        model.runs.removed.connect(lambda _numbers: self._inputs_changed())
 
     # ============================================================== settings
     def _restore_settings(self) -> None:
@@ -201,6 +215,10 @@ class MainWindow(QMainWindow):
         if not self._showing_parameters:
             self.model.set_parameters(self.controls.parameters(), self.controls.preset_key)
 
+    def _inputs_changed(self) -> None:
+        if not self.model.is_running:
+            self.messages.inputs_changed(self.model.mode_hint())
+
     def _show_model_parameters(self) -> None:
         """Show parameters the model was given (a loaded file, an opened session) in the panel."""
         model = self.model
@@ -216,6 +234,8 @@ class MainWindow(QMainWindow):
     def _apply_ui_state(self) -> None:
         state = ui_state(self.model.state(), stop_when_idle=self.stop_when_idle)
         self.commands.apply(state)
+        self.history.set_allowed(state.undo_enabled)
+        self.controls.hint_label.setText(state.hint)
         self.controls.set_locked(state.panel_locked)
         self.canvas.set_drawing_enabled(state.drawing_enabled)
 
@@ -250,7 +270,7 @@ class MainWindow(QMainWindow):
             self.canvas.cancel_stroke()
 
     def _stroke_finished(self, stroke: Stroke) -> None:
-        if self.model.released(stroke):
+        if self.history.edits.draw(stroke):
             # End at once when the arm has caught up; otherwise the timer finishes it.
             self.runner.tick()
 

@@ -10,6 +10,7 @@ from types import TracebackType
 from PySide6.QtCore import QObject, Qt, Signal
 from PySide6.QtWidgets import QFrame, QHBoxLayout, QLabel, QStatusBar, QToolButton, QWidget
 
+from app.model.texts import wrap_tip
 from core import SimulationError
 
 INTERNAL_ERROR = "INTERNAL_ERROR"
@@ -37,7 +38,7 @@ class ErrorBanner(QFrame):
         self.close_button = QToolButton(self)
         self.close_button.setObjectName("errorBannerClose")
         self.close_button.setText("✕")
-        self.close_button.setToolTip("Dismiss this message")
+        self.close_button.setToolTip(wrap_tip("Dismiss this message"))
         self.close_button.setAutoRaise(True)
         self.close_button.clicked.connect(self.hide)
         layout.addWidget(self.close_button, 0, Qt.AlignmentFlag.AlignTop)
@@ -89,6 +90,9 @@ class MessageCenter(QObject):
         super().__init__(parent)
         self._status_bar = status_bar
         self._banner = banner
+        # The banner shows an error about the inputs (a refused start, a bad file), not a
+        # run the table keeps: changing the inputs removes its cause.
+        self._banner_about_inputs = False
 
     def info(self, text: str, timeout_ms: int = 0) -> None:
         """Say what is happening, in the status bar (until the next message, or for ``timeout_ms``)."""
@@ -97,6 +101,18 @@ class MessageCenter(QObject):
     def error(self, error: SimulationError) -> None:
         """Show a simulation error: status bar and banner, both naming the code."""
         self._show(error.code, error.message)
+        self._banner_about_inputs = error.partial is None or len(error.partial) == 0
+
+    def inputs_changed(self, hint: str) -> None:
+        """The parameters, strokes or runs changed: say ``hint`` instead of what may no longer hold.
+
+        The banner goes too when its error was about the inputs; an error of a run in the
+        table stays until dismissed or the next run.
+        """
+        self._status_bar.showMessage(hint)
+        if self._banner_about_inputs:
+            self._banner_about_inputs = False
+            self._banner.dismiss()
 
     def unexpected(self, exception: BaseException) -> None:
         """Show a bug as a short message (its traceback goes to stderr for a report, never to the user's eyes)."""

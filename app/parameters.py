@@ -7,6 +7,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from app.stroke_check import StrokeCheck, check_given
 from core import Arm, EdgePolicy, Elbow, Mode, PlotMode, Reference, SimulationError, Solver, Violation
 from core.checks import number_problem, run_size_problem
 from core.expression import evaluate_expression
@@ -153,6 +154,8 @@ class Validation:
     arm: Arm | None = None
     reference: Reference | None = None
     violation: Violation | None = None
+    given_check: StrokeCheck | None = None
+    """Check before run of the given signal: its too-fast and out-of-ring parts, and the note."""
 
     @property
     def ok(self) -> bool:
@@ -192,12 +195,17 @@ def validate(parameters: Parameters, loaded_reference: Reference | None = None) 
             )
     if parameters.mode is not Mode.GIVEN:
         return validation
-    if loaded_reference is not None:
-        validation.reference = loaded_reference
-    else:
-        validation.reference = _given_reference(parameters, problems)
-    if validation.reference is not None and validation.arm is not None and "vmaxSpin" not in problems:
-        validation.violation = validation.reference.check(validation.arm, parameters.vmax)
+    given = loaded_reference if loaded_reference is not None else _given_reference(parameters, problems)
+    validation.reference = given
+    if given is not None and validation.arm is not None and "vmaxSpin" not in problems:
+        try:
+            check = check_given(given, validation.arm, parameters.vmax, parameters.retime)
+        except SimulationError as error:  # retimed to a tiny vmax: more samples than a run may hold
+            problems["vmaxSpin"] = error.message
+            validation.reference = None
+            return validation
+        # With Retime to vmax, Run simulates the retimed signal.
+        validation.given_check, validation.reference, validation.violation = check, check.reference, check.violation
     return validation
 
 

@@ -12,6 +12,7 @@ from PySide6.QtWidgets import QHBoxLayout, QProgressBar, QStatusBar, QToolButton
 
 from app.jobs import Clock, PlaybackJob
 from app.model import WindowModel, Work, WorkKind
+from app.model.texts import wrap_tip
 from app.runner import Runner
 from core import CsvWriter, RunResult, SampleBlock, SimulationError
 
@@ -45,7 +46,9 @@ class ProgressIndicator(QWidget):
         self.cancel_button.setObjectName("progressCancelButton")
         self.cancel_button.setText("Cancel")
         self.cancel_button.setToolTip(
-            "Stop this work: a run keeps what was computed, an export writes nothing, opening a session changes nothing"
+            wrap_tip(
+                "Stop this work: a run keeps what was computed, an export writes nothing, opening a session changes nothing"
+            )
         )
         self.cancel_button.clicked.connect(self.cancel_requested)
         layout.addWidget(self.bar)

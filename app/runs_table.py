@@ -17,20 +17,24 @@ from PySide6.QtWidgets import QAbstractItemView, QHeaderView, QTableView, QWidge
 
 from app.model import Run, WindowModel
 from app.model.runs import RunList
+from app.model.texts import STATUS_LABELS, status_label, wrap_tip
 from core import Mode
 
 MODE_LABELS = {Mode.GIVEN: "Given", Mode.DRAWN: "Drawn", Mode.LIVE: "Live"}
-HEADERS = ("#", "Mode", "Samples", "Duration (s)", "max |δ| (m)", "Status")
+HEADERS = ("#", "Mode", "Samples", "Dur. (s)", "max |δ| (m)", "Status")
 HEADER_TIPS = (
     "Run number",
     "How the reference was given: a given signal, a drawn stroke, or live follow",
     "Number of samples computed",
-    "Simulated time covered, in seconds",
+    "Duration: simulated time covered, in seconds",
     "Largest tracking error |δ| = |x − x*| over the run, in metres",
-    "ok, stopped, or the error code that ended the run (hover for the message)",
+    "ok, stopped, or a short form of the error that ended the run (hover for its code and message)",
 )
-# The widest text each column shows, for its starting width.
-WIDEST = ("999", "Drawn", "100,000", "Duration (s)", "max |δ| (m)")
+# The widest text each column shows (a run has at most 10,000,000 samples), for its width.
+WIDEST = ("999", "Drawn", "10,000,000", "0.0001234", "1.23e-05", max(STATUS_LABELS.values(), key=len))
+STATUS_COLUMN = 5
+# Pixels each side of a cell's text, for the style's margins and the sort indicator's room.
+CELL_PADDING = 6
 NO_PARENT = QModelIndex()
 
 Index = QModelIndex | QPersistentModelIndex
@@ -48,7 +52,9 @@ class RunsTableModel(QAbstractTableModel):
         self._runs = runs
         self._rows = len(runs)
         runs.added.connect(self._run_added)
-        runs.removed.connect(self._runs_removed)
+        # Before the list lets go of them: while Qt removes the rows one by one (and moves the
+        # current row, which the view reports), every row it may read is still the run it shows.
+        runs.removing.connect(self._runs_removing)
         runs.reset.connect(self._runs_reset)
 
     def rowCount(self, parent: Index = NO_PARENT) -> int:
@@ -62,7 +68,7 @@ class RunsTableModel(QAbstractTableModel):
             if role == Qt.ItemDataRole.DisplayRole:
                 return HEADERS[section]
             if role == Qt.ItemDataRole.ToolTipRole:
-                return HEADER_TIPS[section]
+                return wrap_tip(HEADER_TIPS[section])
         return None
 
     def data(self, index: Index, role: int = Qt.ItemDataRole.DisplayRole) -> Any:
@@ -74,8 +80,8 @@ class RunsTableModel(QAbstractTableModel):
         if role == Qt.ItemDataRole.ToolTipRole:
             result = run.result
             if result.message:
-                return result.message
-            return f"Run {run.number}: {result.solver}, h = {result.h:g} s, vmax = {result.vmax:g} m/s"
+                return wrap_tip(f"{result.status}: {result.message}")
+            return wrap_tip(f"Run {run.number}: {result.solver}, h = {result.h:g} s, vmax = {result.vmax:g} m/s")
         if role == Qt.ItemDataRole.TextAlignmentRole and index.column() in (0, 2, 3, 4):
             return int(Qt.AlignmentFlag.AlignRight | Qt.AlignmentFlag.AlignVCenter)
         return None
@@ -89,7 +95,7 @@ class RunsTableModel(QAbstractTableModel):
         self._rows += 1
         self.endInsertRows()
 
-    def _runs_removed(self, rows: list[int]) -> None:
+    def _runs_removing(self, rows: list[int]) -> None:
         for row in rows:  # highest first, so the rows below are still where they were
             self.beginRemoveRows(NO_PARENT, row, row)
             self._rows -= 1
@@ -113,8 +119,8 @@ def _cell(run: Run, column: int) -> str | None:
         return f"{result.duration:.4g}"
     if column == 4:
         return f"{result.max_error:.3g}"  # computed once per run, not per repaint
-    if column == 5:
-        return str(result.status)
+    if column == STATUS_COLUMN:
+        return status_label(result.status)
     return None
 
 
@@ -135,12 +141,19 @@ class RunsTable(QTableView):
         header.setSectionResizeMode(QHeaderView.ResizeMode.Interactive)
         header.setStretchLastSection(True)
         # Widths from the longest text a column shows: sizing to contents elides short words on some styles.
-        metrics = header.fontMetrics()
-        for column, widest in enumerate(WIDEST):
-            label = HEADERS[column]
-            header.resizeSection(column, max(metrics.horizontalAdvance(widest), metrics.horizontalAdvance(label)) + 12)
+        header_metrics, cell_metrics = header.fontMetrics(), self.fontMetrics()
+        widths = [
+            max(cell_metrics.horizontalAdvance(widest), header_metrics.horizontalAdvance(HEADERS[column]))
+            + 2 * CELL_PADDING
+            for column, widest in enumerate(WIDEST)
+        ]
+        for column, width in enumerate(widths):
+            header.resizeSection(column, width)
+        # Never narrower than its columns: the dock cannot be squeezed (nor restored) to hide Status,
+        # and the table never scrolls sideways.
+        self.setMinimumWidth(sum(widths) + 2 * self.frameWidth() + self.verticalScrollBar().sizeHint().width())
         self.setContextMenuPolicy(Qt.ContextMenuPolicy.ActionsContextMenu)
-        self.setToolTip("Runs: select one or more to show them; Ctrl+E exports the selection (or all)")
+        self.setToolTip(wrap_tip("Runs: select one or more to show them; Ctrl+E exports the selection (or all)"))
         self._showing = False
         self.selectionModel().selectionChanged.connect(self._user_selected)
         self.selectionModel().currentChanged.connect(self._user_selected)

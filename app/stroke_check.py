@@ -1,4 +1,5 @@
-"""Check before run: which parts of a drawn stroke leave the ring or exceed vmax, and a note saying where and by how much (no Qt)."""
+"""Check before run: which parts of a drawn stroke or a given signal leave the ring or exceed vmax, and a note saying
+where and by how much (no Qt)."""
 
 from __future__ import annotations
 
@@ -12,10 +13,10 @@ from core import Arm, Reference, SimulationError, Violation
 
 @dataclass(frozen=True)
 class StrokeCheck:
-    """A stroke as Run would replay it, and where it breaks the arm's rules.
+    """A stroke (or a given signal) as Run would replay it, and where it breaks the arm's rules.
 
     ``reference`` is what Run simulates (retimed when asked). The masks are over the
-    samples of ``drawn``, the stroke at the speed it was drawn: ``unreachable`` where a
+    samples of ``drawn``, the path at the speed it was drawn (or given): ``unreachable`` where a
     sample is outside the ring, ``too_fast`` where the segment to the next sample
     exceeds vmax on either axis (with retiming on, these are the parts that will be
     slowed down, and ``retimed`` is True). ``violation`` is where the run would stop.
@@ -90,6 +91,21 @@ def check_stroke(
     """Check a stroke drawn at times ``t`` as Run would replay it; raises SimulationError for a stroke that cannot be a reference."""
     drawn = Reference.from_stroke(t, x, y, h)
     reference = Reference.from_stroke(t, x, y, h, retime_vmax=vmax) if retime else drawn
+    return check_path(drawn, reference, arm, vmax, retime)
+
+
+def check_given(given: Reference, arm: Arm, vmax: float, retime: bool = False) -> StrokeCheck:
+    """Check a given signal as Run would simulate it (retimed to vmax when asked); raises SimulationError when it cannot be."""
+    return check_path(given, given.retimed(vmax) if retime else given, arm, vmax, retime, as_made="as given")
+
+
+def check_path(
+    drawn: Reference, reference: Reference, arm: Arm, vmax: float, retime: bool, as_made: str = "drawn"
+) -> StrokeCheck:
+    """Where ``drawn`` leaves the ring or is too fast, and where ``reference`` (what Run simulates) would stop.
+
+    ``as_made`` names ``drawn`` in the note of a retimed path ("drawn", "as given").
+    """
     unreachable = drawn.unreachable_mask(arm)
     # The last sample repeats the previous speed (forward difference); it is no segment of its own.
     too_fast = drawn.too_fast_mask(vmax).copy()
@@ -99,7 +115,8 @@ def check_stroke(
     if too_fast.any():
         speed_note = _speed_note(drawn, too_fast, vmax)
         if retime:
-            parts.append(f"will be retimed: {reference.tmax:.3g} s instead of {drawn.tmax:.3g} s (drawn {speed_note})")
+            retimed, made = reference.tmax - reference.tmin, drawn.tmax - drawn.tmin
+            parts.append(f"will be retimed: {retimed:.3g} s instead of {made:.3g} s ({as_made} {speed_note})")
         else:
             parts.append(speed_note)
     if unreachable.any():

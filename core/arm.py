@@ -8,9 +8,44 @@ from typing import overload
 
 import numpy as np
 
-from core.checks import checked_choice, finite_number, link_length, real_number
-from core.errors import PointNotReachableError
+from core.checks import checked_choice, finite_number, link_length, number_array, real_number
+from core.errors import ArgError, PointNotReachableError
 from core.vocabulary import BoolArray, Elbow, FloatArray
+
+
+def _is_scalar(value: object) -> bool:
+    """True for a single value (a number, or anything else that is not a list or an array)."""
+    try:
+        return bool(np.ndim(value) == 0)  # type: ignore[arg-type]  # any object: what is not an array has ndim 0
+    except (TypeError, ValueError, OverflowError):  # ragged lists: not one value (and not numbers either)
+        return False
+
+
+def _number_arrays(**arrays: object) -> list[FloatArray]:
+    """Each of ``arrays`` as a float64 array by the number gate, checked to broadcast together (ARG_ERROR)."""
+    checked = [number_array(name, values) for name, values in arrays.items()]
+    try:
+        np.broadcast_shapes(*(array.shape for array in checked))
+    except ValueError:
+        shapes = ", ".join(f"{name} {array.shape}" for name, array in zip(arrays, checked, strict=True))
+        raise ArgError(f"{' and '.join(arrays)} must have matching shapes, found {shapes}.") from None
+    return checked
+
+
+def _angle_sum(q1: float, q2: float) -> float:
+    """``q1 + q2``; when the sum of two finite angles overflows, an angle equal to it modulo 2 pi."""
+    q12 = q1 + q2
+    return q12 if math.isfinite(q12) else math.fmod(q1, math.tau) + math.fmod(q2, math.tau)
+
+
+def _angle_sums(q1: FloatArray, q2: FloatArray) -> FloatArray:
+    """:func:`_angle_sum` element-wise (NaN or inf inputs give NaN or inf as the plain sum does)."""
+    with np.errstate(over="ignore", invalid="ignore"):
+        q12: FloatArray = q1 + q2
+        overflowed = np.isinf(q12) & np.isfinite(q1) & np.isfinite(q2)
+        if overflowed.any():
+            q12 = np.where(overflowed, np.fmod(q1, math.tau) + np.fmod(q2, math.tau), q12)
+    return q12
 
 
 @dataclass(frozen=True)
@@ -52,23 +87,27 @@ class Arm:
     ) -> tuple[float, float] | tuple[FloatArray, FloatArray]:
         """Tip position ``(x, y)`` for joint angles ``q1, q2`` (radians); scalars or arrays.
 
+        A scalar must be a finite number; arrays must hold numbers (of shapes that
+        broadcast), NaN or inf giving NaN where they are. Anything else is ARG_ERROR.
+
         Example:
             >>> Arm(1.0, 0.8).forward(math.pi / 2, -math.pi / 2)  # doctest: +ELLIPSIS
             (0.8..., 1.0)
         """
-        if np.ndim(q1) == 0 and np.ndim(q2) == 0:
+        if _is_scalar(q1) and _is_scalar(q2):
             q1 = finite_number("q1", q1)
-            q12 = q1 + finite_number("q2", q2)
+            q12 = _angle_sum(q1, finite_number("q2", q2))
             return (
                 self.l1 * math.cos(q1) + self.l2 * math.cos(q12),
                 self.l1 * math.sin(q1) + self.l2 * math.sin(q12),
             )
-        q1 = np.asarray(q1, dtype=float)
-        q12 = q1 + np.asarray(q2, dtype=float)
-        return (
-            self.l1 * np.cos(q1) + self.l2 * np.cos(q12),
-            self.l1 * np.sin(q1) + self.l2 * np.sin(q12),
-        )
+        q1_array, q2_array = _number_arrays(q1=q1, q2=q2)
+        q12_array = _angle_sums(q1_array, q2_array)
+        with np.errstate(invalid="ignore"):  # cos(inf) is NaN: arrays are not checked value by value
+            return (
+                self.l1 * np.cos(q1_array) + self.l2 * np.cos(q12_array),
+                self.l1 * np.sin(q1_array) + self.l2 * np.sin(q12_array),
+            )
 
     @overload
     def elbow_position(self, q1: float) -> tuple[float, float]: ...
@@ -78,11 +117,12 @@ class Arm:
 
     def elbow_position(self, q1: float | FloatArray) -> tuple[float, float] | tuple[FloatArray, FloatArray]:
         """Position ``(x, y)`` of the elbow joint (the end of link 1)."""
-        if np.ndim(q1) == 0:
+        if _is_scalar(q1):
             angle = finite_number("q1", q1)
             return self.l1 * math.cos(angle), self.l1 * math.sin(angle)
-        q1 = np.asarray(q1, dtype=float)
-        return self.l1 * np.cos(q1), self.l1 * np.sin(q1)
+        q1 = number_array("q1", q1)
+        with np.errstate(invalid="ignore"):  # cos(inf) is NaN: arrays are not checked value by value
+            return self.l1 * np.cos(q1), self.l1 * np.sin(q1)
 
     def jacobian(self, q1: float, q2: float) -> np.ndarray[tuple[int, int], np.dtype[np.float64]]:
         """The 2x2 Jacobian ``d(x, y)/d(q1, q2)``.
@@ -93,7 +133,8 @@ class Arm:
         """
         q1, q2 = finite_number("q1", q1), finite_number("q2", q2)
         s1, c1 = math.sin(q1), math.cos(q1)
-        s12, c12 = math.sin(q1 + q2), math.cos(q1 + q2)
+        q12 = _angle_sum(q1, q2)
+        s12, c12 = math.sin(q12), math.cos(q12)
         return np.array(
             [
                 [-self.l1 * s1 - self.l2 * s12, -self.l2 * s12],
@@ -117,9 +158,10 @@ class Arm:
             >>> Arm(1.0, 0.8).conditioning(math.pi / 2)
             1.0
         """
-        if np.ndim(q2) == 0:
-            return abs(math.sin(float(q2)))
-        conditioning: FloatArray = np.abs(np.sin(np.asarray(q2, dtype=float)))
+        if _is_scalar(q2):
+            return abs(math.sin(finite_number("q2", q2)))
+        with np.errstate(invalid="ignore"):  # sin(inf) is NaN: arrays are not checked value by value
+            conditioning: FloatArray = np.abs(np.sin(number_array("q2", q2)))
         return conditioning
 
     def reachable(self, x: float, y: float) -> bool:
@@ -131,6 +173,7 @@ class Arm:
             >>> Arm(1.0, 0.8).reachable(1.8, 0.0), Arm(1.0, 0.8).reachable(1.0, 0.0)
             (False, True)
         """
+        x, y = real_number("x", x), real_number("y", y)
         if not (math.isfinite(x) and math.isfinite(y)):
             return False
         r = math.hypot(x, y)
@@ -138,7 +181,9 @@ class Arm:
 
     def reachable_mask(self, x: FloatArray, y: FloatArray) -> BoolArray:
         """Element-wise :meth:`reachable` for arrays."""
-        r = np.hypot(np.asarray(x, dtype=float), np.asarray(y, dtype=float))
+        x, y = _number_arrays(x=x, y=y)
+        with np.errstate(over="ignore"):  # beyond the float range: r is inf, outside the ring
+            r = np.hypot(x, y)
         inside: BoolArray = (r > self.inner_radius) & (r < self.outer_radius)
         return inside
 

@@ -12,7 +12,9 @@ import numbers
 import os
 from enum import StrEnum
 from pathlib import Path
-from typing import TypeVar
+from typing import Any, TypeVar
+
+import numpy as np
 
 from core.errors import ArgError, FileError, SimulationError
 
@@ -112,6 +114,37 @@ def real_number(name: str, value: object) -> float:
         return float(value)
     except OverflowError:
         raise ArgError(f"{name} is too large to be a number.") from None
+
+
+def number_array(name: str, values: object) -> np.ndarray[Any, np.dtype[np.float64]]:
+    """Numbers of any shape (a scalar, a list, an array) as a float64 array, NaN and inf kept; ARG_ERROR for anything
+    else: text, ``None``, booleans, complex numbers, ragged lists, integers too large for a float.
+
+    Example:
+        >>> number_array("q", [1, 2.5]).tolist()
+        [1.0, 2.5]
+    """
+    if isinstance(values, np.ndarray) and values.dtype == np.float64:  # the common case, as it is
+        return values
+    try:
+        array = np.asarray(values)
+    except (TypeError, ValueError, OverflowError):  # ragged nesting, or a value numpy cannot hold
+        raise ArgError(f"{name} must be numbers, found {shown(values)}.") from None
+    if array.dtype.kind not in "fiu":
+        found = f"an array of {array.dtype}" if isinstance(values, np.ndarray) else shown(values)
+        raise ArgError(f"{name} must be numbers, found {found}.")
+    with np.errstate(over="ignore"):  # a float128 beyond the float range becomes inf, as a float would
+        return array.astype(np.float64)
+
+
+def whole_number(name: str, value: object, *, at_least: int | None = None) -> int:
+    """An integer (a count, an index: an int or a numpy integer, not a bool), else ARG_ERROR naming ``name``."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+        raise ArgError(f"{name} must be a whole number, found {shown(value)}.")
+    number = int(value)
+    if at_least is not None and number < at_least:
+        raise ArgError(f"{name} must be at least {at_least}, found {shown(number)}.")
+    return number
 
 
 def positive_number(name: str, value: object, unit: str = "") -> float:

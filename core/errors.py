@@ -2,12 +2,9 @@
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, ClassVar
+from typing import Any, ClassVar
 
 from core.vocabulary import RunStatus
-
-if TYPE_CHECKING:  # pragma: no cover - typing only
-    from core.results import RunResult
 
 
 class SimulationError(Exception):
@@ -21,10 +18,12 @@ class SimulationError(Exception):
 
     code: ClassVar[str] = "SIMULATION_ERROR"
 
-    def __init__(self, message: str, partial: RunResult | None = None) -> None:
+    def __init__(self, message: str, partial: Any = None) -> None:
         super().__init__(message)
         self.message = message
-        self.partial = partial
+        # A RunResult or None. Typed Any: naming RunResult here would make errors and results
+        # import each other (results raises these errors), a cycle tests/test_architecture.py refuses.
+        self.partial: Any = partial
 
     def __str__(self) -> str:
         return f"{self.code}: {self.message}"
@@ -34,6 +33,13 @@ class ArgError(SimulationError):
     """A parameter is missing, of the wrong type or out of range."""
 
     code = RunStatus.ARG_ERROR
+
+
+class ArgValueError(ArgError, ValueError):
+    """An ARG_ERROR that is a ValueError too, for calls that raised ValueError before the one number gate.
+
+    (Columns of different lengths, run numbers that do not match the runs, a CSV writer used after it closed.)
+    """
 
 
 class ModeError(SimulationError):

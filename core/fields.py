@@ -139,7 +139,8 @@ def same_length(name: str, **arrays: FloatArray) -> int:
 
 def increasing(values: FloatArray, name: str, *, strictly: bool) -> None:
     """Each value after (or, not strictly, not before) the previous one."""
-    steps = np.diff(values)
+    with np.errstate(over="ignore"):  # neighbours at both ends of the float range: an infinite step, in order
+        steps = np.diff(values)
     bad = np.flatnonzero(steps <= 0.0 if strictly else steps < 0.0)
     if bad.size:
         index = int(bad[0]) + 1
@@ -153,10 +154,12 @@ def increasing(values: FloatArray, name: str, *, strictly: bool) -> None:
 def run_length(samples_needed: float, name: str) -> None:
     """At most :data:`MAX_RUN_SAMPLES` samples."""
     if samples_needed > MAX_RUN_SAMPLES:
+        try:
+            about = f"about {float(samples_needed):.3g}"
+        except OverflowError:  # a count beyond the floats (a corrupted file)
+            about = "more than 1e308"
         raise InvalidField(
-            name,
-            f"describes a run of about {samples_needed:.3g} samples, more than the {MAX_RUN_SAMPLES:,} a session "
-            "may hold.",
+            name, f"describes a run of {about} samples, more than the {MAX_RUN_SAMPLES:,} a session may hold."
         )
 
 

@@ -9,6 +9,8 @@ from typing import Any, ClassVar
 import numpy as np
 
 from core import fields
+from core.checks import number_array, positive_number
+from core.errors import ArgError
 from core.fields import InvalidField
 from core.reference import RETIME_MARGIN, Reference, sample_count
 from core.vocabulary import FloatArray, Mode
@@ -96,6 +98,9 @@ class Stroke:
             object.__setattr__(self, axis, fields.samples(getattr(self, axis), axis))
         fields.same_length("", times=self.times, xs=self.xs, ys=self.ys)
         fields.increasing(self.times, "times", strictly=False)
+        with np.errstate(over="ignore"):
+            if not np.isfinite(self.times[-1] - self.times[0]):
+                raise InvalidField("times", "span more seconds than a number can hold.")
 
     __eq__ = fields.equal_fields
     __hash__ = None  # type: ignore[assignment]
@@ -113,11 +118,16 @@ class Stroke:
         return Reference.from_stroke(self.times, self.xs, self.ys, h, retime_vmax=retime_vmax)
 
     def duration_bound(self, retime_vmax: float | None) -> float:
-        """An upper bound of the resampled stroke's duration in seconds (retiming only stretches it)."""
+        """An upper bound of the resampled stroke's duration in seconds (retiming only stretches it).
+
+        ``inf`` when retiming stretches it beyond any number (a ``retime_vmax`` near 0): too long for any run.
+        """
         duration = self.duration
         if retime_vmax is not None and self.xs.size > 1:
-            travel = np.maximum(np.abs(np.diff(self.xs)), np.abs(np.diff(self.ys)))
-            duration += float(np.sum(travel)) / (retime_vmax * RETIME_MARGIN)
+            retime_vmax = positive_number("retime_vmax", retime_vmax, "m/s")
+            with np.errstate(over="ignore"):  # points at both ends of the float range: no bound but inf
+                travel = np.maximum(np.abs(np.diff(self.xs)), np.abs(np.diff(self.ys)))
+                duration += float(np.sum(travel)) / (retime_vmax * RETIME_MARGIN)
         return duration
 
 
@@ -144,8 +154,8 @@ class CursorInput:
     def from_array(cls, samples: np.ndarray[Any, Any] | Sequence[Sequence[float]]) -> CursorInput:
         """From an ``(n, 3)`` array of ``t, x, y`` rows, e.g. ``LiveSimulator.cursor_samples``."""
         try:
-            table = np.asarray(samples, dtype=np.float64)
-        except (TypeError, ValueError, OverflowError):
+            table = number_array("cursor samples", samples)
+        except ArgError:
             raise InvalidField("cursor samples", "must be rows of three numbers t, x, y.") from None
         if table.ndim != 2 or table.shape[1] != 3:
             raise InvalidField("cursor samples", f"must be rows of three numbers t, x, y; found shape {table.shape}.")

@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from core.arm import Arm
-from core.checks import file_path, finite_number, positive_number, run_size_problem
+from core.checks import file_path, finite_number, number_array, positive_number, run_size_problem, shown
 from core.errors import (
     ERROR_CLASSES,
     ArgError,
@@ -105,19 +105,48 @@ def _time_grid(tmin: float, n: int, h: float) -> FloatArray:
 
 def _vector(name: str, values: object) -> FloatArray:
     """``values`` as a flat float64 array; ARG_ERROR when they are not numbers."""
-    try:
-        return np.asarray(values, dtype=np.float64).reshape(-1)
-    except (TypeError, ValueError, OverflowError):
-        raise ArgError(f"{name} must be a sequence of numbers.") from None
+    return number_array(name, values).reshape(-1)
+
+
+def _retimed_times(when: FloatArray, x: FloatArray, y: FloatArray, vmax: float) -> FloatArray:
+    """``when`` with each segment faster than ``vmax`` on either axis stretched to just under it."""
+    vmax = positive_number("vmax", vmax, "m/s")
+    # A vmax near 0 (or points near the ends of the float range) stretches the times to inf: refused by the caller.
+    with np.errstate(over="ignore", invalid="ignore"):
+        needed = np.maximum(np.abs(np.diff(x)), np.abs(np.diff(y))) / (vmax * RETIME_MARGIN)
+        stretched: FloatArray = when[0] + np.concatenate(([0.0], np.cumsum(np.maximum(np.diff(when), needed))))
+    return stretched
 
 
 def forward_difference(values: FloatArray, h: float) -> FloatArray:
-    """The original's derivative: forward difference, backward at the last sample, 0 for one sample."""
+    """The original's derivative: forward difference, backward at the last sample, 0 for one sample.
+
+    Samples too far apart for the step (a difference beyond the float range) give an infinite speed.
+    """
     speed = np.zeros_like(values)
     if values.size >= 2:
-        speed[:-1] = np.diff(values) / h
+        with np.errstate(over="ignore"):
+            speed[:-1] = np.diff(values) / h
         speed[-1] = speed[-2]
     return speed
+
+
+def _reference_column(name: str, values: object) -> FloatArray:
+    """One of a reference's t, x, y: a vector of finite numbers, copied (ARG_ERROR, INFINITE_SIGNAL_ERROR)."""
+    array = np.array(number_array(name, values), dtype=np.float64)
+    if array.ndim != 1:
+        raise ArgError(f"{name} must be a vector of samples, found an array of shape {array.shape}.")
+    bad = np.flatnonzero(~np.isfinite(array))
+    if bad.size:
+        k = int(bad[0])
+        raise InfiniteSignalError(f"{name} is not finite ({array[k]}) at sample {k + 1}: every sample must be finite.")
+    return array
+
+
+def _checked_arm(arm: object) -> Arm:
+    if not isinstance(arm, Arm):
+        raise ArgError(f"arm must be an Arm, got {shown(arm)}.")
+    return arm
 
 
 @dataclass(frozen=True)
@@ -176,12 +205,38 @@ class Reference:
     )
 
     def __post_init__(self) -> None:
+        object.__setattr__(self, "h", positive_number("h", self.h, "s"))
+        if not isinstance(self.source, str):
+            raise ArgError(f"source must be text, found {shown(self.source)}.")
         for name in ("t", "x", "y"):
-            array = np.array(getattr(self, name), dtype=float)
+            array = _reference_column(name, getattr(self, name))
             array.setflags(write=False)
             object.__setattr__(self, name, array)
+        if not self.t.size == self.x.size == self.y.size:
+            raise InvalidInputSizeError(
+                f"t, x and y must have the same length: t has {self.t.size}, x {self.x.size}, y {self.y.size}."
+            )
+        if self.t.size == 0:
+            raise InvalidInputSizeError("The reference is empty: give at least one sample.")
+        backwards = np.flatnonzero(~(np.diff(self.t) > 0.0))
+        if backwards.size:
+            k = int(backwards[0]) + 1
+            lost = self.t[k - 1] + self.h == self.t[k - 1]
+            hint = f" (at times this large a step of h = {self.h:g} s is lost to rounding)" if lost else ""
+            raise ArgError(
+                f"t must increase from one sample to the next: t = {self.t[k]:g} s at sample {k + 1} follows "
+                f"{self.t[k - 1]:g} s{hint}."
+            )
         vx = forward_difference(self.x, self.h)
         vy = forward_difference(self.y, self.h)
+        for axis, speed in (("x", vx), ("y", vy)):
+            fast = np.flatnonzero(~np.isfinite(speed))
+            if fast.size:
+                k = int(fast[0])
+                raise InfiniteSignalError(
+                    f"The speed along {axis} is not finite at sample {k + 1} (t = {self.t[k]:g} s): consecutive "
+                    f"samples are too far apart for the step h = {self.h:g} s."
+                )
         vx.setflags(write=False)
         vy.setflags(write=False)
         object.__setattr__(self, "vx", vx)
@@ -310,8 +365,10 @@ class Reference:
         if count < 2:
             raise FileFormatError(f"{str(path)!r} has {count} sample(s): at least 2 are needed to know the step h.")
         t = values[:, 0]
-        steps = np.diff(t)
-        h = (t[-1] - t[0]) / (count - 1)
+        # Times at both ends of the float range overflow their differences to inf: refused below, not warned.
+        with np.errstate(over="ignore", invalid="ignore"):
+            steps = np.diff(t)
+            h = (t[-1] - t[0]) / (count - 1)
         backwards = np.flatnonzero(steps <= 0)
         if backwards.size:
             k = int(backwards[0])
@@ -321,7 +378,8 @@ class Reference:
             )
         # Compare with the median step, so the line blamed is the one that breaks the rhythm.
         typical = float(np.median(steps))
-        off = np.flatnonzero(np.abs(steps - typical) > 1e-9 * max(typical, np.max(np.abs(t))))
+        with np.errstate(over="ignore", invalid="ignore"):
+            off = np.flatnonzero(np.abs(steps - typical) > 1e-9 * max(typical, np.max(np.abs(t))))
         if off.size:
             k = int(off[0])
             raise FileFormatError(
@@ -330,8 +388,10 @@ class Reference:
             )
         if not (math.isfinite(h) and h > 0.0):
             raise FileFormatError(f"{str(path)!r}: the times span {t[0]:g} s to {t[-1]:g} s, which is no usable step.")
-        reference = cls(t=t, x=values[:, 1], y=values[:, 2], h=float(h), source="csv")
-        return reference
+        try:
+            return cls(t=t, x=values[:, 1], y=values[:, 2], h=float(h), source="csv")
+        except SimulationError as error:  # values the file holds that no reference can (speeds beyond the floats)
+            raise FileFormatError(f"{str(path)!r} is not a usable reference: {error.message}") from None
 
     @classmethod
     def from_stroke(
@@ -364,35 +424,58 @@ class Reference:
             raise InvalidInputSizeError("The stroke is empty: draw at least one point.")
         if not (np.all(np.isfinite(when)) and np.all(np.isfinite(x)) and np.all(np.isfinite(y))):
             raise InfiniteSignalError("The stroke contains a value that is not finite.")
-        if np.any(np.diff(when) < 0):
-            raise ArgError("Stroke timestamps must not decrease.")
-        # Merge points that share a timestamp: keep the last, which is where the cursor ended up.
-        keep = np.ones(when.size, dtype=bool)
-        keep[:-1] = np.diff(when) > 0
-        when, x, y = when[keep], x[keep], y[keep]
-        when = when - when[0]
+        with np.errstate(over="ignore"):  # times at both ends of the float range: an infinite duration, refused below
+            gaps = np.diff(when)
+            if np.any(gaps < 0):
+                raise ArgError("Stroke timestamps must not decrease.")
+            # Merge points that share a timestamp: keep the last, which is where the cursor ended up.
+            keep = np.ones(when.size, dtype=bool)
+            keep[:-1] = gaps > 0
+            when, x, y = when[keep], x[keep], y[keep]
+            when = when - when[0]
         if retime_vmax is not None:
-            vmax = positive_number("vmax", retime_vmax, "m/s")
-            durations = np.diff(when)
-            needed = np.maximum(np.abs(np.diff(x)), np.abs(np.diff(y))) / (vmax * RETIME_MARGIN)
-            when = np.concatenate(([0.0], np.cumsum(np.maximum(durations, needed))))
+            when = _retimed_times(when, x, y, retime_vmax)
         if when.size == 1:
             return cls(t=np.zeros(1), x=x, y=y, h=h, source="stroke")
         # Enough samples to reach the end of the stroke; the last one holds the final point.
-        steps = when[-1] / h - _GRID_TOLERANCE
+        steps = float(when[-1]) / h - _GRID_TOLERANCE  # a float: a tiny h gives inf, refused just below
         problem = run_size_problem(steps + 1.0)
         if problem is not None:
             raise ArgError(f"The stroke at h = {h:g} s describes {problem}.")
         t = _time_grid(0.0, int(math.ceil(steps)) + 1, h)
         return cls(t=t, x=np.interp(t, when, x), y=np.interp(t, when, y), h=h, source="stroke")
 
+    def retimed(self, vmax: float) -> Reference:
+        """This path replayed just under ``vmax``: each segment faster on either axis is stretched in time.
+
+        The rest keeps its pace; the start time, the step and the source stay. A reference
+        that is nowhere too fast is returned as it is.
+
+        Example:
+            >>> ref = Reference.from_samples([0.5, 0.7, 0.7], [0.0, 0.0, 0.0], h=0.1)  # 2 m/s, then still
+            >>> slower = ref.retimed(1.0)
+            >>> len(slower), round(float(np.max(np.abs(slower.vx))), 3)
+            (5, 0.99)
+        """
+        vmax = positive_number("vmax", vmax, "m/s")
+        if len(self) < 2 or not np.any(self.too_fast_mask(vmax)[:-1]):
+            return self
+        when = _retimed_times(self.t, self.x, self.y, vmax)
+        steps = float(when[-1] - when[0]) / self.h - _GRID_TOLERANCE
+        problem = run_size_problem(steps + 1.0)
+        if problem is not None:
+            raise ArgError(f"Retimed to vmax = {vmax:g} m/s at h = {self.h:g} s, the reference describes {problem}.")
+        t = _time_grid(self.tmin, int(math.ceil(steps)) + 1, self.h)
+        return Reference(t=t, x=np.interp(t, when, self.x), y=np.interp(t, when, self.y), h=self.h, source=self.source)
+
     # ------------------------------------------------------------------ checks
     def unreachable_mask(self, arm: Arm) -> BoolArray:
         """True where a sample lies outside the open reachable ring."""
-        return ~arm.reachable_mask(self.x, self.y)
+        return ~_checked_arm(arm).reachable_mask(self.x, self.y)
 
     def too_fast_mask(self, vmax: float) -> BoolArray:
         """True where either speed component exceeds ``vmax`` (the original's per-axis rule)."""
+        vmax = positive_number("vmax", vmax, "m/s")
         return (np.abs(self.vx) > vmax) | (np.abs(self.vy) > vmax)
 
     def check(self, arm: Arm, vmax: float) -> Violation | None:
@@ -402,6 +485,7 @@ class Reference:
         POINT_NOT_REACHABLE_ERROR; a speed component over ``vmax`` MAX_SPEED_EXCEEDED_ERROR.
         At one sample, reachability is checked before speed.
         """
+        arm = _checked_arm(arm)
         vmax = positive_number("vmax", vmax, "m/s")
         cache = self._check_cache
         key = (arm.l1, arm.l2, vmax)

@@ -10,16 +10,18 @@ from typing import Any
 
 import numpy as np
 
+from core.checks import checked_choice, number_array, shown
+from core.errors import ArgError, ArgValueError
 from core.vocabulary import EdgePolicy, Elbow, FloatArray, Mode, RunStatus, Solver
 
 COLUMNS: tuple[str, ...] = ("t", "q1", "q2", "x", "y", "dx", "dy")
 _CHOICES = (("mode", Mode), ("status", RunStatus), ("solver", Solver), ("elbow", Elbow), ("edge", EdgePolicy))
 
 
-def frozen_column(values: object) -> FloatArray:
+def frozen_column(values: object, name: str = "column") -> FloatArray:
     """``values`` as a read-only float64 vector; one that already is one is shared, anything else copied.
 
-    Copying means a caller's own array is never made read-only behind its back.
+    Copying means a caller's own array is never made read-only behind its back. ARG_ERROR when they are not numbers.
     """
     if (
         isinstance(values, np.ndarray)
@@ -28,7 +30,7 @@ def frozen_column(values: object) -> FloatArray:
         and not values.flags.writeable
     ):
         return values
-    array = np.array(values, dtype=np.float64).reshape(-1)
+    array = np.array(number_array(name, values), dtype=np.float64).reshape(-1)
     array.setflags(write=False)
     return array
 
@@ -71,6 +73,9 @@ class SampleBlock(_Columns):
     @classmethod
     def from_rows(cls, rows: np.ndarray[Any, np.dtype[np.float64]]) -> SampleBlock:
         """From an ``(n, 7)`` array in :data:`COLUMNS` order."""
+        rows = number_array("rows", rows)
+        if rows.ndim != 2 or rows.shape[1] != len(COLUMNS):
+            raise ArgError(f"rows must be an (n, {len(COLUMNS)}) array of samples, found shape {rows.shape}.")
         t, q1, q2, x, y, dx, dy = (rows[:, i] for i in range(len(COLUMNS)))
         return cls(t, q1, q2, x, y, dx, dy)
 
@@ -99,16 +104,19 @@ class RunResult(_Columns):
     def __post_init__(self) -> None:
         lengths = set()
         for name in COLUMNS:
-            array = frozen_column(getattr(self, name))
+            array = frozen_column(getattr(self, name), name)
             object.__setattr__(self, name, array)
             lengths.add(array.size)
         if len(lengths) > 1:
-            raise ValueError(f"RunResult columns differ in length: {sorted(lengths)}")
-        # Text from a caller becomes the vocabulary's member (the core passes members already).
+            raise ArgValueError(f"RunResult columns differ in length: {sorted(lengths)}")
+        # Text from a caller becomes the vocabulary's member (the core passes members already); "" is none.
         for name, kind in _CHOICES:
             value = getattr(self, name)
             if value is not None and not isinstance(value, kind):
-                object.__setattr__(self, name, kind(value) if value else None)
+                empty = isinstance(value, str) and not value
+                object.__setattr__(self, name, None if empty else checked_choice(name, value, kind))
+        if not isinstance(self.message, str):
+            raise ArgError(f"message must be text, found {shown(self.message)}.")
 
     @property
     def ok(self) -> bool:
@@ -142,10 +150,12 @@ class RunResult(_Columns):
 
     def with_status(self, status: RunStatus | str, message: str) -> RunResult:
         """A copy marked as ended by ``status`` (an error code, or stopped) with ``message``."""
-        return replace(self, status=RunStatus(status), message=message)
+        return replace(self, status=checked_choice("status", status, RunStatus), message=message)
 
     def same_as(self, other: RunResult) -> bool:
         """True when ``other`` has exactly the same seven columns (bit for bit) and status: a faithful replay."""
+        if not isinstance(other, RunResult):
+            raise ArgError(f"same_as compares with a RunResult, got {shown(other)}.")
         return self.status == other.status and all(
             np.array_equal(getattr(self, name), getattr(other, name)) for name in COLUMNS
         )
@@ -157,7 +167,12 @@ class RunResult(_Columns):
     @classmethod
     def from_columns(cls, columns: Sequence[FloatArray], **metadata: Any) -> RunResult:
         """A run from its seven columns in :data:`COLUMNS` order, and its metadata."""
-        t, q1, q2, x, y, dx, dy = columns
+        try:
+            t, q1, q2, x, y, dx, dy = columns
+        except (TypeError, ValueError):
+            raise ArgError(
+                f"from_columns needs the {len(COLUMNS)} columns {', '.join(COLUMNS)}, found {shown(columns)}."
+            ) from None
         return cls(t, q1, q2, x, y, dx, dy, **metadata)
 
     @classmethod

@@ -10,13 +10,23 @@ from pathlib import Path
 import numpy as np
 
 from core.atomic import AtomicTextFile
-from core.checks import file_path
-from core.errors import FileError, FileFormatError
+from core.checks import file_path, number_array, shown, whole_number
+from core.errors import ArgError, ArgValueError, FileError, FileFormatError
 from core.results import COLUMNS, RunResult
 
 CSV_HEADER: tuple[str, ...] = ("run", *COLUMNS)
 # Rows formatted by one %-operation: a few thousand keeps the text small and the call count low.
 _CSV_BLOCK_ROWS = 2048
+#: Run numbers a results CSV holds: what numpy's int64 (the reader's grouping) can.
+_RUN_NUMBER_LIMIT = 2**63
+
+
+def _run_number(value: object) -> int:
+    """A run number: a whole number that fits an int64 (ARG_ERROR otherwise)."""
+    number = whole_number("run number", value)
+    if not -_RUN_NUMBER_LIMIT <= number < _RUN_NUMBER_LIMIT:
+        raise ArgError(f"run number must fit 64 bits, found {shown(number)}.")
+    return number
 
 
 def write_csv(path: str | Path, runs: Iterable[RunResult], numbers: Sequence[int] | None = None) -> Path:
@@ -27,13 +37,27 @@ def write_csv(path: str | Path, runs: Iterable[RunResult], numbers: Sequence[int
     is renamed over it only once complete, so a failure (permission, full disk) leaves
     any earlier file intact. Raises FILE_ERROR naming the path.
     """
-    runs = list(runs)
-    if numbers is not None and len(numbers) != len(runs):
-        raise ValueError(f"write_csv got {len(runs)} runs but {len(numbers)} numbers")
+    # Checked before the file is touched: a refused call leaves any earlier file as it was.
+    try:
+        runs = list(runs)
+    except TypeError:
+        raise ArgError(f"write_csv needs a list of runs, got {shown(runs)}.") from None
+    for index, run in enumerate(runs):
+        if not isinstance(run, RunResult):
+            raise ArgError(f"write_csv needs runs (RunResult), got {shown(run)} at index {index}.")
+    if numbers is None:
+        run_numbers = list(range(1, len(runs) + 1))
+    else:
+        try:
+            run_numbers = [_run_number(number) for number in numbers]
+        except TypeError:
+            raise ArgError(f"numbers must be a list of run numbers, got {shown(numbers)}.") from None
+        if len(run_numbers) != len(runs):
+            raise ArgValueError(f"write_csv got {len(runs)} runs but {len(run_numbers)} numbers")
     writer = CsvWriter(path)
     try:
-        for index, run in enumerate(runs):
-            writer.write_rows(index + 1 if numbers is None else numbers[index], run.columns())
+        for number, run in zip(run_numbers, runs, strict=True):
+            writer.write_rows(number, run.columns())
         return writer.commit()
     except BaseException:
         writer.abort()
@@ -71,9 +95,15 @@ class CsvWriter:
     def write_rows(self, run_number: int, table: np.ndarray) -> None:
         """Append ``table`` (an ``(n, 7)`` array in :data:`COLUMNS` order) as rows of run ``run_number``."""
         if not self._file.open:
-            raise ValueError("This CSV writer is closed.")
+            raise ArgValueError("This CSV writer is closed.")
+        number = _run_number(run_number)
+        table = number_array("table", table)
+        if table.ndim != 2 or table.shape[1] != len(COLUMNS):
+            raise ArgError(f"table must be an (n, {len(COLUMNS)}) array of samples, found shape {table.shape}.")
+        if not np.all(np.isfinite(table)):  # the reader refuses them: never write a file it cannot read back
+            raise ArgError("table must hold finite numbers only.")
         # %r is repr(): the shortest text that reads back to the identical float.
-        row_format = f"{int(run_number)}," + ",".join(["%r"] * len(COLUMNS)) + "\n"
+        row_format = f"{number}," + ",".join(["%r"] * len(COLUMNS)) + "\n"
         block_format = row_format * _CSV_BLOCK_ROWS
         try:
             # Block by block: memory stays bounded for long runs, and each block is one
@@ -91,7 +121,7 @@ class CsvWriter:
     def commit(self) -> Path:
         """Finish the file and put it at ``path`` (keeping an old file's permissions); returns ``path``."""
         if not self._file.open:
-            raise ValueError("This CSV writer is closed.")
+            raise ArgValueError("This CSV writer is closed.")
         return self._file.commit()
 
     def abort(self) -> None:
@@ -116,6 +146,8 @@ def _numbered_rows(reader: Iterator[list[str]], path: Path) -> tuple[list[int], 
             values = [float(cell) for cell in row[1:]]
         except ValueError:
             raise FileFormatError(f"{where}: not numbers: {','.join(row)[:80]!r}.") from None
+        if not -_RUN_NUMBER_LIMIT <= run_numbers[-1] < _RUN_NUMBER_LIMIT:
+            raise FileFormatError(f"{where}: the run number {shown(run_numbers[-1])} does not fit 64 bits.")
         if not all(math.isfinite(value) for value in values):
             raise FileFormatError(f"{where}: every value must be a finite number, found {','.join(row)[:80]!r}.")
         rows.append(values)

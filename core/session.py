@@ -112,7 +112,7 @@ def validate_parameters(parameters: Mapping[str, Any], *, fill_defaults: bool = 
 
 @dataclass(frozen=True)
 class RunParameters:
-    """The arm and controller settings of one run; ``edge`` matters for live runs, ``retime_vmax`` for strokes."""
+    """The arm and controller settings of one run; ``edge`` matters for live runs, ``retime_vmax`` for offline ones."""
 
     l1: float
     l2: float
@@ -202,7 +202,10 @@ class RunRecord:
     or :meth:`from_live_simulator`, then attach the result with :meth:`with_summary`.
     ``stopped_after`` is the number of samples an offline run had when the user pressed
     Stop (``with_summary`` sets it from a run whose status is ``"stopped"``): a replay
-    stops there too. A live run needs none: its cursor samples end where it ended.
+    stops there too. A live run's cursor samples end at its release; ``catch_up`` says the
+    run went on after it until the arm caught up (:meth:`core.LiveSimulator.release`), and
+    such a run has a ``stopped_after`` when Stop cut its catch-up short. Live runs recorded
+    before the catch-up existed have none (``catch_up`` false): they replay ending at the release.
     ``number`` is the run's number in the window that made it (``None``: not numbered).
     """
 
@@ -212,6 +215,7 @@ class RunRecord:
     summary: RunSummary | None = None
     stopped_after: int | None = None
     number: int | None = None
+    catch_up: bool = False
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "mode", check.choice(self.mode, "mode", Mode))
@@ -226,12 +230,16 @@ class RunRecord:
             object.__setattr__(self, "number", check.count(self.number, "number"))
             if self.number < 1:
                 raise InvalidField("number", f"must be at least 1, found {self.number}.")
+        object.__setattr__(self, "catch_up", check.flag(self.catch_up, "catch_up"))
+        if self.catch_up and self.mode is not Mode.LIVE:
+            raise InvalidField("catch_up", f"can be true for a live run only, not for this {self.mode} run.")
         if self.stopped_after is not None:
             object.__setattr__(self, "stopped_after", check.count(self.stopped_after, "stopped_after"))
-            if self.mode is Mode.LIVE or self.stopped_after < 1:
+            if (self.mode is Mode.LIVE and not self.catch_up) or self.stopped_after < 1:
                 raise InvalidField(
                     "stopped_after",
-                    f"must be null for a live run and at least 1 for an offline run, found {self.stopped_after!r}.",
+                    "must be null for a live run without catch_up and at least 1 otherwise, "
+                    f"found {self.stopped_after!r}.",
                 )
         h = self.parameters.h
         if isinstance(self.input, SamplesInput) and self.input.h != h:
@@ -244,7 +252,7 @@ class RunRecord:
             elif isinstance(self.input, Stroke):
                 check.run_length(self.input.duration_bound(self.parameters.retime_vmax) / h + 1, "")
             else:
-                check.run_length((self.input.t[-1] - self.input.t[0]) / h + 1, "")
+                check.run_length((float(self.input.t[-1]) - float(self.input.t[0])) / h + 1, "")
 
     __eq__ = check.equal_fields
     __hash__ = None  # type: ignore[assignment]
@@ -265,11 +273,12 @@ class RunRecord:
         gain: float = DEFAULT_GAIN,
         solver: Solver | str = Solver.RK4,
         elbow: Elbow | str = Elbow.UP,
+        retime_vmax: float | None = None,
     ) -> RunRecord:
-        """A Given-signal run of the expressions ``x_expr, y_expr`` on ``tmin:h:tmax``."""
+        """A Given-signal run of the expressions ``x_expr, y_expr`` on ``tmin:h:tmax`` (retimed to ``retime_vmax``)."""
         return cls(
             Mode.GIVEN,
-            RunParameters.of(l1, l2, vmax, h, gain, solver, elbow),
+            RunParameters.of(l1, l2, vmax, h, gain, solver, elbow, retime_vmax=retime_vmax),
             ExpressionInput(x_expr, y_expr, tmin, tmax),
         )
 
@@ -288,10 +297,12 @@ class RunRecord:
         solver: Solver | str = Solver.RK4,
         elbow: Elbow | str = Elbow.UP,
         name: str = "",
+        retime_vmax: float | None = None,
     ) -> RunRecord:
         """A Given-signal run of samples (a loaded CSV: pass its reference's ``t, x, y, h`` and the file name)."""
         samples = SamplesInput(check.samples(t, "t"), check.samples(x, "x"), check.samples(y, "y"), h, name)
-        return cls(Mode.GIVEN, RunParameters.of(l1, l2, vmax, h, gain, solver, elbow), samples)
+        parameters = RunParameters.of(l1, l2, vmax, h, gain, solver, elbow, retime_vmax=retime_vmax)
+        return cls(Mode.GIVEN, parameters, samples)
 
     @classmethod
     def stroke(
@@ -329,12 +340,17 @@ class RunRecord:
         solver: Solver | str = Solver.RK4,
         elbow: Elbow | str = Elbow.UP,
         edge: EdgePolicy | str = EdgePolicy.STOP,
+        catch_up: bool = False,
     ) -> RunRecord:
-        """A Live-follow run from its pushed cursor samples, an ``(n, 3)`` array of ``t, x, y`` rows."""
+        """A Live-follow run from its pushed cursor samples, an ``(n, 3)`` array of ``t, x, y`` rows.
+
+        ``catch_up``: the run went on after the release until the arm caught up.
+        """
         return cls(
             Mode.LIVE,
             RunParameters.of(l1, l2, vmax, h, gain, solver, elbow, edge),
             CursorInput.from_array(cursor_samples),
+            catch_up=catch_up,
         )
 
     @classmethod
@@ -353,13 +369,14 @@ class RunRecord:
             solver=simulator.solver,
             elbow=simulator.elbow,
             edge=simulator.edge,
+            catch_up=simulator.released,
         )
         return record.with_summary(simulator.result() if run_result is None else run_result)
 
     def with_summary(self, run_result: RunResult) -> RunRecord:
         """This record with the summary of ``run_result`` (the run it produced), and where it was stopped if it was."""
         stopped_after = self.stopped_after
-        if run_result.status is RunStatus.STOPPED and self.mode is not Mode.LIVE:
+        if run_result.status is RunStatus.STOPPED and (self.mode is not Mode.LIVE or self.catch_up):
             stopped_after = max(1, len(run_result))
         return replace(self, summary=RunSummary.of(run_result), stopped_after=stopped_after)
 
@@ -367,13 +384,16 @@ class RunRecord:
     def reference(self) -> Reference:
         """The reference of an offline run, rebuilt exactly (may raise its SimulationError)."""
         parameters = self.parameters
-        if isinstance(self.input, ExpressionInput):
-            return self.input.reference(parameters.h)
-        if isinstance(self.input, SamplesInput):
-            return self.input.reference()
         if isinstance(self.input, Stroke):
             return self.input.reference(parameters.h, parameters.retime_vmax)
-        raise ArgError("A live run has no reference before it runs: replay it with replay_run().")
+        if isinstance(self.input, ExpressionInput):
+            reference = self.input.reference(parameters.h)
+        elif isinstance(self.input, SamplesInput):
+            reference = self.input.reference()
+        else:
+            raise ArgError("A live run has no reference before it runs: replay it with replay_run().")
+        # A given signal retimed to vmax ("Retime to vmax" in Given signal mode).
+        return reference if parameters.retime_vmax is None else reference.retimed(parameters.retime_vmax)
 
 
 def replay_run(record: RunRecord) -> RunResult:
@@ -382,7 +402,8 @@ def replay_run(record: RunRecord) -> RunResult:
     Offline runs go through :class:`core.Simulator`, to the end or to where the user pressed
     Stop (``record.stopped_after``); live runs through a
     :class:`core.LiveSimulator` that is started at the first cursor sample, pushed every
-    other one and finished, which reproduces a live run bit for bit.
+    other one, released when the run caught up after its release (``record.catch_up``) and
+    finished (or stopped where Stop cut the catch-up short), which reproduces a live run bit for bit.
     :class:`RunReplay` does the same a piece at a time.
     """
     replay = RunReplay(record)
@@ -526,7 +547,25 @@ class RunReplay:
                 return
             except SimulationError:
                 pass  # the run ended there, as finish() reports
-        self.result = live.finish()
+        elif self.record.catch_up and self._catch_up(live, float(cursor.t[0]), until):
+            return
+        # A catch-up cut short by Stop ends where it was stopped (stop() is finish() otherwise).
+        self.result = live.stop() if self.record.stopped_after is not None else live.finish()
+
+    def _catch_up(self, live: LiveSimulator, t0: float, until: float) -> bool:
+        """Let go of the cursor, as the window did at the release, and step the catch-up to ``until``; True: not done."""
+        live.release()
+        goal = self.record.stopped_after
+        if goal is not None:
+            # Stop cut the catch-up short at sample ``goal`` (time t0 + (goal - 1) h): half a step of slack.
+            until = min(until, t0 + (goal - 0.5) * live.h)
+        if math.isinf(until) or not live.catching_up:
+            return False
+        try:
+            live.advance_to(until)
+        except SimulationError:
+            return False  # the run ended there, as finish() reports
+        return live.catching_up and (goal is None or len(live) < goal)
 
 
 def replay_session(session: Session) -> list[RunResult]:
@@ -630,6 +669,9 @@ def _run_document(record: RunRecord) -> dict[str, Any]:
     # Optional, so files written before runs kept their numbers still read (numbered 1, 2, ...).
     if record.number is not None:
         document["number"] = record.number
+    # Optional too: a live run without it (every one saved before the catch-up) ends at its release.
+    if record.catch_up:
+        document["catch_up"] = True
     return document
 
 
@@ -718,7 +760,7 @@ def _input_from_document(document: object, name: str) -> RunInput:
 
 
 def _run_from_document(document: object, name: str) -> RunRecord:
-    data = _keys(document, name, ["mode", "parameters", "input", "summary", "stopped_after"], ["number"])
+    data = _keys(document, name, ["mode", "parameters", "input", "summary", "stopped_after"], ["number", "catch_up"])
     parameter_names = [entry.name for entry in fields(RunParameters)]
     parameters = _keys(data["parameters"], f"{name}.parameters", parameter_names)
     with within(f"{name}.parameters"):
@@ -731,7 +773,15 @@ def _run_from_document(document: object, name: str) -> RunRecord:
         with within(f"{name}.summary"):
             summary = RunSummary(**summary_data)
     with within(name):
-        return RunRecord(data["mode"], run_parameters, run_input, summary, data["stopped_after"], data.get("number"))
+        return RunRecord(
+            data["mode"],
+            run_parameters,
+            run_input,
+            summary,
+            data["stopped_after"],
+            data.get("number"),
+            data.get("catch_up", False),
+        )
 
 
 def _list(document: object, name: str) -> list[Any]:
@@ -776,6 +826,8 @@ def session_from_document(document: object) -> Session:
 
 def session_from_json(text: str, source: str = "<session>") -> Session:
     """A session from its JSON text; anything malformed raises FILE_FORMAT_ERROR naming ``source`` and the field."""
+    if not isinstance(text, str):
+        raise ArgError(f"session_from_json needs the file's text (a str), got {shown(text)}.")
     if not text.strip():
         raise FileFormatError(f"{source!r} is empty: it is not a session file.")
     try:

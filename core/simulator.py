@@ -18,7 +18,15 @@ from typing import Any, NoReturn
 import numpy as np
 
 from core.arm import Arm
-from core.checks import checked_choice, positive_number, real_number, run_size_problem, shown
+from core.checks import (
+    MAX_RUN_SAMPLES,
+    checked_choice,
+    positive_number,
+    real_number,
+    run_size_problem,
+    shown,
+    whole_number,
+)
 from core.errors import (
     ArgError,
     FirstPointNotReachableError,
@@ -328,6 +336,13 @@ def integrate_damped(
     return _as_arrays(q1_out, q2_out, False)
 
 
+def _row_range(start: object, stop: object, count: int) -> tuple[int, int]:
+    """``start`` and ``stop`` of a slice of the ``count`` rows there are (``stop`` None: to the end), checked."""
+    first = whole_number("start", start, at_least=0)
+    end = count if stop is None else max(first, min(whole_number("stop", stop, at_least=0), count))
+    return min(first, end), end
+
+
 class Simulator:
     """An offline run (modes 1 and 2) that can be advanced in pieces, for animation, or run to the end.
 
@@ -405,7 +420,7 @@ class Simulator:
         if self.error is not None:
             raise self.error
         n = len(self.reference)
-        target = n if samples is None else min(n, self._count + max(0, int(samples)))
+        target = n if samples is None else min(n, self._count + max(0, whole_number("samples", samples)))
         end = min(target, self._stop)
         if end > self._count:
             start = self._count
@@ -473,8 +488,14 @@ class Simulator:
 
     def advance_to(self, t: float) -> int:
         """Compute every sample with time ``<= t``; returns how many exist."""
+        t = real_number("t", t)
+        if math.isnan(t):
+            raise ArgError("advance_to needs a time, found nan.")
         reference = self.reference
-        wanted = int(math.floor((t - reference.tmin) / reference.h + 1e-9)) + 1
+        steps = (t - reference.tmin) / reference.h + 1e-9
+        if not steps < len(reference):  # the end, or beyond (an infinite time included)
+            return self.advance()
+        wanted = int(math.floor(max(steps, -1.0))) + 1
         return self.advance(max(0, wanted - self._count))
 
     def run(self) -> RunResult:
@@ -484,7 +505,7 @@ class Simulator:
 
     def rows(self, start: int = 0, stop: int | None = None) -> Table:
         """Computed samples ``start`` to ``stop`` as an ``(n, 7)`` array in :data:`COLUMNS` order (a copy)."""
-        stop = self._count if stop is None else max(start, min(stop, self._count))
+        start, stop = _row_range(start, stop, self._count)
         self._compute_tips()
         table = np.empty((max(0, stop - start), len(COLUMNS)))
         table[:, 0] = self.reference.t[start:stop]
@@ -638,6 +659,14 @@ class _GrowingSamples:
         return int(self._data.nbytes)
 
 
+#: After :meth:`LiveSimulator.release` a live run goes on, x* held at the release point, until the
+#: arm has caught up, |δ| below this (m), or for :data:`CATCH_UP_TIME_CONSTANTS` time constants
+#: 1/K after the release, whichever comes first (a release outside the ring with edge "follow"
+#: never gets that close: the time bound ends it).
+CATCH_UP_TOLERANCE = 1e-6
+CATCH_UP_TIME_CONSTANTS = 5.0
+
+
 class LiveSimulator:
     """A live run (mode 3), driven by the caller: ``start``, then ``push`` cursor samples and ``advance_to`` a time.
 
@@ -647,6 +676,11 @@ class LiveSimulator:
     run bit for bit. Each speed component of the feed-forward is clipped to ``±vmax``
     (the original's saturation): a cursor faster than the arm leaves it behind, and the
     gain pulls it back. Time always comes from the caller.
+
+    :meth:`release` lets go of the cursor at its last sample: the run then goes on past it,
+    x* held there, until the arm has caught up (:data:`CATCH_UP_TOLERANCE`) or for
+    :data:`CATCH_UP_TIME_CONSTANTS` / K seconds; :meth:`finish` without a release ends the
+    run at the last pushed sample instead (as live runs did before the catch-up).
     """
 
     def __init__(
@@ -678,6 +712,11 @@ class LiveSimulator:
         self._diverged_at = DIVERGED_SHARE * arm.outer_radius
         self._finished: RunResult | None = None
         self.error: SimulationError | None = None
+        # Once released: the index of the last step at or before the release (where the catch-up
+        # starts), the last index it may reach, and whether it has ended.
+        self._catch_from: int | None = None
+        self._catch_end = 0
+        self._settled = False
 
     # ----------------------------------------------------------------- state
     @property
@@ -694,6 +733,16 @@ class LiveSimulator:
         return len(self._table)
 
     @property
+    def released(self) -> bool:
+        """True once :meth:`release` let go of the cursor (the run catches up after it)."""
+        return self._catch_from is not None
+
+    @property
+    def catching_up(self) -> bool:
+        """True from :meth:`release` until the catch-up ends (caught up, its time bound, an error, or a stop)."""
+        return self._catch_from is not None and not self._settled and self.error is None and self._finished is None
+
+    @property
     def nbytes(self) -> int:
         """Memory held by the recorded samples and cursor samples, in bytes."""
         return self._table.nbytes + self._cursor.nbytes
@@ -708,10 +757,12 @@ class LiveSimulator:
 
     def rows(self, start: int = 0, stop: int | None = None) -> np.ndarray:
         """Recorded samples ``start`` to ``stop`` as an ``(n, 7)`` array in :data:`COLUMNS` order."""
-        return self._table.rows(start, stop)
+        return self._table.rows(*_row_range(start, stop, len(self._table)))
 
     def latest(self) -> np.ndarray:
         """The latest recorded sample ``(t, q1, q2, x, y, dx, dy)``."""
+        if not self.started:
+            raise ArgError("Call start() with the first point before asking for the latest sample.")
         return self._table.last()
 
     # ------------------------------------------------------------- driving
@@ -720,6 +771,11 @@ class LiveSimulator:
         if self.started:
             raise ArgError("This live run has already started: make a new LiveSimulator for the next run.")
         t, x, y = self._finite_sample(t, x, y)
+        if t + self.h == t:  # the samples t + k h would all have the same time
+            raise ArgError(
+                f"A live run cannot start at t = {t:g} s: at times this large a step of h = {self.h:g} s is "
+                "lost to rounding. Start nearer t = 0."
+            )
         if not self.arm.reachable(x, y):
             r = math.hypot(x, y)
             error = FirstPointNotReachableError(
@@ -744,7 +800,7 @@ class LiveSimulator:
         """
         if not self.started:
             raise ArgError("Call start() with the first point before pushing cursor samples.")
-        if self._finished is not None:
+        if self._finished is not None or self.released:
             raise ArgError("This live run has finished: make a new LiveSimulator for the next run.")
         t, x, y = self._finite_sample(t, x, y)
         last_t = float(self._cursor.view[-1, 0])
@@ -766,6 +822,37 @@ class LiveSimulator:
         """
         return self._advance(t, final=False)
 
+    def release(self) -> None:
+        """Let go of the cursor at its last pushed sample: no more pushes, and the run goes on with x* held there.
+
+        Later steps (:meth:`advance_to`, with the caller's clock, or :meth:`finish` at once)
+        go on past that sample until the arm has caught up, |δ| below
+        :data:`CATCH_UP_TOLERANCE`, or for :data:`CATCH_UP_TIME_CONSTANTS` / K seconds after
+        it, whichever comes first (never past :data:`core.checks.MAX_RUN_SAMPLES`). The
+        catch-up starts at the last step at or before the release, where a run that is not
+        released ends: a run caught up there ends there. Does nothing after an error.
+        """
+        if not self.started:
+            raise ArgError("Call start() with the first point before releasing a live run.")
+        if self.released or self.error is not None or self._finished is not None:
+            return
+        t_release = float(self._cursor.view[-1, 0])
+        self._catch_from = int(math.floor((t_release - self._t0) / self.h + 1e-9))
+        bound = (t_release + CATCH_UP_TIME_CONSTANTS / self.gain - self._t0) / self.h + 1e-9
+        self._catch_end = max(self._catch_from, int(math.floor(min(bound, MAX_RUN_SAMPLES - 1.0))))
+        count = len(self._table)
+        if count - 1 >= self._catch_end or (
+            count - 1 == self._catch_from and self._caught_up_row(self.rows(count - 1), count - 1) is not None
+        ):
+            self._settled = True
+
+    def _caught_up_row(self, block: Table, first_index: int) -> int | None:
+        """The first row of ``block`` (samples ``first_index`` on) that ends the catch-up, |δ| below the tolerance."""
+        assert self._catch_from is not None
+        skip = max(0, self._catch_from - first_index)
+        close = np.flatnonzero(np.hypot(block[skip:, 5], block[skip:, 6]) < CATCH_UP_TOLERANCE)
+        return skip + int(close[0]) if close.size else None
+
     def _advance(self, t: float, final: bool) -> int:
         if self.error is not None:
             raise self.error
@@ -775,15 +862,23 @@ class LiveSimulator:
         if math.isnan(t):
             raise ArgError("advance_to needs a time, found nan.")
         cursor = self._cursor.view
-        limit = min(t, float(cursor[-1, 0]))
         count = len(self._table)
-        # Index of the last step whose time fits, with slack for rounding in t0 + k*h.
-        last_index = int(math.floor((limit - self._t0) / self.h + 1e-9))
-        if not final and self._t0 + last_index * self.h > limit:
-            # That step's time rounds past the last pushed sample, where the cursor is held
-            # still; the next push would give it another value. Wait for it, so the run never
-            # depends on when advance_to was called.
-            last_index -= 1
+        if self._settled:
+            return count
+        if self._catch_from is None:
+            limit = min(t, float(cursor[-1, 0]))
+            # Index of the last step whose time fits, with slack for rounding in t0 + k*h (-1: none, t = -inf too).
+            last_index = int(math.floor(max((limit - self._t0) / self.h + 1e-9, -1.0)))
+            if not final and self._t0 + last_index * self.h > limit:
+                # That step's time rounds past the last pushed sample, where the cursor is held
+                # still; the next push would give it another value. Wait for it, so the run never
+                # depends on when advance_to was called.
+                last_index -= 1
+        else:
+            # Released: the path is complete, and the steps go on past its end (np.interp holds
+            # x* at the release point there), up to the catch-up's bound.
+            steps = (t - self._t0) / self.h + 1e-9
+            last_index = self._catch_end if steps >= self._catch_end else int(math.floor(max(steps, -1.0)))
         if last_index < count:
             return count
         times = self._t0 + np.arange(count - 1, last_index + 1) * self.h
@@ -792,19 +887,22 @@ class LiveSimulator:
         # The samples bracketing each time are the same, so the values are identical.
         first, last = np.searchsorted(cursor[:, 0], (times[0], times[-1]))
         window = cursor[max(0, int(first) - 1) : int(last) + 1]
-        x_ref = np.interp(times, window[:, 0], window[:, 1])
-        y_ref = np.interp(times, window[:, 0], window[:, 2])
-        if self.edge is EdgePolicy.FOLLOW:
-            x_goal, y_goal = nearest_reachable(self.arm, x_ref, y_ref)
-            unreachable = np.empty(0, dtype=int)
-            step = integrate_damped
-        else:
-            x_goal, y_goal = x_ref, y_ref
-            unreachable = np.flatnonzero(~self.arm.reachable_mask(x_ref, y_ref))
-            step = integrate
+        # Cursor samples near the ends of the float range overflow the interpolation (to inf or NaN): such
+        # targets are outside the ring, where edge "stop" ends the run and the rest is not used.
+        with np.errstate(over="ignore", invalid="ignore"):
+            x_ref = np.interp(times, window[:, 0], window[:, 1])
+            y_ref = np.interp(times, window[:, 0], window[:, 2])
+            if self.edge is EdgePolicy.FOLLOW:
+                x_goal, y_goal = nearest_reachable(self.arm, x_ref, y_ref)
+                unreachable = np.empty(0, dtype=int)
+                step = integrate_damped
+            else:
+                x_goal, y_goal = x_ref, y_ref
+                unreachable = np.flatnonzero(~self.arm.reachable_mask(x_ref, y_ref))
+                step = integrate
+            vx = np.clip(np.diff(x_goal) / self.h, -self.vmax, self.vmax)
+            vy = np.clip(np.diff(y_goal) / self.h, -self.vmax, self.vmax)
         stop = len(times) if unreachable.size == 0 else int(unreachable[0])
-        vx = np.clip(np.diff(x_goal) / self.h, -self.vmax, self.vmax)
-        vy = np.clip(np.diff(y_goal) / self.h, -self.vmax, self.vmax)
         if stop > 1:
             q1_new, q2_new, singular = step(
                 self.solver,
@@ -840,7 +938,13 @@ class LiveSimulator:
                             tip_y - y_ref[1 : got + 1],
                         )
                     )
+                    caught = None if self._catch_from is None else self._caught_up_row(block, count)
+                    if caught is not None:
+                        # Caught up: the run ends at this sample, whatever the later steps met.
+                        block, singular, unreachable = block[: caught + 1], False, unreachable[:0]
                     self._append(block, singular)
+                    if caught is not None or (self._catch_from is not None and len(self._table) > self._catch_end):
+                        self._settled = True
             if singular and self._unstable is not None:
                 # An absurd gain overflows at the first step, before any sample can show the growth.
                 self._fail(UnstableIntegrationError(f"The integration diverged at once: {self._unstable}"))
@@ -892,8 +996,32 @@ class LiveSimulator:
             return self._finished
         if self.error is None and self.started:
             with contextlib.suppress(SimulationError):
-                self._advance(float(self._cursor.view[-1, 0]), final=True)
+                if not self.released:
+                    self._advance(float(self._cursor.view[-1, 0]), final=True)
+                while self.catching_up:  # in pieces: a low gain's catch-up may be millions of steps
+                    self._advance(self.time + 100_000 * self.h, final=True)
         self._finished = self.result()
+        return self._finished
+
+    def stop(self) -> RunResult:
+        """End the run now (the user's Stop): the rest of a catch-up under way is left out.
+
+        Not released or not catching up: the same as :meth:`finish`. Catching up: the run
+        is stepped to the release if it is not there yet (the pushed path is kept whole),
+        then ends at its latest sample with status ``stopped``.
+        """
+        if not self.catching_up:
+            return self.finish()
+        assert self._catch_from is not None
+        with contextlib.suppress(SimulationError):
+            self._advance(self._t0 + (self._catch_from + 0.5) * self.h, final=True)
+        if not self.catching_up:
+            return self.finish()
+        row = self._table.last()
+        self._finished = self.result().with_status(
+            RunStatus.STOPPED,
+            f"Stopped by the user while the arm caught up, at t = {row[0]:.4g} s (|δ| = {math.hypot(row[5], row[6]):.2g} m).",
+        )
         return self._finished
 
     def result(self) -> RunResult:

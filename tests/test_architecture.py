@@ -19,9 +19,12 @@ QT_FREE_APP = (
     "app.jobs",
     "app.parameters",
     "app.stroke_check",
+    "app.system_check",
     "app.model",
     "app.model.batch",
+    "app.model.edits",
     "app.model.events",
+    "app.model.help_text",
     "app.model.runs",
     "app.model.session_mapping",
     "app.model.strokes",
@@ -36,7 +39,12 @@ APP_FUNCTION_LINES = 60
 
 def qt_free_modules() -> list[str]:
     """Every module of core, and the Qt-free modules of the app."""
-    return sorted(name for name in modules() if name == "core" or name.startswith("core.")) + list(QT_FREE_APP)
+    # Every module of app.model, listed or not: the window model is Qt-free by definition.
+    model = {name for name in modules() if name.startswith("app.model.")} - set(QT_FREE_APP)
+    return sorted(name for name in modules() if name == "core" or name.startswith("core.")) + [
+        *QT_FREE_APP,
+        *sorted(model),
+    ]
 
 
 def reachable_from(name: str, graph: dict[str, set[str]]) -> set[str]:

@@ -55,14 +55,16 @@ class Run:
 class RunList:
     """The runs in the order they were made; numbers are never reused, even after runs are removed.
 
-    ``added`` carries the row of a new run, ``removed`` the rows taken out (highest
-    first), ``reset`` says every run was replaced, ``changed`` that runs' flags changed.
+    ``added`` carries the row of a new run (or of one put back), ``removing`` the rows about to be taken
+    out and ``removed`` the rows taken out (both highest first), ``reset`` says every run was replaced,
+    ``changed`` that runs' flags changed.
     """
 
     def __init__(self) -> None:
         self._runs: list[Run] = []
         self._next_number = 1
         self.added: Event[int] = Event()
+        self.removing: Event[list[int]] = Event()
         self.removed: Event[list[int]] = Event()
         self.reset: Event[()] = Event()
         self.changed: Event[()] = Event()
@@ -128,8 +130,22 @@ class RunList:
         rows = [row for row, run in enumerate(self._runs) if run.number in wanted]
         if not rows:
             return
+        rows.sort(reverse=True)
+        self.removing.emit(rows)
         self._runs = [run for run in self._runs if run.number not in wanted]
-        self.removed.emit(sorted(rows, reverse=True))
+        self.removed.emit(rows)
+
+    def restore(self, removed: Iterable[tuple[int, Run]]) -> None:
+        """Put back runs that were taken out, each the very object at the row it had (lowest row first).
+
+        An undone delete: the runs keep their numbers, results, records and exported flags.
+        Numbers are never reused, so none of theirs has been given to another run meanwhile.
+        """
+        for row, run in sorted(removed, key=lambda pair: pair[0]):
+            row = min(row, len(self._runs))
+            self._runs.insert(row, run)
+            self._next_number = max(self._next_number, run.number + 1)
+            self.added.emit(row)
 
     def mark_exported(self, numbers: Iterable[int] | None = None) -> None:
         """Remember that these runs (all when ``None``) are saved in a file."""

@@ -21,7 +21,7 @@ _PARAMETER_FIELDS = frozenset(item.name for item in fields(Parameters))
 
 
 def retime_vmax(parameters: Parameters) -> float | None:
-    """The speed strokes are retimed to when the panel's "Retime to vmax" is on, else ``None``."""
+    """The speed strokes and given signals are retimed to when the panel's "Retime to vmax" is on, else ``None``."""
     return float(parameters.vmax) if parameters.retime else None
 
 
@@ -49,7 +49,7 @@ def run_parameters(parameters: Parameters, h: float | None = None) -> RunParamet
         gain=parameters.gain,
         solver=parameters.solver,
         elbow=parameters.elbow,
-        retime_vmax=retime_vmax(parameters) if parameters.mode is Mode.DRAWN else None,
+        retime_vmax=retime_vmax(parameters) if parameters.mode is not Mode.LIVE else None,
     )
 
 

@@ -62,6 +62,10 @@ class PendingStrokes:
         """These strokes instead of the ones drawn (none: they were all run, or cleared)."""
         self._items = [PendingStroke(stroke) for stroke in strokes]
 
+    def restore(self, items: Iterable[PendingStroke]) -> None:
+        """Exactly these pending strokes, the very objects (an undo or a redo puts back what an edit took)."""
+        self._items = list(items)
+
     def check(self, arm: Arm | None, parameters: Parameters) -> None:
         """Check each stroke for ``arm`` and ``parameters`` (``arm`` is ``None`` while fields are invalid)."""
         if arm is None:

@@ -50,6 +50,8 @@ class WindowState:
     activity: Activity = Activity.IDLE
     paused: bool = False
     work: Work | None = None
+    problem: str = ""
+    """Why the first invalid field is invalid ("" when none is)."""
 
 
 @dataclass(frozen=True)
@@ -70,11 +72,21 @@ class UiState:
     export_csv_enabled: bool
     export_frames_enabled: bool
     delete_enabled: bool
+    undo_enabled: bool
+    """Undo and Redo (as far as the window's state goes: the undo stack says whether there is an edit)."""
     panel_locked: bool
     drawing_enabled: bool
+    hint: str
+    """The line under Run: what to do next, or why Run is disabled."""
 
 
 RUN_TIP = "Simulate the reference (F5)"
+MODE_HINTS = {
+    Mode.GIVEN: "Type x(t) and y(t) or pick a preset, then Run (F5).",
+    Mode.DRAWN: "Drag with the left button inside the ring to draw strokes; Run simulates each at the "
+    "speed it was drawn.",
+    Mode.LIVE: "Press and drag inside the ring: the arm follows the cursor in real time until you release.",
+}
 STOP_TIP = "End the run now, keeping what was computed (Esc)"
 #: The scripting API's window: with no run going, Stop is how the user says "done".
 STOP_WHEN_IDLE_TIP = (
@@ -89,10 +101,21 @@ def _run_tip(state: WindowState, replaying: bool) -> str:
     if state.mode is Mode.LIVE:
         return "In Live follow a run starts when you press inside the ring"
     if not state.fields_valid:
-        return "Fix the fields marked in red first"
+        return (
+            f"Fix the fields marked in red first: {state.problem}"
+            if state.problem
+            else "Fix the fields marked in red first"
+        )
     if state.mode is Mode.DRAWN and not state.pending_strokes:
         return "Draw a stroke inside the ring first"
     return RUN_TIP
+
+
+def _hint(state: WindowState, replaying: bool) -> str:
+    if state.mode is not Mode.LIVE and (replaying or not state.fields_valid):
+        # Under a disabled Run, say why rather than "… then Run (F5)".
+        return f"Run is disabled. {_run_tip(state, replaying)}"
+    return MODE_HINTS[state.mode]
 
 
 def ui_state(state: WindowState, stop_when_idle: bool = False) -> UiState:
@@ -128,6 +151,8 @@ def ui_state(state: WindowState, stop_when_idle: bool = False) -> UiState:
         export_csv_enabled=not replaying and has_runs,
         export_frames_enabled=not running and not replaying and has_runs,
         delete_enabled=not running and not replaying and has_runs,
+        undo_enabled=not running and not replaying,
         panel_locked=running,
         drawing_enabled=state.mode in (Mode.DRAWN, Mode.LIVE) and not playback,
+        hint=_hint(state, replaying),
     )

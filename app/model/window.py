@@ -11,9 +11,11 @@ from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, replace
 
 from app.jobs import LiveJob
-from app.model import session_mapping, texts
+from app.model import loaded_files, session_mapping, texts
 from app.model.batch import ActiveRun, Batch
 from app.model.events import Event
+from app.model.loaded_files import LoadedReference as LoadedReference  # also known here, as before
+from app.model.loaded_files import with_loaded_values
 from app.model.runs import Path, Run, RunList
 from app.model.strokes import PendingStrokes, QueuedRun
 from app.model.ui_state import Activity, WindowState, Work, WorkKind
@@ -23,15 +25,6 @@ from core.inputs import Stroke
 from core.reference import first_point_violation
 from core.session import RunRecord, Session
 from core.vocabulary import Mode
-
-
-@dataclass(frozen=True)
-class LoadedReference:
-    """A reference loaded from a file (or handed over by a script) as the given signal."""
-
-    reference: Reference
-    name: str
-    label: str
 
 
 @dataclass(frozen=True)
@@ -65,6 +58,8 @@ class WindowModel:
         self.run_started: Event[ActiveRun] = Event()
         self.canvas_cleared: Event[()] = Event()
         self.state_changed: Event[()] = Event()
+        #: The user changed what the next run would use (parameters, strokes): messages about the old may go.
+        self.inputs_changed: Event[()] = Event()
         # What the user is told (the window routes these to its one message path).
         self.info: Event[str] = Event()
         self.error: Event[SimulationError] = Event()
@@ -86,6 +81,7 @@ class WindowModel:
             activity=activity,
             paused=running is not None and running.paused,
             work=self.work,
+            problem=next(iter(self.validation.problems.values()), ""),
         )
 
     @property
@@ -114,9 +110,12 @@ class WindowModel:
         if parameters == self.parameters and preset == self.preset:
             return
         mode_changed = parameters.mode is not self.parameters.mode
-        self.parameters = parameters
+        file_chosen = preset == FILE_PRESET and (mode_changed or preset != self.preset)
+        self.parameters = with_loaded_values(parameters, self.loaded) if file_chosen else parameters
         self.preset = preset
         self._revalidate()
+        if self.parameters != parameters:
+            self.parameters_replaced.emit()
         if mode_changed:
             self.info.emit(self.mode_hint())
 
@@ -124,17 +123,23 @@ class WindowModel:
         """Make ``reference`` the given signal, as a loaded file named ``name`` (``label`` in the preset list)."""
         self.loaded = LoadedReference(reference, name, label or f"File: {name}")
         mode_changed = self.parameters.mode is not Mode.GIVEN
-        self.parameters = replace(self.parameters, mode=Mode.GIVEN, h=reference.h)
+        self.parameters = with_loaded_values(replace(self.parameters, mode=Mode.GIVEN), self.loaded)
         self.preset = FILE_PRESET
         self._revalidate()
         self.parameters_replaced.emit()
         if mode_changed:
             self.info.emit(self.mode_hint())
 
+    @property
+    def file_in_use(self) -> LoadedReference | None:
+        """The loaded reference, while the preset selector has it chosen (else Run does not use it)."""
+        return self.loaded if self.preset == FILE_PRESET else None
+
     def _revalidate(self) -> None:
-        loaded = self.loaded.reference if self.loaded is not None and self.preset == FILE_PRESET else None
-        self.validation = validate(self.parameters, loaded)
+        loaded = self.file_in_use
+        self.validation = validate(self.parameters, None if loaded is None else loaded.reference)
         self._check_strokes()
+        self.inputs_changed.emit()
         self.parameters_changed.emit()
         self.state_changed.emit()
 
@@ -160,9 +165,12 @@ class WindowModel:
             reference = self.validation.reference
             if reference is None:
                 return
-            loaded = self.loaded if self.preset == FILE_PRESET else None
-            name = loaded.name if loaded is not None and loaded.reference is reference else None
-            batch.queue.append(QueuedRun(reference, session_mapping.given_record(parameters, reference, name)))
+            # The record holds the signal as given; with Retime to vmax its replay retimes it again.
+            check = self.validation.given_check
+            given = reference if check is None else check.drawn
+            loaded = self.file_in_use
+            name = loaded.name if loaded is not None and loaded.reference is given else None
+            batch.queue.append(QueuedRun(reference, session_mapping.given_record(parameters, given, name)))
         else:
             batch.queue, errors = self.pending.queue(parameters)
             for error in errors:
@@ -192,8 +200,10 @@ class WindowModel:
         self._finish_batch()
 
     def _start(self, active: ActiveRun) -> None:
-        self.running = active
+        # Handed to the frame loop before it is the running run: a live run whose catch-up a press
+        # cut short may still be in the loop, which ends it first; nothing of it may reach this run.
         self.run_started.emit(active)
+        self.running = active
         self.state_changed.emit()
 
     def _finish_batch(self) -> None:
@@ -293,7 +303,7 @@ class WindowModel:
     def _start_live(self, t: float, x: float, y: float, arm: Arm) -> bool:
         if self.replaying and self.refuse_while_busy("press again"):
             return False
-        if self.running is not None:
+        if self.running is not None and not self._complete_catch_up():
             self.info.emit("Live follow: the previous run is still catching up — press again in a moment")
             return False
         batch = Batch(self.parameters, arm)
@@ -309,6 +319,14 @@ class WindowModel:
         self._start(active)
         self.info.emit(f"Run {active.number}: following the cursor — release to end")
         return True
+
+    def _complete_catch_up(self) -> bool:
+        """A press while the previous live run catches up: that run is computed to its end at once and recorded."""
+        active = self.running
+        if active is None or not isinstance(active.job, LiveJob) or not active.job.released:
+            return False
+        self.run_ended(*active.job.complete())
+        return self.running is None
 
     def cursor_moved(self, t: float, x: float, y: float) -> None:
         """The held cursor moved (a live run follows it)."""
@@ -327,6 +345,7 @@ class WindowModel:
             return False
         added = self.pending.add(stroke)
         self._check_strokes()
+        self.inputs_changed.emit()
         self.pending_changed.emit()
         self.state_changed.emit()
         check = added.check
@@ -393,15 +412,7 @@ class WindowModel:
     # ------------------------------------------------------------ sessions
     def session(self) -> Session:
         """The window as a session: parameters, the selected loaded CSV, strokes not yet run, and every run's record."""
-        records = [run.record for run in self.runs if run.record is not None]
-        loaded = self.loaded if self.preset == FILE_PRESET else None
-        return session_mapping.build_session(
-            self.parameters,
-            records,
-            None if loaded is None else loaded.reference,
-            "" if loaded is None else loaded.name,
-            self.pending.strokes,
-        )
+        return loaded_files.window_session(self.parameters, self.runs, self.file_in_use, self.pending.strokes)
 
     def apply_session(
         self,
@@ -417,10 +428,7 @@ class WindowModel:
         runs = session_mapping.restored_runs(restored)
         self.runs.replace_all(runs)
         self.pending.replace(strokes)
-        reference, name = loaded
-        self.loaded = None if reference is None else LoadedReference(reference, name, f"File: {name or 'samples'}")
-        self.parameters = parameters
-        self.preset = FILE_PRESET if reference is not None else session_mapping.preset_key(parameters)
+        self.loaded, self.parameters, self.preset = loaded_files.opened(parameters, loaded)
         self._revalidate()
         self.parameters_replaced.emit()
         self.pending_changed.emit()

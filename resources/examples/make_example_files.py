@@ -20,10 +20,13 @@ ARM = dict(l1=1.0, l2=0.8)
 
 
 def write_reference_csv(path: Path = REFERENCE_CSV) -> Reference:
-    """A circle of radius 0.4 about (0.7, 0.3), 2 s at h = 0.02 s, as ``Reference.from_csv`` reads it."""
+    """A circle of radius 0.3 about (0.7, 0.3), 2 s at h = 0.02 s, as ``Reference.from_csv`` reads it.
+
+    At most 0.3π = 0.94 m/s on each axis: it runs at the window's defaults (vmax 1 m/s).
+    """
     t = np.arange(101) * 0.02
-    x = 0.7 + 0.4 * np.cos(np.pi * t)
-    y = 0.3 + 0.4 * np.sin(np.pi * t)
+    x = 0.7 + 0.3 * np.cos(np.pi * t)
+    y = 0.3 + 0.3 * np.sin(np.pi * t)
     # repr() is the shortest text that reads back to the identical float.
     lines = ["t,x,y"] + [f"{a!r},{b!r},{c!r}" for a, b, c in zip(t.tolist(), x.tolist(), y.tolist(), strict=True)]
     path.write_text("\n".join(lines) + "\n", encoding="utf-8")
@@ -39,7 +42,7 @@ def _stroke() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 
 def _live_run(edge: str) -> RunRecord:
-    """A scripted drag, pushed frame by frame as the app does; in 'follow' it strays past the ring."""
+    """A scripted drag, pushed frame by frame as the app does, then released (the arm catches up); in 'follow' it strays past the ring."""
     simulator = LiveSimulator(Arm(**ARM), vmax=1.0, h=0.001, edge=edge)
     reach = 1.9 if edge == "follow" else 1.5
     simulator.start(0.0, 1.0, 0.0)
@@ -51,6 +54,8 @@ def _live_run(edge: str) -> RunRecord:
             simulator.advance_to(t)
         except SimulationError:
             break
+    if simulator.error is None:
+        simulator.release()
     simulator.finish()
     return RunRecord.from_live_simulator(simulator)
 
@@ -60,9 +65,9 @@ def build_session(reference: Reference) -> Session:
     given = RunRecord.given("0.6*cos(t)", "0.6*sin(t)", -0.1, 1.0, vmax=1.0, h=0.001, **ARM)
     given = given.with_summary(simulate(Arm(**ARM), given.reference(), 1.0))
     loaded = RunRecord.given_samples(
-        reference.t, reference.x, reference.y, h=reference.h, vmax=5.0, name=REFERENCE_CSV.name, **ARM
+        reference.t, reference.x, reference.y, h=reference.h, vmax=1.0, name=REFERENCE_CSV.name, **ARM
     )
-    loaded = loaded.with_summary(simulate(Arm(**ARM), loaded.reference(), 5.0))
+    loaded = loaded.with_summary(simulate(Arm(**ARM), loaded.reference(), 1.0))
     times, xs, ys = _stroke()
     stroke = RunRecord.stroke(times, xs, ys, vmax=1.0, h=0.001, retime_vmax=1.0, **ARM)
     stroke = stroke.with_summary(simulate(Arm(**ARM), stroke.reference(), 1.0, mode="OFFLINE_MANUAL"))

@@ -334,3 +334,22 @@ def test_the_start_angle_left_of_the_base_is_the_original_s_atan2() -> None:
     assert sim.q1_initial[0] == pytest.approx(-2.461091666693819, abs=1e-12)
     _, q1, *_ = start_simulation(sim)
     assert q1[0][0] == sim.q1_initial[0] and np.all(q1[0] > -math.pi)
+
+
+# Regressions found by the fuzz tests (tests/fuzz): each was a traceback, not a documented error.
+def test_an_integer_beyond_the_floats_in_the_signal_is_arg_error() -> None:
+    with pytest.raises(SimulationError) as caught:  # OverflowError in row_vector
+        prepare_simulation("OFFLINE_GIVEN", "NO_PLOT", 5, 1, 0.8, 0.01, 0.0, 0.01, [1.0, 10**400], [0.0, 0.0])
+    assert caught.value.code == "ARG_ERROR"
+
+
+@pytest.mark.parametrize(
+    "field, value", [("sw", np.array([1, 1])), ("tmax", 10**400), ("xstar", (np.zeros((3, 3), dtype=complex),))]
+)
+def test_a_struct_field_that_cannot_be_read_is_invalid_struct_error(field: str, value: object) -> None:
+    t = colon(0.0, 0.01, 0.02)
+    fields = prepare_simulation("OFFLINE_GIVEN", "NO_PLOT", 5, 1, 0.8, 0.01, 0.0, 0.02, 1.0 + t, 0 * t).to_dict()
+    fields[field] = value  # an ambiguous truth value, an OverflowError, a ComplexWarning
+    with pytest.raises(SimulationError) as caught:
+        start_simulation(fields)
+    assert caught.value.code == "INVALID_STRUCT_ERROR"

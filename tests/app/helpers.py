@@ -103,3 +103,18 @@ def drag_right_until_the_run_ends(
         window.runner.tick()
         if not window.runner.is_running:
             break
+
+
+def curve_length(item) -> int:
+    """The number of points a pyqtgraph curve shows (its ``getData`` is ``(None, None)`` once emptied)."""
+    xs, _ = item.getData()
+    return 0 if xs is None else len(xs)
+
+
+def tip_text(widget) -> str:
+    """A widget's tooltip as one line of plain words: unwrapped, tags removed, entities unescaped."""
+    import html
+
+    from app.model.texts import tip_lines
+
+    return html.unescape(" ".join(tip_lines(widget.toolTip())))

@@ -2,12 +2,16 @@
 
 from __future__ import annotations
 
+import math
 import re
+from pathlib import Path
+
+from PySide6.QtWidgets import QFileDialog
 
 import numpy as np
 import pytest
 
-from tests.app.helpers import DrivenClock, pixel_size
+from tests.app.helpers import DrivenClock, choose, pixel_size
 from tests.app.test_drawing import draw, run_to_end, set_mode
 
 
@@ -18,6 +22,9 @@ def draw_window(make_window):
     set_mode(window, "OFFLINE_MANUAL")
     window.controls.vmax_spin.setValue(1.0)
     return window, clock
+
+
+EXAMPLES = Path(__file__).resolve().parents[2] / "resources" / "examples"
 
 
 def finite(item) -> tuple[np.ndarray, np.ndarray]:
@@ -133,9 +140,95 @@ def test_without_retime_the_same_stroke_stops_with_the_speed_error(draw_window, 
     assert reported.args[0] == "MAX_SPEED_EXCEEDED_ERROR"
 
 
-def test_the_given_signal_mode_shows_no_stroke_colouring(draw_window):
+def test_the_given_signal_mode_shows_its_own_colouring_not_the_strokes(draw_window):
     window, clock = draw_window
     draw(window, clock, SLOW_THEN_FAST, seconds_per_point=0.01)
-    set_mode(window, "OFFLINE_GIVEN")
+    assert finite(window.canvas.too_fast_segments)[0].size > 0
+    set_mode(window, "OFFLINE_GIVEN")  # Example 1 at vmax 1: nowhere too fast, inside the ring
     assert finite(window.canvas.too_fast_segments)[0].size == 0
+    assert finite(window.canvas.unreachable_segments)[0].size == 0
     assert not window.check_note.isVisible()
+
+
+# 0.6 m/s along x for 1 s, then 3 m/s for the next 0.2 s (x 1.0 -> 1.6 -> 2.2: it leaves the ring at 1.8).
+FAST_END_X = "1.0 + 0.6*t + 2.4*maximum(t - 1, 0)"
+
+
+@pytest.fixture
+def given_window(window):
+    set_mode(window, "OFFLINE_GIVEN")
+    choose(window.controls.speed_combo, math.inf)
+    controls = window.controls
+    controls.vmax_spin.setValue(1.0)
+    controls.tmin_spin.setValue(0.0)
+    controls.tmax_spin.setValue(1.2)
+    controls.y_edit.setText("0.1 + 0*t")
+    controls.x_edit.setText(FAST_END_X)
+    return window
+
+
+def test_a_given_signal_s_too_fast_and_outside_parts_are_coloured_with_the_note_in_view(given_window):
+    window = given_window
+    canvas = window.canvas
+    fast_x, _ = finite(canvas.too_fast_segments)
+    assert fast_x.size and fast_x.min() == pytest.approx(1.6, abs=0.01) and fast_x.max() == pytest.approx(2.2, abs=0.01)
+    out_x, _ = finite(canvas.unreachable_segments)
+    assert out_x.size and out_x.min() >= 1.79
+    note = window.check_note.text()
+    assert window.check_note.isVisible()
+    assert note.startswith("Given signal: too fast 1.00 s–1.20 s at up to 3 m/s over vmax 1 m/s"), note
+    assert "Run will stop at t = 1.00 s with MAX_SPEED_EXCEEDED_ERROR (tick Retime to vmax" in note
+    assert window.controls.retime_check.isEnabled()  # the advice can be followed in this mode
+    x, _ = canvas.violation_marker.getData()
+    assert list(x) == [pytest.approx(1.6, abs=1e-9)]
+
+
+def test_retime_to_vmax_works_for_a_given_signal_and_replays_from_its_session(given_window, tmp_path, monkeypatch):
+    window = given_window
+    window.controls.x_edit.setText("1.0 + 0.5*t + 0.7*maximum(t - 1, 0)")  # 1.2 m/s for the last 0.2 s
+    assert "MAX_SPEED_EXCEEDED_ERROR" in window.check_note.text()
+    window.controls.retime_check.setChecked(True)
+    note = window.check_note.text()
+    assert re.search(r"will be retimed: 1.24 s instead of 1.2 s \(as given too fast 1.00 s–1.20 s", note), note
+    assert "MAX_SPEED_EXCEEDED_ERROR" not in note
+    assert "(retimed to vmax)" in window.controls.reference_info.text()
+    run_to_end(window)
+    run = window.runs_table.table_model.run(0)
+    result = run.result
+    assert result.ok and result.t[0] == 0.0 and result.t[-1] == pytest.approx(1.0 + 0.24 / 0.99, abs=0.001)
+    assert np.max(np.abs(np.diff(result.x_ref))) / result.h <= 1.0
+    assert result.x_ref[-1] == pytest.approx(1.74, abs=1e-12)
+    assert run.record.parameters.retime_vmax == 1.0 and run.record.input.kind == "expression"
+
+    from core.session import replay_run
+
+    assert replay_run(run.record).same_as(result)  # the record rebuilds the retimed run bit for bit
+
+
+def test_the_shipped_reference_csv_runs_at_the_defaults_and_the_fields_show_what_it_uses(make_window, monkeypatch):
+    from tests.app.test_sessions import open_from
+
+    window = make_window(DrivenClock())
+    choose(window.controls.speed_combo, math.inf)
+    monkeypatch.setattr(
+        QFileDialog,
+        "getOpenFileName",
+        staticmethod(lambda *args, **kwargs: (str(EXAMPLES / "circle_reference.csv"), "")),
+    )
+    window.commands.open_reference.trigger()
+    controls = window.controls
+    assert (controls.h_spin.value(), controls.tmin_spin.value(), controls.tmax_spin.value()) == (0.02, 0.0, 2.0)
+    assert not window.check_note.isVisible()  # nothing to warn about at vmax 1 m/s
+    run_to_end(window)
+    assert window.runs_table.table_model.run(0).result.ok
+
+    # The shipped session: the file's t range in the (greyed) fields, its h once in Given signal.
+    fresh = make_window(DrivenClock())
+    open_from(monkeypatch, EXAMPLES / "example_session.json")
+    fresh.commands.open_session.trigger()
+    controls = fresh.controls
+    assert controls.preset_key == "file" and controls.mode_combo.currentData() == "ONLINE"
+    assert (controls.tmin_spin.value(), controls.tmax_spin.value(), controls.h_spin.value()) == (0.0, 2.0, 0.001)
+    set_mode(fresh, "OFFLINE_GIVEN")
+    assert controls.h_spin.value() == 0.02 and not controls.h_spin.isEnabled()
+    assert [run.result.status for run in fresh.model.runs] == ["ok"] * 5

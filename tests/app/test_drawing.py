@@ -51,7 +51,9 @@ def test_a_stroke_drawn_with_the_mouse_is_kept_with_its_data_points(make_window)
     assert np.max(np.abs(stroke.xs - [p[0] for p in points])) <= pixel
     assert np.max(np.abs(stroke.ys - [p[1] for p in points])) <= pixel
     np.testing.assert_allclose(np.diff(stroke.times), 0.01, rtol=1e-9)
-    # Drawing never pans or zooms the view.
+    # Drawing never pans or zooms the view: the only change is the room made for the check
+    # note above the ring once the stroke is released.
+    canvas.set_top_margin(0)
     assert canvas.getPlotItem().getViewBox().viewRange() == view_before
     # The stroke is shown in red as a pending reference.
     shown_x, shown_y = canvas.pending_references.getData()

@@ -98,13 +98,14 @@ def test_no_plot_computes_at_once_and_shows_the_run_when_done(window, qtbot):
     # Shown when done: the whole run, on the canvas and in the plots.
     trace_x, _ = window.canvas.trace.getData()
     assert len(trace_x) == 6001
-    assert len(window.time_plots.curve_data()["q1"][0]) == 6001
+    # All of it given to the plot (which thins what it draws to the pixels it has).
+    assert len(window.time_plots.q1_curve.xData) == 6001
 
 
 def test_a_reference_faster_than_vmax_stops_with_the_code_and_keeps_the_partial_run(window, qtbot):
     choose(window.controls.preset_combo, "benchmark")
     window.controls.vmax_spin.setValue(5.0)  # the circle moves at 7 m/s
-    assert "MAX_SPEED_EXCEEDED_ERROR" in window.controls.reference_info.text()
+    assert "MAX_SPEED_EXCEEDED_ERROR" in window.check_note.text()  # said over the canvas, in view
     assert window.commands.run.isEnabled()
     as_fast_as_possible(window)
     with qtbot.waitSignal(window.messages.error_reported, timeout=10_000) as reported:

@@ -8,7 +8,15 @@ import math
 import numpy as np
 import pytest
 
-from tests.app.helpers import DrivenClock, drag_right_until_the_run_ends, drag_to, pixel_size, press, release
+from tests.app.helpers import (
+    DrivenClock,
+    curve_length,
+    drag_right_until_the_run_ends,
+    drag_to,
+    pixel_size,
+    press,
+    release,
+)
 
 FRAME = 1 / 60
 
@@ -201,3 +209,132 @@ def test_nothing_moves_under_a_held_button_a_drag_after_an_error_is_recorded_whe
     pixel = pixel_size(canvas)
     assert np.max(np.abs(cursor[:, 2])) <= pixel  # y* stayed on the dragged line y = 0
     assert cursor[0, 1] == pytest.approx(1.0, abs=pixel) and cursor[-1, 1] == pytest.approx(1.3, abs=pixel)
+
+
+# --------------------------------------------------------------------------- after the release: the catch-up
+def flick(window, clock, hold_frames: int = 0) -> float:
+    """Press at (1, 0), flick up to (1, 0.6) in six frames (6 m/s, vmax 1), hold, release there; |δ| at the release."""
+    canvas = window.canvas
+    press(canvas, 1.0, 0.0)
+    for k in range(1, 7):
+        frame(window, clock, (1.0, 0.1 * k))
+    for _ in range(hold_frames):
+        frame(window, clock)
+    release(canvas, 1.0, 0.6)
+    latest = window.runner.job.simulator.latest()
+    return math.hypot(latest[5], latest[6])
+
+
+def watch_the_catch_up(window, clock, frames: int = 100) -> list[tuple[int, float, float]]:
+    """Frames until the run ends: per frame while it runs, (trace points drawn, tip y of the links drawn, |δ|)."""
+    seen = []
+    for _ in range(frames):
+        if not window.runner.is_running:
+            break
+        clock.advance(FRAME)
+        window.runner.tick()
+        if window.runner.is_running:
+            latest = window.runner.job.simulator.latest()
+            seen.append(
+                (
+                    len(window.canvas.trace.getData()[0]),
+                    float(window.canvas.links.getData()[1][-1]),
+                    math.hypot(latest[5], latest[6]),
+                )
+            )
+    return seen
+
+
+def test_after_a_fast_flick_the_arm_is_seen_catching_up_until_the_time_bound(live_window):
+    from core.session import replay_run
+    from core.simulator import CATCH_UP_TOLERANCE
+
+    window, clock = live_window
+    lag = flick(window, clock)
+    assert lag > 0.3
+    # Released far behind: the run goes on, animated with the frame clock.
+    assert window.runner.is_running and window.runner.job.released
+    released_at = window.runner.job.simulator.time
+    seen = watch_the_catch_up(window, clock)
+    assert not window.runner.is_running and window.model.running is None
+    # 5/K = 0.5 s at K = 10: about 30 frames, each drawing more trace and moving the arm up toward the release point.
+    assert 25 <= len(seen) <= 31
+    traces, tips, errors = zip(*seen, strict=True)
+    assert all(later > earlier for earlier, later in itertools.pairwise(traces))
+    assert all(later > earlier for earlier, later in itertools.pairwise(tips))
+    assert all(later < earlier for earlier, later in itertools.pairwise(errors))
+    run = window.runs_table.table_model.run(0)
+    result = run.result
+    assert result.ok and result.t[-1] == pytest.approx(released_at + 0.5, abs=window.model.parameters.h)
+    # The lag decays as e^(-K t): 5 time constants leave 0.7 % of it, not yet 1e-6 m.
+    assert CATCH_UP_TOLERANCE < result.error_norm[-1] < 0.01 * lag
+    assert "Run 1 finished" in window.statusBar().currentMessage()
+    # The session record catches up too, and replays the run bit for bit.
+    assert run.record.catch_up
+    assert replay_run(run.record).columns().tobytes() == result.columns().tobytes()
+
+
+def test_a_flick_held_until_the_arm_is_close_ends_caught_up_below_the_tolerance(live_window):
+    from core.simulator import CATCH_UP_TOLERANCE
+
+    window, clock = live_window
+    lag = flick(window, clock, hold_frames=56)  # 0.93 s more: the lag decays to ~2e-5 m
+    assert 1e-5 < lag < 1e-3
+    assert window.runner.is_running
+    seen = watch_the_catch_up(window, clock)
+    assert 3 <= len(seen) < 28  # ended before the time bound
+    result = window.runs_table.table_model.run(0).result
+    assert result.ok and result.error_norm[-1] < CATCH_UP_TOLERANCE <= result.error_norm[-2]
+
+
+def test_a_press_while_the_previous_run_catches_up_ends_it_at_once_and_starts_the_next(live_window):
+    from core.session import replay_run
+
+    window, clock = live_window
+    canvas = window.canvas
+    flick(window, clock)
+    released_at = window.runner.job.simulator.time
+    first_job = window.runner.job
+    watch_the_catch_up(window, clock, frames=5)
+    assert window.runner.is_running and window.runs_table.table_model.rowCount() == 0
+    clock.advance(FRAME)
+    press(canvas, 0.8, 0.8)
+    # The first run was computed to its end at once and recorded whole: the same run as one watched to the end.
+    assert window.runs_table.table_model.rowCount() == 1
+    first = window.runs_table.table_model.run(0)
+    assert first.result.ok and first.result.t[-1] == pytest.approx(released_at + 0.5, abs=1e-9)
+    assert replay_run(first.record).columns().tobytes() == first.result.columns().tobytes()
+    assert first_job.finished
+    # The new run started at the new press, on a cleared canvas, and follows the held button.
+    job = window.runner.job
+    assert job is not first_job and window.runner.is_running and window.model.running.number == 2
+    assert window.model.running.job is job
+    assert job.simulator.cursor_samples[0, 1:] == pytest.approx((0.8, 0.8), abs=pixel_size(canvas))
+    assert curve_length(canvas.trace) <= 1
+    for k in range(1, 11):
+        frame(window, clock, (0.8 + 0.003 * k, 0.8))
+    release(canvas, 0.83, 0.8)
+    watch_the_catch_up(window, clock)
+    assert window.runs_table.table_model.rowCount() == 2
+    second = window.runs_table.table_model.run(1).result
+    assert second.ok and len(second) > 150 and second.t[0] == 0.0
+    assert second.x[-1] == pytest.approx(0.83, abs=pixel_size(canvas) + 1e-6)
+
+
+def test_stop_during_the_catch_up_ends_the_run_where_it_is(live_window):
+    from core.session import replay_run
+
+    window, clock = live_window
+    flick(window, clock)
+    released_at = window.runner.job.simulator.time
+    watch_the_catch_up(window, clock, frames=10)
+    samples = len(window.runner.job.simulator)
+    window.stop()
+    assert not window.runner.is_running
+    run = window.runs_table.table_model.run(0)
+    result = run.result
+    assert result.status == "stopped" and len(result) == samples
+    assert released_at + 0.15 < result.t[-1] < released_at + 0.2
+    assert "while the arm caught up" in result.message
+    assert run.record.catch_up and run.record.stopped_after == samples
+    assert replay_run(run.record).columns().tobytes() == result.columns().tobytes()

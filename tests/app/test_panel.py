@@ -4,15 +4,16 @@ from __future__ import annotations
 
 import math
 
+from PySide6.QtCore import Qt
 from PySide6.QtGui import QKeySequence
-from PySide6.QtWidgets import QComboBox, QDoubleSpinBox, QLineEdit, QMainWindow, QPushButton
+from PySide6.QtWidgets import QComboBox, QDoubleSpinBox, QLineEdit, QMainWindow, QPushButton, QScrollArea
 
 import numpy as np
 import pytest
 
 from app.main_window import MainWindow
 from app.parameters import PRESETS_BY_KEY
-from tests.app.helpers import choose
+from tests.app.helpers import choose, tip_text
 
 FIELDS = {
     "l1Spin": " m",
@@ -69,7 +70,7 @@ def test_widgets_have_the_names_units_tooltips_and_item_data_of_the_issue(window
         assert window.findChild(object, name).shortcut() == QKeySequence(keys), name
     assert window.findChild(object, "openReferenceAction") is window.commands.open_reference
     menus = [action.text() for action in window.menuBar().actions()]
-    assert menus == ["&File", "&Simulation", "&Help"]
+    assert menus == ["&File", "&Edit", "&Simulation", "&Help"]
 
 
 def test_no_plot_is_disabled_in_live_follow(window):
@@ -109,12 +110,12 @@ def test_invalid_fields_are_marked_and_disable_run_until_fixed(window):
     controls.x_edit.setText("0.6*cos(t")
     assert not window.commands.run.isEnabled() and not controls.run_button.isEnabled()
     assert controls.x_edit.property("invalid") is True
-    assert "EXPRESSION" not in controls.x_edit.toolTip()  # the reason, in words
-    assert "not a valid formula" in controls.x_edit.toolTip()
+    assert "EXPRESSION" not in tip_text(controls.x_edit)  # the reason, in words
+    assert "not a valid formula" in tip_text(controls.x_edit)
     assert "#d00000" in controls.x_edit.styleSheet()  # the red frame
     controls.y_edit.setText("__import__('os').system('touch pwned')")
     assert controls.y_edit.property("invalid") is True
-    assert "not an allowed function" in controls.y_edit.toolTip()
+    assert "not an allowed function" in tip_text(controls.y_edit)
     controls.x_edit.setText("0.6*cos(t)")
     controls.y_edit.setText("0.6*sin(t)")
     assert window.commands.run.isEnabled()
@@ -122,14 +123,14 @@ def test_invalid_fields_are_marked_and_disable_run_until_fixed(window):
 
     controls.tmax_spin.setValue(-1.0)
     assert controls.tmax_spin.property("invalid") is True
-    assert "tmax" in controls.tmax_spin.toolTip()
+    assert "tmax" in tip_text(controls.tmax_spin)
     assert not window.commands.run.isEnabled()
     controls.tmax_spin.setValue(1.0)
     assert window.commands.run.isEnabled()
 
     controls.y_edit.setText("log(t)")  # log of negative times: not finite
     assert controls.y_edit.property("invalid") is True
-    assert "not finite" in controls.y_edit.toolTip()
+    assert "not finite" in tip_text(controls.y_edit)
     assert not window.commands.run.isEnabled()
     window.model.run()  # Run through the menu path is refused too
     assert window.runs_table.table_model.rowCount() == 0 and not window.runner.is_running
@@ -185,3 +186,51 @@ def test_a_window_without_saved_settings_starts_with_example_1(make_window, tmp_
     parameters = window.controls.parameters()
     assert (parameters.x_expr, parameters.tmin, parameters.tmax, parameters.vmax) == ("0.6*cos(t)", -0.1, 1.0, 1.0)
     assert isinstance(window, MainWindow)
+
+
+def wheel(widget, notches: int = -1) -> bool:
+    """One turn of the mouse wheel over the middle of ``widget`` (negative: towards the user); True if it took it.
+
+    Qt passes an ignored wheel event from a real device on to the parent (the panel's scroll
+    area); one sent from a test stops at the widget, so the tests look at whether it was taken.
+    """
+    from PySide6.QtCore import QPoint, QPointF
+    from PySide6.QtGui import QWheelEvent
+    from PySide6.QtWidgets import QApplication
+
+    centre = QPointF(widget.rect().center())
+    event = QWheelEvent(
+        centre,
+        QPointF(widget.mapToGlobal(centre.toPoint())),
+        QPoint(0, 0),
+        QPoint(0, 120 * notches),
+        Qt.MouseButton.NoButton,
+        Qt.KeyboardModifier.NoModifier,
+        Qt.ScrollPhase.NoScrollPhase,
+        False,
+    )
+    QApplication.sendEvent(widget, event)
+    return event.isAccepted()
+
+
+def test_the_wheel_scrolls_the_panel_past_fields_it_was_not_asked_to_change(window, qtbot):
+    """Seen: scrolling the panel over Preset switched Example 1 to Straight line; over gain K, 10 became 7."""
+    window.resize(1024, 640)
+    controls = window.controls
+    scroll = controls.findChild(QScrollArea)
+    assert scroll.verticalScrollBar().maximum() > 0  # the panel does scroll at this size
+    before = controls.parameters()
+    fields = [controls.preset_combo, controls.gain_spin, controls.solver_combo, controls.h_spin, controls.mode_combo]
+    for field in fields:
+        assert not field.hasFocus()
+        assert wheel(field) is False, field.objectName()  # not taken: Qt hands it to the scroll area
+        assert wheel(field, notches=1) is False, field.objectName()
+    assert controls.parameters() == before and controls.preset_combo.currentData() == "example1"
+    # What the scroll area does with it: it scrolls.
+    assert wheel(scroll.viewport()) is True and scroll.verticalScrollBar().value() > 0
+
+    # Clicked into (it has focus), the field takes the wheel as before.
+    qtbot.mouseClick(controls.gain_spin, Qt.MouseButton.LeftButton)
+    controls.gain_spin.setFocus()
+    assert wheel(controls.gain_spin, notches=1) is True
+    assert controls.gain_spin.value() == before.gain + 1.0

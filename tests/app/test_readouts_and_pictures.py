@@ -44,7 +44,7 @@ def test_the_readout_shows_the_last_sample_of_the_selected_run(make_window):
     assert values["conditioning"] == pytest.approx(abs(math.sin(result.q2[-1])))
     text = shown(window)
     assert text["t"] == "1.000 s"
-    assert text["q1"] == f"{result.q1[-1]:.4f} rad" and text["q2"] == f"{result.q2[-1]:.4f} rad"
+    assert text["q1"] == f"{result.q1[-1]:.3f} rad" and text["q2"] == f"{result.q2[-1]:.3f} rad"
     assert text["conditioning"] == f"{abs(math.sin(result.q2[-1])):.3f}"
     window.runs_table.clearSelection()
     assert set(shown(window).values()) == {"—"}

@@ -4,9 +4,11 @@ from __future__ import annotations
 
 import math
 
+from PySide6.QtCore import Qt
+
 import pytest
 
-from tests.app.helpers import DrivenClock, choose
+from tests.app.helpers import DrivenClock, choose, tip_text
 from tests.app.test_drawing import draw, run_to_end, set_mode
 
 
@@ -21,7 +23,7 @@ def test_the_gain_field_and_the_note_warn_in_every_mode_and_run_stays_allowed(wi
     gain = window.controls.gain_spin
     set_euler_gain(window, 5000.0)  # K·h = 5 at h = 1 ms
     assert gain.property("warned") is True and gain.property("invalid") is False
-    assert "Warning:" in gain.toolTip() and "stability limit 2" in gain.toolTip()
+    assert "Warning:" in tip_text(gain) and "stability limit 2" in tip_text(gain)
     note = window.check_note.text()
     assert note.startswith("⚠ Gain K × h = 5 is beyond Euler's stability limit 2"), note
     assert "UNSTABLE_INTEGRATION_ERROR" in note
@@ -30,7 +32,7 @@ def test_the_gain_field_and_the_note_warn_in_every_mode_and_run_stays_allowed(wi
 
     # RK4 copes up to K·h = 2.785; K·h = 2.5 is fine with it.
     gain.setValue(2500.0)
-    assert gain.property("warned") is True and "(or choose RK4)" in gain.toolTip()
+    assert gain.property("warned") is True and "(or choose RK4)" in tip_text(gain)
     choose(window.controls.solver_combo, "rk4")
     assert gain.property("warned") is False
     assert "⚠" not in window.check_note.text()
@@ -56,7 +58,10 @@ def test_a_diverging_given_signal_ends_unstable_with_its_samples_kept(window, qt
     with qtbot.waitSignal(window.runner.run_ended, timeout=10_000):
         window.commands.run.trigger()
     model = window.runs_table.table_model
-    assert model.data(model.index(0, 5)) == "UNSTABLE_INTEGRATION_ERROR"
+    # The Status column's short form, the whole code and message in its tooltip.
+    status = model.index(0, 5)
+    assert model.data(status) == "unstable"
+    assert model.data(status, Qt.ItemDataRole.ToolTipRole).startswith("UNSTABLE_INTEGRATION_ERROR: ")
     run = model.run(0).result
     assert 1 < len(run) < 1101
     assert window.banner.isVisible() and window.banner.code == "UNSTABLE_INTEGRATION_ERROR"
@@ -71,4 +76,5 @@ def test_a_drawn_stroke_with_an_unstable_gain_ends_unstable(make_window):
     draw(window, clock, [(1.0, 0.002 * k) for k in range(60)], seconds_per_point=0.01)
     run_to_end(window)
     model = window.runs_table.table_model
-    assert model.data(model.index(0, 5)) == "UNSTABLE_INTEGRATION_ERROR"
+    assert model.data(model.index(0, 5)) == "unstable"
+    assert model.run(0).result.status == "UNSTABLE_INTEGRATION_ERROR"

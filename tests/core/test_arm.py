@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Callable
 
 import numpy as np
 import pytest
@@ -170,3 +171,39 @@ def test_a_target_left_of_the_base_starts_within_pi_not_2_pi_off(y: float, elbow
     elbow_x, elbow_y = math.cos(q1), math.sin(q1)
     assert math.hypot(-1.2 - elbow_x, y - elbow_y) == pytest.approx(0.8, abs=1e-12)
     assert arm.forward(q1, q2) == pytest.approx((-1.2, y), abs=1e-12)
+
+
+# Regressions found by the fuzz tests (tests/fuzz): each was a traceback, not a documented error.
+@pytest.mark.parametrize(
+    "call",
+    [
+        lambda arm: arm.forward([[1.0, 2.0], 3.0], 0.0),  # ragged lists: ValueError from numpy
+        lambda arm: arm.forward(np.zeros(2), np.zeros(3)),  # shapes that do not broadcast
+        lambda arm: arm.elbow_position([1.0, None, "a"]),
+        lambda arm: arm.conditioning(np.array([1j])),  # ComplexWarning, the imaginary part dropped
+        lambda arm: arm.conditioning(math.inf),  # math domain error
+        lambda arm: arm.conditioning("x"),
+        lambda arm: arm.reachable(b"", 0.0),  # TypeError
+        lambda arm: arm.reachable_mask("rk4", 1.0),
+    ],
+)
+def test_kinematics_refuse_what_is_not_numbers_as_arg_error(call: Callable[[Arm], object]) -> None:
+    with pytest.raises(ArgError):
+        call(Arm(1.0, 0.8))
+
+
+def test_angles_whose_sum_overflows_still_give_a_pose() -> None:
+    arm = Arm(1.0, 0.8)
+    huge = 1.7976931348623157e308  # q1 + q2 is inf: math.cos raised "math domain error"
+    x, y = arm.forward(huge, huge)
+    assert math.isfinite(x) and math.isfinite(y) and math.hypot(x, y) <= 1.8 + 1e-12
+    assert np.all(np.isfinite(arm.jacobian(huge, huge)))
+    xs, ys = arm.forward(np.array([huge]), np.array([huge]))
+    assert (xs[0], ys[0]) == (x, y)
+
+
+def test_points_beyond_the_float_range_are_unreachable_without_a_warning() -> None:
+    arm = Arm(1.0, 0.8)
+    # np.hypot overflowed with a RuntimeWarning.
+    assert not arm.reachable_mask(np.array([1.7e308]), np.array([1.7e308]))[0]
+    assert not arm.reachable(1.7e308, 1.7e308)

@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from core import COLUMNS, CsvWriter, FileError, RunResult, read_csv, write_csv
+from core import COLUMNS, ArgError, CsvWriter, FileError, RunResult, read_csv, write_csv
 
 OLD_CONTENT = "an older export\n"
 
@@ -85,3 +85,19 @@ def test_a_missing_folder_is_file_error_at_once(tmp_path: Path) -> None:
     with pytest.raises(FileError) as caught:
         CsvWriter(tmp_path / "missing" / "runs.csv")
     assert "does not exist" in caught.value.message
+
+
+# Regressions found by the fuzz tests (tests/fuzz).
+def test_rows_the_reader_could_not_read_back_are_refused(tmp_path: Path) -> None:
+    writer = CsvWriter(tmp_path / "runs.csv")
+    try:
+        for number, table in ((2.5, np.zeros((1, 7))), (True, np.zeros((1, 7))), (1, "abc"), (1, np.zeros(7))):
+            with pytest.raises(ArgError):  # 2.5 was written as run 2; "abc" was an AttributeError
+                writer.write_rows(number, table)  # type: ignore[arg-type]
+        with pytest.raises(ArgError):  # written, then refused by read_csv
+            writer.write_rows(1, np.full((1, 7), np.nan))
+        writer.write_rows(3, np.ones((2, 7)))
+        (run,) = read_csv(writer.commit())
+    finally:
+        writer.abort()
+    assert run.columns().tolist() == np.ones((2, 7)).tolist()

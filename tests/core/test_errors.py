@@ -91,3 +91,24 @@ def test_every_code_has_its_class() -> None:
     assert expected <= set(ERROR_CLASSES)
     for code, cls in ERROR_CLASSES.items():
         assert cls.code == code and issubclass(cls, SimulationError)
+
+
+def test_session_from_json_of_something_else_than_text_is_arg_error() -> None:
+    # A regression found by the fuzz tests: AttributeError ('int' object has no attribute 'strip').
+    from core.session import session_from_json
+
+    with pytest.raises(SimulationError) as caught:
+        session_from_json(10**400)  # type: ignore[arg-type]
+    assert caught.value.code == "ARG_ERROR"
+
+
+def test_session_records_of_absurd_size_are_arg_error() -> None:
+    # Regressions found by the fuzz tests: OverflowError formatting the count, RuntimeWarning in np.subtract.
+    from core.session import RunRecord, RunSummary
+
+    with pytest.raises(SimulationError, match="more than 1e308 samples") as caught:
+        RunSummary(10**400, 0.0, 0.0, "ok")  # type: ignore[arg-type]
+    assert caught.value.code == "ARG_ERROR"
+    huge = 1.7976931348623157e308
+    with pytest.raises(SimulationError, match="inf samples"):
+        RunRecord.live([[-huge, 1.0, 0.0], [huge, 1.0, 0.0]], l1=1.0, l2=0.8, vmax=1.0, h=0.01)

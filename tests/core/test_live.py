@@ -263,3 +263,162 @@ def test_the_reference_is_the_cursor_path_interpolated_over_the_whole_history() 
     y_ref = np.interp(run.t, cursor[:, 0], cursor[:, 2])
     assert np.array_equal(run.dx, run.x - x_ref)
     assert np.array_equal(run.dy, run.y - y_ref)
+
+
+# --------------------------------------------------------------------------- the catch-up after the release
+def flicked(hold: float = 0.0, to: tuple[float, float] = (1.0, 0.6), **options: object) -> LiveSimulator:
+    """A flick from (1, 0) to ``to`` in six frames (0.6 m in 0.1 s: 6 m/s over vmax 1), held there ``hold`` s more."""
+    settings = {"vmax": 1.0, "h": 0.001}
+    settings.update(options)
+    live = LiveSimulator(ARM, **settings)  # type: ignore[arg-type]
+    live.start(0.0, 1.0, 0.0)
+    k = 0
+    while (k + 1) * FRAME <= 0.1 + hold + 1e-12:
+        k += 1
+        share = min(1.0, k / 6)
+        live.push(k * FRAME, 1.0 + (to[0] - 1.0) * share, to[1] * share)
+        live.advance_to(k * FRAME)
+    return live
+
+
+def error_norm(run: RunResult) -> np.ndarray:
+    return np.hypot(run.dx, run.dy)
+
+
+def test_a_flick_released_far_behind_goes_on_for_5_over_k_with_x_star_held_at_the_release_point() -> None:
+    from core.simulator import CATCH_UP_TIME_CONSTANTS, CATCH_UP_TOLERANCE
+
+    live = flicked()
+    at_release = live.latest()
+    assert at_release[0] == pytest.approx(0.1) and math.hypot(at_release[5], at_release[6]) > 0.3
+    live.release()
+    assert live.released and live.catching_up
+    with pytest.raises(ArgError, match="finished"):
+        live.push(0.2, 1.0, 0.6)
+    run = live.finish()
+    assert run.ok and not live.catching_up
+    # On the h grid past the release, up to release + 5/K (K = 10): the lag 0.32 m only decays to e^-5 of it.
+    assert len(run) == 601 and run.t[-1] == pytest.approx(0.1 + CATCH_UP_TIME_CONSTANTS / 10.0)
+    np.testing.assert_allclose(np.diff(run.t), 0.001, rtol=1e-9)
+    after = run.t >= 0.1 - 1e-12
+    assert np.array_equal(run.dx[after], run.x[after] - 1.0)  # x* = (1, 0.6), the release point, all along
+    assert np.array_equal(run.dy[after], run.y[after] - 0.6)
+    errors = error_norm(run)[after]
+    assert np.all(np.diff(errors) < 0.0)  # the arm closes in at every step
+    assert CATCH_UP_TOLERANCE < errors[-1] < 0.01 * errors[0]
+    # The run ends there for good.
+    assert live.advance_to(5.0) == 601 and live.finish() is run
+
+
+def test_a_released_run_ends_at_the_first_sample_below_the_tolerance() -> None:
+    from core.simulator import CATCH_UP_TOLERANCE
+
+    live = flicked(hold=0.8)  # the lag has decayed to ~1e-4 m by the release at t = 0.9 s
+    live.release()
+    run = live.finish()
+    errors = error_norm(run)
+    released = int(np.searchsorted(run.t, 0.9 - 1e-9))
+    assert run.t[released] == pytest.approx(0.9) and 1e-5 < errors[released] < 1e-3
+    assert run.ok and run.t[-1] < 0.9 + 0.5  # before the time bound
+    assert errors[-1] < CATCH_UP_TOLERANCE <= errors[-2]
+
+
+def test_a_run_caught_up_at_its_release_ends_there_as_before() -> None:
+    pushes = frames(1.0)
+    plain = run_pushes(pushes, lambda live, t, index: live.advance_to(t))
+    live = LiveSimulator(ARM, vmax=1.0, h=0.001)
+    live.start(*pushes[0])
+    for sample in pushes[1:]:
+        live.push(*sample)
+    live.release()
+    released = live.finish()
+    assert len(released) == len(plain) == 1001
+    np.testing.assert_array_equal(released.columns(), plain.columns())
+
+
+def test_a_release_outside_the_ring_in_follow_mode_ends_at_the_time_bound() -> None:
+    live = flicked(to=(2.5, 0.0), edge="follow", gain=4.0)
+    live.release()
+    run = live.finish()
+    assert run.ok and run.t[-1] == pytest.approx(0.1 + 5.0 / 4.0)
+    # The arm waits at the edge: the recorded error is the distance to the real cursor.
+    assert error_norm(run)[-1] == pytest.approx(2.5 - ARM.outer_radius, abs=0.01)
+    assert np.all(np.hypot(run.x, run.y) < ARM.outer_radius)
+
+
+def catch_up_in_steps(live: LiveSimulator) -> None:
+    while live.catching_up:
+        live.advance_to(live.time + 0.0173)
+
+
+def catch_up_irregularly(live: LiveSimulator) -> None:
+    for t in (0.05, 0.1000000001, 0.2, 0.2, 0.13, 0.31, 0.3100004):
+        live.advance_to(t)
+
+
+@pytest.mark.parametrize("solver", ["rk4", "euler"])
+@pytest.mark.parametrize("edge", ["stop", "follow"])
+def test_the_catch_up_depends_on_the_pushes_only(solver: str, edge: str) -> None:
+    runs = []
+    for pattern in (None, catch_up_in_steps, catch_up_irregularly):
+        live = flicked(solver=solver, edge=edge)
+        live.release()
+        if pattern is not None:
+            pattern(live)
+        runs.append(live.finish())
+    for other in runs[1:]:
+        assert len(other) == len(runs[0]) == 601
+        for name in COLUMNS:
+            assert getattr(other, name).tobytes() == getattr(runs[0], name).tobytes(), name
+
+
+def test_no_catch_up_after_an_error() -> None:
+    live = LiveSimulator(ARM, vmax=10.0, h=0.001)
+    live.start(0.0, 1.0, 0.0)
+    live.push(0.2, 2.5, 0.0)
+    with pytest.raises(PointNotReachableError):
+        live.advance_to(0.2)
+    live.release()
+    assert not live.released and not live.catching_up
+    assert live.finish().status == "POINT_NOT_REACHABLE_ERROR"
+
+
+def test_a_gain_beyond_the_stability_limit_still_ends_the_run_as_diverged() -> None:
+    # Near the limit the catch-up is short: 5/K = 3.3 ms at K = 1500, the last step before it at 0.103 s.
+    live = flicked(solver="euler", gain=1500.0)
+    live.release()
+    run = live.finish()
+    assert run.ok and run.t[-1] == pytest.approx(0.103)
+    diverging = LiveSimulator(ARM, vmax=1.0, h=0.001, gain=2500.0, solver="euler")  # K·h = 2.5
+    diverging.start(0.0, 1.0, 0.0)
+    diverging.push(0.05, 1.0, 0.3)
+    with pytest.raises(UnstableIntegrationError):
+        diverging.advance_to(0.05)
+    diverging.release()
+    assert diverging.finish().status == "UNSTABLE_INTEGRATION_ERROR"
+
+
+def test_the_catch_up_never_passes_the_sample_cap(monkeypatch: pytest.MonkeyPatch) -> None:
+    import core.simulator
+
+    monkeypatch.setattr(core.simulator, "MAX_RUN_SAMPLES", 1_500)
+    live = flicked(gain=0.01)  # 5/K = 500 s: the cap comes first
+    live.release()
+    run = live.finish()
+    assert run.ok and len(run) == 1_500
+
+
+def test_stop_while_catching_up_ends_where_the_run_is() -> None:
+    live = flicked()
+    live.release()
+    live.advance_to(0.25)
+    assert len(live) == 251 and live.catching_up
+    stopped = live.stop()
+    assert stopped.status == "stopped" and len(stopped) == 251
+    assert "while the arm caught up" in stopped.message and "t = 0.25 s" in stopped.message
+    assert live.finish() is stopped and not live.catching_up
+    # Stopped before the arm even reached the release: the pushed path is kept whole.
+    early = flicked()
+    early.release()
+    assert len(early) == 101
+    assert len(early.stop()) == 101

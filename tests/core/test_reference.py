@@ -21,8 +21,10 @@ from core import (
     MaxSpeedExceededError,
     PointNotReachableError,
     Reference,
+    Stroke,
     sample_count,
 )
+from core.inputs import CursorInput
 from core.reference import colon
 
 ARM = Arm(1.0, 0.8)
@@ -385,3 +387,61 @@ def test_from_csv_quotes_a_bad_line_in_part_only(tmp_path: Path) -> None:
     with pytest.raises(FileFormatError, match="is not three numbers") as caught:
         Reference.from_csv(write(tmp_path / "ref.csv", "t,x,y\n0,1,0\n0.1," + "x" * 100_000 + ",0\n"))
     assert len(caught.value.message) < 400
+
+
+# Regressions found by the fuzz tests (tests/fuzz): each was a traceback or a silently wrong reference.
+def test_a_start_time_too_large_for_the_step_is_refused() -> None:
+    # 1e300 + 0.01 == 1e300: the samples all had the same time, and the run recorded a t that never moved.
+    with pytest.raises(ArgError, match="lost to rounding"):
+        Reference.from_samples([1.0, 1.01], [0.0, 0.0], 0.01, tmin=1e300)
+
+
+def test_the_constructor_checks_what_it_is_given() -> None:
+    with pytest.raises(ArgError, match="h must be a number"):
+        Reference(t=[0.0, 0.1], x=[1.0, 1.0], y=[0.0, 0.0], h="")  # type: ignore[arg-type]  # TypeError in numpy
+    with pytest.raises(InvalidInputSizeError):
+        Reference(t=[0.0, 0.1], x=[1.0], y=[0.0, 0.0], h=0.1)
+    with pytest.raises(InfiniteSignalError):
+        Reference(t=[0.0, 0.1], x=[1.0, math.nan], y=[0.0, 0.0], h=0.1)
+    with pytest.raises(ArgError, match="t must increase"):
+        Reference(t=[0.1, 0.0], x=[1.0, 1.0], y=[0.0, 0.0], h=0.1)
+
+
+def test_checks_refuse_a_bad_vmax_or_arm_as_arg_error() -> None:
+    reference = Reference.from_samples([1.0, 1.01, 1.02], [0.0, 0.0, 0.0], 0.01)
+    with pytest.raises(ArgError):
+        reference.too_fast_mask(())  # type: ignore[arg-type]  # a broadcasting ValueError
+    with pytest.raises(ArgError):
+        reference.check("arm", 1.0)  # type: ignore[arg-type]  # AttributeError
+    with pytest.raises(ArgError):
+        reference.unreachable_mask(None)  # type: ignore[arg-type]
+
+
+def test_samples_that_are_not_real_numbers_are_arg_error() -> None:
+    with pytest.raises(ArgError):
+        Reference.from_stroke(np.array([0.0, 1j]), [1.0, 1.0], [0.0, 0.0], 0.1)  # ComplexWarning before
+    with pytest.raises(ArgError):
+        Reference.from_samples(["1", "2"], [0.0, 0.0], 0.1)  # numeric text was taken as numbers
+    with pytest.raises(ArgError):
+        CursorInput.from_array(np.zeros((1, 3), dtype=complex))
+    with pytest.raises(ArgError):
+        Stroke([0.0, 0.1], [1.0, 1.1], [0.0, 0.0]).duration_bound(b"x")  # type: ignore[arg-type]  # TypeError
+
+
+def test_a_csv_whose_speeds_overflow_is_a_file_format_error(tmp_path: Path) -> None:
+    # The difference of neighbouring values overflowed with a RuntimeWarning, and the speed was -inf.
+    path = write(tmp_path / "ref.csv", "t,x,y\n0,1,0\n0.1,-1.7976931348623157e308,0\n0.2,1,0\n")
+    with pytest.raises(FileFormatError, match="speed along x is not finite"):
+        Reference.from_csv(path)
+    times = write(tmp_path / "times.csv", "t,x,y\n-1.7976931348623157e308,1,0\n1.7976931348623157e308,1,0\n")
+    with pytest.raises(FileFormatError):
+        Reference.from_csv(times)
+
+
+def test_strokes_at_the_ends_of_the_float_range_are_arg_error_without_a_warning() -> None:
+    huge = 1.7976931348623157e308
+    with pytest.raises(ArgError, match="span more seconds"):  # np.diff overflowed with a RuntimeWarning
+        Stroke([-huge, huge], [1.0, 1.0], [0.0, 0.0])
+    with pytest.raises(ArgError, match="describes a run of inf samples"):  # "overflow in scalar divide"
+        Reference.from_stroke([0.0, 0.002], [1.0, 1.1], [0.0, 0.0], 5e-324)
+    assert Stroke([0.0, 1.0], [-huge, huge], [0.0, 0.0]).duration_bound(1.0) == math.inf

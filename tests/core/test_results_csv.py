@@ -12,12 +12,14 @@ import pytest
 
 from core import (
     COLUMNS,
+    ArgError,
     Arm,
     FileError,
     FileFormatError,
     PointNotReachableError,
     Reference,
     RunResult,
+    SampleBlock,
     read_csv,
     read_numbered_csv,
     simulate,
@@ -257,3 +259,37 @@ def test_a_path_with_a_nul_byte_is_a_file_error_not_a_value_error(tmp_path: Path
     with pytest.raises(FileError, match="NUL"):
         call()
     assert list(tmp_path.iterdir()) == []
+
+
+# Regressions found by the fuzz tests (tests/fuzz): each was a traceback, not a documented error.
+def test_run_results_refuse_what_is_not_a_run_as_arg_error() -> None:
+    with pytest.raises(ArgError):
+        RunResult(*[[10**400]] * len(COLUMNS))  # OverflowError
+    with pytest.raises(ArgError):
+        RunResult.empty().with_status("bogus", "")  # ValueError from the enum
+    with pytest.raises(ArgError):
+        RunResult.from_columns([])  # "not enough values to unpack"
+    with pytest.raises(ArgError):
+        SampleBlock.from_rows(np.array([]))  # IndexError
+    with pytest.raises(ArgError):
+        RunResult.empty().same_as(None)  # type: ignore[arg-type]  # AttributeError
+    # Columns of different lengths stay a ValueError for callers that catch one, and are ARG_ERROR now.
+    with pytest.raises(ArgError):
+        RunResult(np.zeros(2), np.zeros(3), *(np.zeros(2) for _ in range(5)))
+
+
+def test_write_csv_refuses_bad_arguments_before_touching_the_file(tmp_path: Path) -> None:
+    path = tmp_path / "runs.csv"
+    path.write_text(OLD_CONTENT, encoding="utf-8")
+    for runs, numbers in (([1, 2], None), ([partial_run()], ["1"]), ([partial_run()], [2.5]), (5, None)):
+        with pytest.raises(ArgError):
+            write_csv(path, runs, numbers)  # type: ignore[arg-type]
+    assert path.read_text(encoding="utf-8") == OLD_CONTENT
+    assert sorted(item.name for item in tmp_path.iterdir()) == ["runs.csv"]
+
+
+def test_a_run_number_beyond_64_bits_is_a_file_format_error(tmp_path: Path) -> None:
+    path = tmp_path / "runs.csv"
+    path.write_text(",".join(CSV_HEADER) + "\n" + "9" * 30 + ",0,0,0,0,0,0,0\n", encoding="utf-8")
+    with pytest.raises(FileFormatError, match="does not fit 64 bits"):  # OverflowError in numpy
+        read_numbered_csv(path)

@@ -12,6 +12,7 @@ from core import (
     ArgError,
     Arm,
     FirstPointNotReachableError,
+    LiveSimulator,
     MaxSpeedExceededError,
     ModeError,
     PointNotReachableError,
@@ -249,3 +250,41 @@ def test_the_simulator_hands_out_rows_exactly_as_its_result_holds_them(example_1
     assert np.array_equal(rows, simulator.result().columns())
     # And the same run computed in one go: the tip and the error do not depend on the pieces.
     assert simulate(ARM, example_1, 1.0).same_as(simulator.result())
+
+
+# Regressions found by the fuzz tests (tests/fuzz): each was a traceback, not a documented error.
+def test_simulator_methods_refuse_bad_counts_and_times() -> None:
+    reference = Reference.from_samples([1.0, 1.01, 1.02], [0.0, 0.0, 0.0], 0.01)
+    simulator = Simulator(ARM, reference, vmax=5.0)
+    for call in (
+        lambda: simulator.rows(b"x"),  # type: ignore[arg-type]  # TypeError
+        lambda: simulator.rows(-1),  # a slice of the wrong length: ValueError
+        lambda: simulator.advance("3"),  # type: ignore[arg-type]  # int("3") was taken
+        lambda: simulator.advance_to(math.nan),  # "cannot convert float NaN to integer"
+    ):
+        with pytest.raises(ArgError):
+            call()
+    assert simulator.advance_to(math.inf) == 3  # OverflowError before: every sample instead
+    assert simulator.advance_to(-math.inf) == 3
+
+
+def test_live_simulator_methods_refuse_bad_arguments() -> None:
+    live = LiveSimulator(ARM, vmax=5.0, h=0.01)
+    with pytest.raises(ArgError):
+        live.latest()  # IndexError before start
+    live.start(0.0, 1.0, 0.0)
+    assert live.advance_to(-math.inf) == 1  # OverflowError
+    with pytest.raises(ArgError):
+        live.rows(b"x")  # type: ignore[arg-type]  # TypeError
+
+
+def test_live_runs_far_from_t_0_or_the_ring_end_without_a_warning() -> None:
+    live = LiveSimulator(ARM, vmax=5.0, h=0.01)
+    with pytest.raises(ArgError, match="lost to rounding"):  # every sample was recorded at t = 1e17
+        live.start(1e17, 1.0, 0.0)
+    for edge, code in (("stop", "POINT_NOT_REACHABLE_ERROR"), ("follow", "SINGULAR_CONFIGURATION_ERROR")):
+        live = LiveSimulator(ARM, vmax=1.0, h=0.01, edge=edge)
+        live.start(0.0, 1.0, 0.0)
+        live.push(0.05, -1.7976931348623157e308, 0.0)  # interpolating towards it overflowed, with a RuntimeWarning
+        live.push(0.1, 1.0, 0.0)
+        assert live.finish().status == code

@@ -196,6 +196,18 @@ CORRUPT_FILES: dict[str, tuple[str | bytes, str]] = {
         mutated(lambda d: d["runs"][3]["input"]["t"].__setitem__(2, 1e200)),
         "runs[3].input describes a run",
     ),
+    "catch-up on an offline run": (
+        mutated(lambda d: d["runs"][0].update(catch_up=True)),
+        "runs[0].catch_up can be true for a live run only",
+    ),
+    "catch-up that is not a flag": (
+        mutated(lambda d: d["runs"][3].update(catch_up="yes")),
+        "runs[3].catch_up must be true or false",
+    ),
+    "stop point of a live run that did not catch up": (
+        mutated(lambda d: d["runs"][3].update(stopped_after=2)),
+        "runs[3].stopped_after must be null for a live run without catch_up",
+    ),
     "deeply nested lists": ("[" * 200_000 + "]" * 200_000, "too deeply"),
 }
 

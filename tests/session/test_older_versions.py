@@ -40,3 +40,24 @@ def test_a_version_1_file_is_saved_again_as_version_2(tmp_path: Path) -> None:
     again = save_session(tmp_path / "again.json", session)
     assert json.loads(again.read_text(encoding="utf-8"))["version"] == FORMAT_VERSION
     assert load_session(again).version == FORMAT_VERSION
+
+
+def test_the_live_runs_of_a_version_1_file_still_end_at_their_release() -> None:
+    """Saved before the catch-up existed: no catch_up in the file, and the replay ends where the run did."""
+    from dataclasses import replace
+
+    from core.inputs import CursorInput
+    from core.session import replay_run
+
+    document = json.loads(VERSION_1.read_text(encoding="utf-8"))
+    live_documents = [run for run in document["runs"] if run["mode"] == "ONLINE"]
+    assert len(live_documents) == 2 and all("catch_up" not in run for run in live_documents)
+    live_runs = [record for record in load_session(VERSION_1).runs if record.mode == "ONLINE"]
+    for record in live_runs:
+        assert not record.catch_up and isinstance(record.input, CursorInput)
+        replayed = replay_run(record)
+        assert record.summary is not None and record.summary.matches(replayed)
+        assert replayed.t[-1] <= record.input.t[-1] + 1e-9 * record.parameters.h
+        # Both ended lagging (|δ| 0.03 m and 0.12 m): caught up by today's rule they would run 0.5 s longer.
+        assert replayed.error_norm[-1] > 0.01
+        assert len(replay_run(replace(record, catch_up=True))) == len(replayed) + 500

@@ -24,6 +24,14 @@ def live_cursor(seconds: float, leave_ring: bool = False) -> np.ndarray:
     return np.column_stack((t, x, y))
 
 
+def flicked_cursor() -> np.ndarray:
+    """``live_cursor`` whose last sample jumps 0.3 m: released far behind, the run catches up after it."""
+    cursor = live_cursor(8.0)
+    cursor[-1, 2] += 0.3
+    return cursor
+
+
+FLICK_RELEASED = flicked_cursor()[-1, 0]
 RECORDS = {
     "given": RunRecord.given("0.6*cos(t)", "0.6*sin(t)", 0.0, 12.0, **SETTINGS),
     # Stopped by the user after 4,321 samples: the replay stops there too.
@@ -35,6 +43,14 @@ RECORDS = {
     "live leaving the ring": RunRecord.live(live_cursor(8.0, leave_ring=True), **SETTINGS),
     "live following the edge": RunRecord.live(live_cursor(8.0, leave_ring=True), edge="follow", **SETTINGS),
     "live not started": RunRecord.live([[0.0, 3.0, 0.0], [0.1, 3.0, 0.1]], **SETTINGS),
+    "live catching up": RunRecord.live(flicked_cursor(), catch_up=True, **SETTINGS),
+    # Stop 0.2 s into the catch-up (sample 0.2 / h after the release's).
+    "live catch-up stopped": replace(
+        RunRecord.live(flicked_cursor(), catch_up=True, **SETTINGS), stopped_after=round(FLICK_RELEASED / 0.001) + 201
+    ),
+    "live catching up outside the ring": RunRecord.live(
+        live_cursor(8.0, leave_ring=True), edge="follow", catch_up=True, **SETTINGS
+    ),
 }
 
 
@@ -63,3 +79,8 @@ def test_the_records_end_as_meant():
     assert statuses["live following the edge"] == "ok"
     assert statuses["live not started"] == "FIRST_POINT_NOT_REACHABLE_ERROR"
     assert len(replay_run(RECORDS["live"])) > 7_000
+    # The catch-up goes 5/K = 0.5 s past the release (the lag is too large to fall below 1e-6 m by then).
+    assert len(replay_run(RECORDS["live catching up"])) == round(FLICK_RELEASED / 0.001) + 501
+    assert statuses["live catch-up stopped"] == "stopped"
+    assert len(replay_run(RECORDS["live catch-up stopped"])) == RECORDS["live catch-up stopped"].stopped_after
+    assert statuses["live catching up outside the ring"] == "ok"

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import contextlib
+import json
 import math
 from pathlib import Path
 
@@ -174,12 +176,15 @@ def drive_live(
     solver: str = "rk4",
     duration: float = 1.5,
     seed: int = 11,
+    release: bool = False,
+    stop_after: float | None = None,
 ) -> LiveSimulator:
     """Drive a live run as the app's frame loop does: a few mouse events per frame, then advance to the frame time.
 
     The frame clock runs a little ahead of the latest event, some events repeat a
     timestamp, and events keep coming for a while after an error (the app ends the run
-    on its next frame).
+    on its next frame). With ``release`` the cursor is let go at the end and the catch-up
+    advanced frame by frame (and stopped ``stop_after`` s after the release, if given).
     """
     rng = np.random.default_rng(seed)
     simulator = LiveSimulator(ARM, vmax, h, solver=solver, edge=edge)
@@ -194,6 +199,15 @@ def drive_live(
             simulator.advance_to(event_time + float(rng.uniform(0.0, 0.01)))
         except SimulationError:
             frames_after_error += 1
+    if release:
+        simulator.release()
+        frame_time = event_time
+        with contextlib.suppress(SimulationError):
+            while simulator.catching_up and (stop_after is None or frame_time < event_time + stop_after):
+                frame_time += float(rng.uniform(0.005, 0.02))
+                simulator.advance_to(frame_time)
+        if stop_after is not None:
+            simulator.stop()
     simulator.finish()
     return simulator
 
@@ -231,6 +245,84 @@ def test_live_run_replays_bit_for_bit(tmp_path: Path, case: str) -> None:
     assert_identical(replayed, original)
     assert replayed.edge == LIVE_CASES[case].get("edge", "stop")
     assert loaded.summary.matches(replayed)
+
+
+def flick(t: float) -> tuple[float, float]:
+    """At rest at (1, 0), then up to (1, 0.6) at 6 m/s from t = 0.3 s (released at 0.42 s, far behind)."""
+    return 1.0, 6.0 * min(max(t - 0.3, 0.0), 0.1)
+
+
+CATCH_UP_CASES = {
+    "flick released far behind (the time bound ends it)": dict(path=flick, duration=0.42),
+    "flick, rest, release (caught up below the tolerance)": dict(path=flick, duration=1.3),
+    "euler": dict(path=flick, duration=0.42, solver="euler", h=0.0005),
+    "released outside the ring (follow)": dict(path=outward_spiral, edge="follow", duration=1.2),
+    "left the ring before the release (no catch-up)": dict(path=outward_spiral),
+}
+
+
+@pytest.mark.parametrize("case", CATCH_UP_CASES, ids=list(CATCH_UP_CASES))
+def test_a_live_run_that_caught_up_after_its_release_replays_bit_for_bit(tmp_path: Path, case: str) -> None:
+    simulator = drive_live(**CATCH_UP_CASES[case], release=True)
+    original = simulator.result()
+    record = RunRecord.from_live_simulator(simulator)
+    cursor = simulator.cursor_samples
+    if original.failed:
+        assert not record.catch_up and original.t[-1] < cursor[-1, 0]
+    else:
+        assert record.catch_up and original.t[-1] > cursor[-1, 0]  # the samples go on past the release
+    document = json.loads(session_to_json(Session(runs=(record,))))
+    assert document["runs"][0].get("catch_up", False) is record.catch_up
+    loaded = through_file(tmp_path, record)
+    replayed = replay_run(loaded)
+    assert_identical(replayed, original)
+    assert loaded.summary.matches(replayed)
+
+
+def test_the_catch_up_ends_by_the_rule_the_cases_say() -> None:
+    from core.simulator import CATCH_UP_TOLERANCE
+
+    bounded = drive_live(flick, duration=0.42, release=True)
+    released = float(bounded.cursor_samples[-1, 0])
+    run = bounded.result()
+    assert run.ok and run.t[-1] == pytest.approx(released + 0.5, abs=0.001)
+    assert run.error_norm[-1] > CATCH_UP_TOLERANCE
+    caught = drive_live(flick, duration=1.3, release=True).result()
+    assert caught.ok and caught.error_norm[-1] < CATCH_UP_TOLERANCE <= caught.error_norm[-2]
+
+
+def test_a_catch_up_cut_short_by_stop_replays_up_to_the_stop(tmp_path: Path) -> None:
+    simulator = drive_live(flick, duration=0.42, release=True, stop_after=0.2)
+    stopped = simulator.finish()  # what stop() made
+    assert stopped.status == "stopped" and "while the arm caught up" in stopped.message
+    record = RunRecord.from_live_simulator(simulator, stopped)
+    assert record.catch_up and record.stopped_after == len(stopped)
+    released = float(simulator.cursor_samples[-1, 0])
+    assert released + 0.15 < stopped.t[-1] < released + 0.25
+    loaded = through_file(tmp_path, record)
+    replayed = replay_run(loaded)
+    assert_identical(replayed, stopped)
+    assert loaded.summary.matches(replayed)
+
+
+def test_a_live_record_without_catch_up_still_ends_at_its_release(tmp_path: Path) -> None:
+    """Every live run saved before the catch-up existed: its file has no catch_up, and it replays as it was."""
+    old = drive_live(flick, duration=0.42)  # driven as before: finished at the release
+    record = RunRecord.from_live_simulator(old)
+    assert not record.catch_up
+    document = json.loads(session_to_json(Session(runs=(record,))))
+    assert "catch_up" not in document["runs"][0]
+    loaded = through_file(tmp_path, record)
+    replayed = replay_run(loaded)
+    assert_identical(replayed, old.result())
+    assert loaded.summary.matches(replayed)
+    assert replayed.t[-1] <= old.cursor_samples[-1, 0] and replayed.error_norm[-1] > 0.1
+    # The same cursor samples caught up today run on past the release.
+    from dataclasses import replace
+
+    today = replay_run(replace(loaded, catch_up=True, summary=None))
+    assert len(today) > len(replayed) + 400
+    assert today.columns()[: len(replayed)].tobytes() == replayed.columns().tobytes()
 
 
 def test_live_run_out_of_the_ring_ends_with_point_not_reachable_and_replays_it(tmp_path: Path) -> None:
@@ -371,10 +463,14 @@ def test_offline_run_stopped_by_the_user_replays_up_to_the_stop(tmp_path: Path) 
     assert loaded.summary.matches(replayed)
 
 
-def test_stopped_after_belongs_to_offline_runs_only() -> None:
+def test_stopped_after_belongs_to_offline_runs_and_catch_ups_only() -> None:
     live = RunRecord.live([[0.0, 1.0, 0.0]], l1=L1, l2=L2, vmax=1.0, h=0.001)
     with pytest.raises(SimulationError, match="stopped_after"):
         RunRecord(live.mode, live.parameters, live.input, stopped_after=5)
+    assert RunRecord(live.mode, live.parameters, live.input, stopped_after=5, catch_up=True).stopped_after == 5
+    given = RunRecord.given("t", "0.5+0*t", 0.5, 1.0, l1=L1, l2=L2, vmax=2.0, h=0.01)
+    with pytest.raises(SimulationError, match="catch_up"):
+        RunRecord(given.mode, given.parameters, given.input, catch_up=True)
 
 
 def test_run_numbers_round_trip_and_files_without_them_still_read(tmp_path: Path) -> None:

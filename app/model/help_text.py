@@ -1,0 +1,185 @@
+"""The twolink guide (Help → twolink guide, F1) as HTML, from one source of each part (no Qt).
+
+The error codes come from :data:`core.ERROR_CLASSES`, so a new code is never left out: one
+without an entry in :data:`ERROR_HELP` is still listed, with its class's description. The
+shortcuts are handed in by the window, read from its actions, so they cannot go stale.
+:data:`ERROR_HELP` is the README's "Error codes" table, word for word (a test keeps them equal).
+"""
+
+from __future__ import annotations
+
+import html
+import re
+from collections.abc import Sequence
+
+from core import ERROR_CLASSES, Mode
+
+MODES: tuple[tuple[Mode, str, str], ...] = (
+    (
+        Mode.GIVEN,
+        "Given signal",
+        "Pick a preset or type x(t) and y(t) as formulas in t, set tmin, tmax and h, and press Run. "
+        "File → Load reference CSV… simulates a `t,x,y` file instead. Pause resumes where it stopped; "
+        "Stop ends the run and keeps what was computed.",
+    ),
+    (
+        Mode.DRAWN,
+        "Draw then simulate",
+        "Press the left button inside the ring and drag to draw a stroke; draw as many as you like, then "
+        "press Run: each stroke becomes one run, replayed at the speed you drew it. Before Run, the parts "
+        "faster than vmax turn orange and the parts outside the ring purple; with *Retime to vmax* ticked, "
+        "Run slows the too-fast parts to just under vmax instead of stopping there.",
+    ),
+    (
+        Mode.LIVE,
+        "Live follow",
+        "Press inside the ring and drag: the arm follows the cursor in real time, at most vmax on each axis, "
+        "and the run ends when you release. Drag faster than vmax and it falls behind, then catches up. "
+        "*At the edge* chooses whether leaving the ring stops the run with an error or the arm follows the edge.",
+    ),
+)
+
+#: code -> (what it means, what you can do), as README.md's "Error codes" table says.
+ERROR_HELP: dict[str, tuple[str, str]] = {
+    "ARG_ERROR": (
+        "a parameter is missing, not a number, or out of range (e.g. vmax ≤ 0, h ≤ 0, tmax ≤ tmin, a link "
+        "length outside 1e-6 m to 1e6 m, a run of more than 10,000,000 samples)",
+        "correct the parameter the message names",
+    ),
+    "MODE_ERROR": (
+        "unknown mode, or Live follow with No plot",
+        "choose one of the three modes; use a plot mode in Live follow",
+    ),
+    "PLOT_MODE_ERROR": ("unknown plot mode", "use `NO_PLOT`, `PLOT_NO_LINKS` or `PLOT_WITH_LINKS`"),
+    "FIRST_POINT_NOT_REACHABLE_ERROR": (
+        "the path starts outside the ring",
+        "start inside the ring, or change l1 and l2",
+    ),
+    "POINT_NOT_REACHABLE_ERROR": (
+        "the path leaves the ring during the run",
+        'keep the path inside the ring (or, live, choose "follow the edge")',
+    ),
+    "MAX_SPEED_EXCEEDED_ERROR": (
+        "the path moves faster than vmax along x or y",
+        "slow the path down, raise vmax, or retime the stroke",
+    ),
+    "SINGULAR_CONFIGURATION_ERROR": (
+        "the arm reached a singular pose (Jacobian not invertible) or a value stopped being finite",
+        "keep the path away from the ring's edges, lower the gain",
+    ),
+    "UNSTABLE_INTEGRATION_ERROR": (
+        "gain × h is beyond the solver's stability limit (Euler 2, RK4 2.785) and the error grew past 0.1% of "
+        "the reach (see *Stability*)",
+        "lower the gain or h, or choose RK4",
+    ),
+    "INFINITE_SIGNAL_ERROR": (
+        "the path contains NaN or an infinite value",
+        "fix the formula or the file at the sample named",
+    ),
+    "INVALID_INPUT_SIZE_ERROR": (
+        "the samples do not fit `tmin:h:tmax`, or x and y differ in length",
+        "give as many samples as the grid has, or change tmin, tmax, h",
+    ),
+    "INVALID_STRUCT_ERROR": (
+        "a simulation description (the original's struct) lacks fields",
+        "build it with `prepare_simulation`",
+    ),
+    "EXPRESSION_ERROR": (
+        "a formula is not valid or uses something not allowed",
+        "the message points at the offending part",
+    ),
+    "FILE_FORMAT_ERROR": (
+        "a file was read but is not in the expected format",
+        "the message names the line or field",
+    ),
+    "FILE_ERROR": (
+        "a file could not be read or written (missing, permission, disk full)",
+        "choose another path; nothing was overwritten",
+    ),
+    "DELETED_FIGURE_ERROR": (
+        "the window a scripted run used was closed before it could be used",
+        "run the script again and keep the window open",
+    ),
+}
+
+CONTROL_LAW = (
+    "dq/dt = J(q)⁻¹ (dx*/dt − K (x(q) − x*(t))),  K = gain · I. The arm starts at the inverse kinematics of the "
+    "first reference point, so the error δ = x(q) − x* starts at zero. K says how fast any error dies away: "
+    "δ' = −K δ, so an error shrinks like e^(−K t) — with the default gain of 10 1/s, to about a third in 0.1 s."
+)
+STABILITY = (
+    "The solver steps that law by h. Beyond K·h = 2 (Euler) or K·h ≈ 2.785 (RK4) every error grows instead: "
+    "the gain field turns orange, the note over the canvas says so, and such a run stops with "
+    "`UNSTABLE_INTEGRATION_ERROR`."
+)
+EDITING = (
+    "Edit → Undo takes back the last drawn stroke, deletion of runs (Delete, in the runs table) or Clear; "
+    "Edit → Redo makes it again. Clear forgets the strokes drawn and not yet run and clears the canvas and "
+    "the time plots; the runs stay in the table. Run in Draw then simulate takes the strokes, so drawing and "
+    "clearing them can no longer be undone (deletions still can); opening a session empties the undo history."
+)
+READOUTS = (
+    "The strip above the canvas shows t, q1, q2, |δ| and |sin q2| of the running run (or the last sample of the "
+    "selected one), and x, y and r = √(x² + y²) of the pointer while it is over the canvas, in metres."
+)
+
+
+def error_rows() -> list[tuple[str, str, str]]:
+    """``(code, what it means, what you can do)`` for every code of :data:`core.ERROR_CLASSES`, in its order."""
+    rows = []
+    for code, error_class in ERROR_CLASSES.items():
+        meaning, remedy = ERROR_HELP.get(code, ((error_class.__doc__ or code).strip(), "see the message"))
+        rows.append((code, meaning, remedy))
+    return rows
+
+
+def inline(text: str) -> str:
+    """``text`` as HTML: escaped, with the README's `code` and *emphasis* marks.
+
+    Example:
+        >>> inline("use `NO_PLOT` (see *Stability*) & more")
+        'use <code>NO_PLOT</code> (see <i>Stability</i>) &amp; more'
+    """
+    escaped = html.escape(text, quote=False)
+    escaped = re.sub(r"`([^`]+)`", r"<code>\1</code>", escaped)
+    return re.sub(r"\*([^*]+)\*", r"<i>\1</i>", escaped)
+
+
+def _table(header: Sequence[str], rows: Sequence[Sequence[str]], code_column: bool = False) -> str:
+    head = "".join(f"<th align='left'>{html.escape(cell)}</th>" for cell in header)
+    body = []
+    for row in rows:
+        cells = [f"<code>{html.escape(row[0])}</code>" if code_column else inline(row[0])]
+        cells += [inline(cell) for cell in row[1:]]
+        body.append("<tr>" + "".join(f"<td valign='top'>{cell}</td>" for cell in cells) + "</tr>")
+    return f"<table border='1' cellspacing='0' cellpadding='3'><tr>{head}</tr>{''.join(body)}</table>"
+
+
+def guide_html(shortcuts: Sequence[tuple[str, str]]) -> str:
+    """The whole guide; ``shortcuts`` is ``(command, keys)`` for each of the window's actions that has keys."""
+    modes = [(f"{title} ({mode.value})", what) for mode, title, what in MODES]
+    parts = [
+        "<h2>twolink guide</h2>",
+        "<h3>The three modes</h3>",
+        _table(("mode", "what to do"), modes),
+        "<h3>The control law</h3>",
+        f"<p>{inline(CONTROL_LAW)}</p>",
+        "<h3>Stability</h3>",
+        f"<p>{inline(STABILITY)}</p>",
+        "<h3>Undo and Clear</h3>",
+        f"<p>{inline(EDITING)}</p>",
+        "<h3>Readouts</h3>",
+        f"<p>{inline(READOUTS)}</p>",
+        "<h3>Error codes</h3>",
+        "<p>Every problem is shown as one of these codes, with a sentence saying what is wrong. "
+        "A run that fails keeps what it computed, with the code as its status in the runs table.</p>",
+        _table(("code", "what it means", "what you can do"), error_rows(), code_column=True),
+        "<h3>Keyboard shortcuts</h3>",
+        _table(("command", "keys"), [(html_free(command), keys) for command, keys in shortcuts]),
+    ]
+    return "\n".join(parts)
+
+
+def html_free(text: str) -> str:
+    """A menu text without its ``&`` mnemonic marks ("&File" → "File", "&&" → "&")."""
+    return re.sub(r"&(.)", r"\1", text)
