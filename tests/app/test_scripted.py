@@ -105,7 +105,9 @@ def test_run_scripted_given_with_links_animates_example_1_and_returns_core_simul
     description = example_1("PLOT_WITH_LINKS")
     runs = gui.run_scripted(description)
     assert seen["parameters"].plot_mode == "PLOT_WITH_LINKS" and seen["parameters"].mode == "OFFLINE_GIVEN"
-    assert seen["frames"] > 10  # animated, frame by frame, not computed at once
+    # Animated over several frames, not computed at once (one frame). Not "> 10": on a loaded
+    # machine the 1.1 s run at 1x may get only a few timer ticks.
+    assert seen["frames"] >= 2
     (run,) = runs
     assert description.solver == "euler"  # the original's ode1, as app.api gives it
     expected = simulate(Arm(1.0, 0.8), description.references()[0], 1.0, solver=description.solver)
