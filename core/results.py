@@ -62,8 +62,10 @@ class _Columns:
 
     @property
     def error_norm(self) -> FloatArray:
-        """``|δ|`` at each sample, in metres."""
-        return np.hypot(self.dx, self.dy)
+        """``|δ|`` at each sample, in metres (inf where dx, dy are near the ends of the float range)."""
+        with np.errstate(over="ignore"):
+            norm: FloatArray = np.hypot(self.dx, self.dy)
+        return norm
 
 
 @dataclass(frozen=True, eq=False)
@@ -131,7 +133,7 @@ class RunResult(_Columns):
     @property
     def duration(self) -> float:
         """Simulated time covered, in seconds (0 for fewer than two samples)."""
-        return float(self.t[-1] - self.t[0]) if self.t.size >= 2 else 0.0
+        return float(self.t[-1]) - float(self.t[0]) if self.t.size >= 2 else 0.0  # floats: inf, never a warning
 
     @cached_property
     def max_error(self) -> float:

@@ -186,5 +186,12 @@ def read_numbered_csv(path: str | Path) -> list[tuple[int, RunResult]]:
     runs: list[tuple[int, RunResult]] = []
     for number in dict.fromkeys(run_numbers):
         block = table[numbers == number]
-        runs.append((number, RunResult.from_columns([block[:, i] for i in range(len(COLUMNS))])))
+        run = RunResult.from_columns([block[:, i] for i in range(len(COLUMNS))])
+        # Finite values whose span or |δ| is beyond the floats (t from -1e308 to 1e308): no run made them.
+        if not (math.isfinite(run.duration) and math.isfinite(run.max_error)):
+            raise FileFormatError(
+                f"{str(path)!r}: run {number} spans {run.duration:g} s with a largest |δ| of {run.max_error:g} m: "
+                "values beyond any run (is the file corrupted?)."
+            )
+        runs.append((number, run))
     return runs

@@ -293,3 +293,13 @@ def test_a_run_number_beyond_64_bits_is_a_file_format_error(tmp_path: Path) -> N
     path.write_text(",".join(CSV_HEADER) + "\n" + "9" * 30 + ",0,0,0,0,0,0,0\n", encoding="utf-8")
     with pytest.raises(FileFormatError, match="does not fit 64 bits"):  # OverflowError in numpy
         read_numbered_csv(path)
+
+
+def test_a_run_whose_span_or_error_is_beyond_the_floats_is_a_file_format_error(tmp_path: Path) -> None:
+    huge = "1.7976931348623157e+308"
+    path = tmp_path / "runs.csv"
+    for rows in ([f"3,{huge},0,0,1,0,0,0", f"3,-{huge},0,0,1,0,0,0"], [f"3,0,0,0,1,0,{huge},{huge}"]):
+        path.write_text(",".join(CSV_HEADER) + "\n" + "\n".join(rows) + "\n", encoding="utf-8")
+        # The run read, with a duration of -inf or a |δ| of inf (and a RuntimeWarning from numpy).
+        with pytest.raises(FileFormatError, match="run 3 spans"):
+            read_csv(path)

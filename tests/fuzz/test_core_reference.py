@@ -9,7 +9,7 @@ import numpy as np
 from hypothesis import given
 from hypothesis import strategies as st
 
-from core import Arm, CursorInput, ExpressionInput, Reference, SamplesInput, Stroke, sample_count
+from core import Arm, CursorInput, ExpressionInput, Reference, SamplesInput, Stroke, colon, sample_count
 from tests.fuzz.contract import assert_finite, assert_finite_reference, outcome, refused
 from tests.fuzz.strategies import (
     arguments,
@@ -44,6 +44,12 @@ def test_sample_count(args: dict[str, Any]) -> None:
     count = outcome(sample_count, args["tmin"], args["tmax"], args["h"])
     if not refused(count):
         assert isinstance(count, int) and 1 <= count <= 10_000_000
+    grid = outcome(colon, args["tmin"], tame(args["h"]), args["tmax"])
+    if not refused(grid):
+        assert_finite(grid)
+        assert grid.ndim == 1 and grid.size == sample_count(args["tmin"], args["tmax"], tame(args["h"]))
+        assert grid[0] == float(args["tmin"]) and grid[-1] <= float(args["tmax"])
+        assert np.all(np.diff(grid) > 0), "colon's values do not increase"
 
 
 @st.composite
@@ -149,6 +155,14 @@ def test_check_and_masks(case: tuple[Reference, dict[str, Any]]) -> None:
     fast = outcome(reference.too_fast_mask, args["vmax"])
     if not refused(fast):
         assert fast.shape == (len(reference),) and fast.dtype == np.bool_
+    # Retiming to a crawl is valid and makes millions of samples: a vmax that slow is tamed to 0.1 m/s.
+    vmax = tame(args["vmax"], low=0.1)
+    slower = outcome(reference.retimed, vmax)
+    if not refused(slower):
+        assert_finite_reference(slower)
+        assert slower.h == reference.h and slower.tmin == reference.tmin and slower.tmax >= reference.tmax
+        limit = float(vmax) * (1 + 1e-9)
+        assert np.all(np.abs(slower.vx) <= limit) and np.all(np.abs(slower.vy) <= limit)
 
 
 @st.composite
