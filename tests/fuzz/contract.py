@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import os
 from collections.abc import Callable, Iterable
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -45,6 +47,19 @@ def outcome(call: Callable[..., Any], *args: Any, extra_codes: Iterable[str] = (
     except SimulationError as error:
         assert_documented(error, extra_codes)
         return Refused(error)
+
+
+def folder_state(folder: Path) -> dict[str, bytes]:
+    """Every file of ``folder`` (not below it) and its bytes."""
+    return {entry.name: Path(entry.path).read_bytes() for entry in os.scandir(folder) if entry.is_file()}
+
+
+def assert_left_intact(before: dict[str, bytes], folder: Path) -> None:
+    """A refused or failed write left ``folder`` as it was: the same files, same bytes, no temporary file."""
+    after = folder_state(folder)
+    assert sorted(after) == sorted(before), f"files changed: {sorted(set(after) ^ set(before))}"
+    for name, data in before.items():
+        assert after[name] == data, f"{name} was changed by a write that failed"
 
 
 def refused(value: object) -> bool:

@@ -20,7 +20,7 @@ HUGE_INT = 10**400
 SHRINK = os.environ.get("TWOLINK_FUZZ_SHRINK", "") == "1"
 _PHASES = tuple(Phase) if SHRINK else (Phase.explicit, Phase.generate, Phase.target)
 #: The profiles of the fuzz tests, chosen by ``TWOLINK_FUZZ_PROFILE``. Both: no deadline (a slow first call is no
-#: finding) and no example database (nothing is written into the checkout).
+#: finding) and no example database (only Hypothesis's own caches go to ``.hypothesis/``, which git ignores).
 #:
 #: * ``ci`` (the default, what ``make test`` runs): derandomized, so every run of the suite tries the same
 #:   examples and a failure in CI is the same failure on any machine; each test's own example count.

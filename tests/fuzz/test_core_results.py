@@ -22,7 +22,7 @@ from core import (
     simulate,
     write_csv,
 )
-from tests.fuzz.contract import assert_finite_run, outcome, refused
+from tests.fuzz.contract import assert_finite_run, assert_left_intact, folder_state, outcome, refused
 from tests.fuzz.strategies import arguments, bad_paths, bad_values, bad_write_paths, fuzz_settings, numpy_arrays
 
 FUZZ = fuzz_settings(40)
@@ -61,8 +61,11 @@ def test_run_result(columns: dict[str, Any], metadata: dict[str, Any]) -> None:
 @given(st.one_of(st.just([RUN]), st.just([RUN, RUN]), bad_values), st.one_of(st.none(), st.just([3, 7]), bad_values))
 def test_write_csv_arguments(folder: Path, runs: Any, numbers: Any) -> None:
     path = folder / "runs.csv"
+    before = folder_state(folder)
     written = outcome(write_csv, path, runs, numbers)
-    if not refused(written):
+    if refused(written):
+        assert_left_intact(before, folder)
+    else:
         back = read_numbered_csv(written)
         assert sum(len(run) for _, run in back) == sum(len(run) for run in runs)
         for _, run in back:
@@ -72,8 +75,11 @@ def test_write_csv_arguments(folder: Path, runs: Any, numbers: Any) -> None:
 @FUZZ
 @given(bad_write_paths)
 def test_write_csv_paths(path: Any) -> None:
+    before = folder_state(Path.cwd())
     written = outcome(write_csv, path, [RUN])
-    if not refused(written):
+    if refused(written):
+        assert_left_intact(before, Path.cwd())
+    else:
         # A text path may well be a usable file name (relative, in the scratch folder): it must read back.
         (back,) = read_csv(written)
         assert back.same_as(RUN)
@@ -89,11 +95,14 @@ def test_write_csv_paths(path: Any) -> None:
     ),
 )
 def test_csv_writer_rows(folder: Path, number: Any, table: Any) -> None:
+    before = folder_state(folder)
     writer = outcome(CsvWriter, folder / "pieces.csv")
     assert not refused(writer)
     try:
         wrote = outcome(writer.write_rows, number, table)
         if refused(wrote):
+            writer.abort()
+            assert_left_intact(before, folder)  # the earlier pieces.csv, and no temporary file
             return
         path = writer.commit()
     finally:

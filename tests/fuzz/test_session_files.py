@@ -21,7 +21,7 @@ from core.session import (
     session_from_document,
     session_from_json,
 )
-from tests.fuzz.contract import assert_finite_run, outcome, refused
+from tests.fuzz.contract import assert_finite_run, assert_left_intact, folder_state, outcome, refused
 from tests.fuzz.mangling import as_json_bytes, mangled_csv, mangled_document, quick_to_replay
 from tests.fuzz.strategies import (
     arguments,
@@ -133,8 +133,11 @@ def test_load_session_paths(path: Any) -> None:
 def test_save_session_arguments(path: Any, session: Any) -> None:
     good = EXAMPLE
     for value in (session, good):
+        before = folder_state(Path.cwd())
         saved = outcome(save_session, path, value)
-        if not refused(saved):
+        if refused(saved):
+            assert_left_intact(before, Path.cwd())
+        else:
             assert value is good and load_session(saved) == good
 
 
