@@ -131,15 +131,21 @@ def forward_difference(values: FloatArray, h: float) -> FloatArray:
     return speed
 
 
-def _reference_column(name: str, values: object) -> FloatArray:
-    """One of a reference's t, x, y: a vector of finite numbers, copied (ARG_ERROR, INFINITE_SIGNAL_ERROR)."""
+def _reference_column(name: str, values: object, t: FloatArray | None = None) -> FloatArray:
+    """One of a reference's t, x, y: a vector of finite numbers, copied (ARG_ERROR, INFINITE_SIGNAL_ERROR).
+
+    ``t`` (the reference's times, for x and y) names the time of a sample that is not finite.
+    """
     array = np.array(number_array(name, values), dtype=np.float64)
     if array.ndim != 1:
         raise ArgError(f"{name} must be a vector of samples, found an array of shape {array.shape}.")
     bad = np.flatnonzero(~np.isfinite(array))
     if bad.size:
         k = int(bad[0])
-        raise InfiniteSignalError(f"{name} is not finite ({array[k]}) at sample {k + 1}: every sample must be finite.")
+        when = f" (t = {t[k]:.6g} s)" if t is not None and k < t.size else ""
+        raise InfiniteSignalError(
+            f"{name} is not finite ({array[k]}) at sample {k + 1}{when}: every sample must be a finite number."
+        )
     return array
 
 
@@ -209,7 +215,7 @@ class Reference:
         if not isinstance(self.source, str):
             raise ArgError(f"source must be text, found {shown(self.source)}.")
         for name in ("t", "x", "y"):
-            array = _reference_column(name, getattr(self, name))
+            array = _reference_column(name, getattr(self, name), None if name == "t" else self.t)
             array.setflags(write=False)
             object.__setattr__(self, name, array)
         if not self.t.size == self.x.size == self.y.size:
@@ -293,14 +299,7 @@ class Reference:
                     f"tmin:h:tmax = {tmin:g}:{h:g}:{float(tmax):g} has {expected} samples, "
                     f"but x and y have {x.size}: give {expected} samples or change tmin, tmax or h."
                 )
-        for name, values in (("x", x), ("y", y)):
-            bad = np.flatnonzero(~np.isfinite(values))
-            if bad.size:
-                k = int(bad[0])
-                raise InfiniteSignalError(
-                    f"{name} is not finite ({values[k]}) at sample {k + 1} (t = {tmin + k * h:.6g} s): "
-                    "every sample must be a finite number."
-                )
+        # Finite samples are the constructor's check, the one gate for every builder.
         t = colon(tmin, h, float(tmax)) if tmax is not None else _time_grid(tmin, x.size, h)
         return cls(t=t, x=x, y=y, h=h, source=source)
 

@@ -182,23 +182,8 @@ def test_reference_constructor(args: dict[str, Any]) -> None:
 
 
 # --------------------------------------------------------------------------- inputs
-@st.composite
-def expression_input_arguments(draw: st.DrawFn) -> dict[str, Any]:
-    tmin = draw(times)
-    valid = {
-        "x_expr": st.one_of(good_x_expressions, expressions),
-        "y_expr": st.one_of(good_y_expressions, expressions),
-        "tmin": st.just(tmin),
-        "tmax": st.just(tmin + draw(spans)),
-        "h": steps,
-    }
-    args = draw(arguments(valid))
-    args["h"] = tame(args["h"])
-    return args
-
-
 @FUZZ
-@given(expression_input_arguments())
+@given(expression_arguments())  # the same fields as Reference.from_expression's
 def test_expression_input(args: dict[str, Any]) -> None:
     h = args.pop("h")
     made = outcome(ExpressionInput, **args)
