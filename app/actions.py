@@ -111,7 +111,7 @@ class WindowActions:
         return rows
 
     def build_menus(self) -> None:
-        """File, Edit, Simulation and Help."""
+        """File, Edit, Simulation, View and Help."""
         menu_bar = self._window.menuBar()
         file_menu = menu_bar.addMenu("&File")
         for action in (
@@ -138,6 +138,7 @@ class WindowActions:
         simulation_menu.addSeparator()
         simulation_menu.addAction(self.rerun_all)
         simulation_menu.addAction(self.delete_runs)
+        self.view_menu = menu_bar.addMenu("&View")
         help_menu = menu_bar.addMenu("&Help")
         help_menu.addAction(self.guide)
         help_menu.addAction(self.about)

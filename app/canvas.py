@@ -441,6 +441,10 @@ class ArmCanvas(pg.PlotWidget):
         self.links.setData([0.0, elbow_x, tip_x], [0.0, elbow_y, tip_y])
         self.links.show()
 
+    def show_target(self, x: float, y: float) -> None:
+        """Mark the reference point ``(x*, y*)`` the tip is following now."""
+        self.target.setData([x], [y])
+
     def hide_pose(self) -> None:
         """Hide the links."""
         self.links.hide()

@@ -6,7 +6,7 @@ from app.canvas import ArmCanvas
 from app.controls import ControlsPanel
 from app.jobs import LiveJob
 from app.messages import MessageCenter
-from app.model import ActiveRun, Run, WindowModel, texts
+from app.model import ActiveRun, WindowModel, texts
 from app.model.runs import Path
 from app.plots import TimePlots
 from app.readouts import CheckNote, ReadoutPanel
@@ -45,6 +45,8 @@ class RunDisplay:
         model.selection_changed.connect(self.show_selection)
         model.run_started.connect(self.begin_run)
         model.canvas_cleared.connect(self.clear)
+        model.playhead.moved.connect(self.show_playhead)
+        time_plots.cursor_dragged.connect(self._cursor_dragged)
 
     # ------------------------------------------------------------ before a run
     def show_parameters(self) -> None:
@@ -110,7 +112,7 @@ class RunDisplay:
             # The arm is at the pressed point from the press on, before the first frame.
             start = active.job.simulator.latest()
             self.canvas.show_pose(active.arm, float(start[1]), float(start[2]))
-        self.time_plots.begin_run(*active.time_span)
+        self.time_plots.begin_run(*active.time_span, vmax=active.parameters.vmax)
         self._frames_since_status = 0
 
     def show_frame(self, samples: SampleBlock) -> None:
@@ -141,24 +143,42 @@ class RunDisplay:
         model = self.model
         if model.is_running:
             return
-        self.canvas.show_runs(model.selected_runs, show_links=model.parameters.plot_mode is not PlotMode.TRACE)
-        focus = model.focus_run
-        self.time_plots.show_run(None if focus is None else focus.result)
-        self._show_last_sample(focus)
+        self.canvas.show_runs(model.selected_runs, show_links=self._links_at_end)
+        self.time_plots.show_runs([(run.number, run.result) for run in model.selected_runs])
+        self.show_playhead()
 
-    def _show_last_sample(self, run: Run | None) -> None:
-        if run is None or not len(run.result) or run.arm is None:
+    @property
+    def _links_at_end(self) -> bool:
+        return self.model.parameters.plot_mode is not PlotMode.TRACE
+
+    def show_playhead(self) -> None:
+        """The run in focus at the playhead's time: its arm on the canvas, the plots' cursor, the readouts."""
+        model = self.model
+        if model.is_running:
+            return
+        playhead = model.playhead
+        run = playhead.run
+        if run is None or run.arm is None:
+            self.time_plots.set_cursor(None)
             self.readouts.clear()
             return
-        result = run.result
+        result, index = run.result, playhead.index
+        q1, q2 = float(result.q1[index]), float(result.q2[index])
+        if self._links_at_end or not playhead.at_end:
+            # Scrubbed, the arm is the point even in Trace mode; at the end the plot mode decides, as before.
+            self.canvas.show_pose(run.arm, q1, q2)
+        else:
+            self.canvas.hide_pose()
+        self.canvas.show_target(float(result.x_ref[index]), float(result.y_ref[index]))
+        self.time_plots.set_cursor(playhead.time)
         self.readouts.show_sample(
-            run.arm,
-            float(result.t[-1]),
-            float(result.q1[-1]),
-            float(result.q2[-1]),
-            float(result.dx[-1]),
-            float(result.dy[-1]),
+            run.arm, float(result.t[index]), q1, q2, float(result.dx[index]), float(result.dy[index])
         )
+
+    def _cursor_dragged(self, time: float) -> None:
+        playhead = self.model.playhead
+        playhead.pause()
+        playhead.seek(time)
 
     def clear(self) -> None:
         """Nothing drawn but the ring."""

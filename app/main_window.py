@@ -18,11 +18,13 @@ from app.help import GuideDock
 from app.jobs import Clock
 from app.messages import ErrorBanner, MessageCenter
 from app.model import ActiveRun, WindowModel, ui_state
+from app.plot_choice import PlotChoice
 from app.plots import TimePlots
 from app.progress import LongWork
 from app.readouts import CheckNote, ReadoutPanel
 from app.runner import NO_PLOT_COMPUTE_BUDGET, Runner
 from app.runs_table import RunsTable
+from app.scrubber import ScrubBar
 from app.undo import UndoHistory
 from core import PlotMode, RunResult, SimulationError, Stroke
 
@@ -71,6 +73,7 @@ class MainWindow(QMainWindow):
         self._build_widgets()
         self._build_layout()
         self.commands.build_menus()
+        self.plot_choice.populate(self.commands.view_menu.addMenu("Time plots"))
         self._connect()
         self.resize(1360, 880)
         self._restore_settings()
@@ -91,6 +94,8 @@ class MainWindow(QMainWindow):
         self.controls = ControlsPanel()
         self.runs_table = RunsTable(model)
         self.readouts = ReadoutPanel()
+        self.scrub_bar = ScrubBar(model.playhead, self.clock)
+        self.plot_choice = PlotChoice(self.time_plots, self.readouts, self)
         self.check_note = CheckNote(self.canvas)
         self.check_note.space_changed.connect(self.canvas.set_top_margin)
         self.long_work = LongWork(self.runner, self.statusBar(), self.stop, self.clock, model, self)
@@ -117,6 +122,7 @@ class MainWindow(QMainWindow):
         self.splitter.setStretchFactor(1, 1)
         self.splitter.setSizes([600, 260])
         layout.addWidget(self.splitter, 1)
+        layout.addWidget(self.scrub_bar)
         self.setCentralWidget(central)
         self.parameters_dock = self._dock("Parameters", "parametersDock", self.controls)
         self.runs_dock = self._dock("Runs", "runsDock", self.runs_table)
@@ -192,6 +198,7 @@ class MainWindow(QMainWindow):
     # ============================================================== settings
     def _restore_settings(self) -> None:
         self.controls.restore(self.settings)
+        self.plot_choice.restore(self.settings)
         geometry = self.settings.value("window/geometry")
         if isinstance(geometry, QByteArray) and not geometry.isEmpty():
             self.restoreGeometry(geometry)
@@ -205,6 +212,7 @@ class MainWindow(QMainWindow):
     def save_settings(self) -> None:
         """Store the parameters and the window layout for the next launch."""
         self.controls.save(self.settings)
+        self.plot_choice.save(self.settings)
         self.settings.setValue("window/geometry", self.saveGeometry())
         self.settings.setValue("window/state", self.saveState())
         self.settings.setValue("window/splitter", self.splitter.saveState())
@@ -238,6 +246,7 @@ class MainWindow(QMainWindow):
         self.controls.hint_label.setText(state.hint)
         self.controls.set_locked(state.panel_locked)
         self.canvas.set_drawing_enabled(state.drawing_enabled)
+        self.scrub_bar.set_allowed(not self.model.is_running)
 
     # ================================================================ running
     def _start_job(self, active: ActiveRun) -> None:

@@ -87,25 +87,38 @@ class ReadoutPanel(QFrame):
         pointer.addWidget(QLabel("m"))
         self.setSizePolicy(QSizePolicy.Policy.Preferred, QSizePolicy.Policy.Fixed)
         self._poor = False
+        self._degrees = False
+        self._last: tuple[Arm, float, float, float, float, float] | None = None
         self.values: dict[str, float] = {}
         self.pointer: tuple[float, float] | None = None
         self._tracker: PointerTracker | None = None
 
     def show_sample(self, arm: Arm, t: float, q1: float, q2: float, dx: float, dy: float) -> None:
         """Show one sample's numbers; the conditioning comes from ``arm``."""
+        self._last = (arm, t, q1, q2, dx, dy)
         conditioning = float(arm.conditioning(q2))
         error = math.hypot(dx, dy)
         self.values = {"t": t, "q1": q1, "q2": q2, "error": error, "conditioning": conditioning}
         labels = self.value_labels
         labels["t"].setText(f"{t:.3f} s")
-        labels["q1"].setText(f"{q1:.3f} rad")
-        labels["q2"].setText(f"{q2:.3f} rad")
+        if self._degrees:
+            labels["q1"].setText(f"{math.degrees(q1):.2f}°")
+            labels["q2"].setText(f"{math.degrees(q2):.2f}°")
+        else:
+            labels["q1"].setText(f"{q1:.3f} rad")
+            labels["q2"].setText(f"{q2:.3f} rad")
         labels["error"].setText(f"{error:.2e} m")
         labels["conditioning"].setText(f"{conditioning:.3f}")
         poor = conditioning < POOR_CONDITIONING
         if poor != self._poor:
             self._poor = poor
             labels["conditioning"].setStyleSheet(POOR_STYLE if poor else NORMAL_STYLE)
+
+    def set_degrees(self, degrees: bool) -> None:
+        """Show the joint angles in degrees (True) or radians; the sample shown is shown again."""
+        self._degrees = degrees
+        if self._last is not None and self.values:
+            self.show_sample(*self._last)
 
     def show_pointer(self, x: float, y: float) -> None:
         """The pointer is over the canvas at ``(x, y)`` (m)."""

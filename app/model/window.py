@@ -16,6 +16,7 @@ from app.model.batch import ActiveRun, Batch
 from app.model.events import Event
 from app.model.loaded_files import LoadedReference as LoadedReference  # also known here, as before
 from app.model.loaded_files import with_loaded_values
+from app.model.playhead import Playhead
 from app.model.runs import Path, Run, RunList
 from app.model.strokes import PendingStrokes, QueuedRun
 from app.model.ui_state import Activity, WindowState, Work, WorkKind
@@ -46,6 +47,7 @@ class WindowModel:
         self.pending = PendingStrokes()
         self.runs = RunList()
         self.selection = Selection()
+        self.playhead = Playhead()
         self.running: ActiveRun | None = None
         self.work: Work | None = None
         self._batch: Batch | None = None
@@ -138,13 +140,10 @@ class WindowModel:
     def _revalidate(self) -> None:
         loaded = self.file_in_use
         self.validation = validate(self.parameters, None if loaded is None else loaded.reference)
-        self._check_strokes()
+        self.pending.check(self.validation.arm if self.validation.ok else None, self.parameters)
         self.inputs_changed.emit()
         self.parameters_changed.emit()
         self.state_changed.emit()
-
-    def _check_strokes(self) -> None:
-        self.pending.check(self.validation.arm if self.validation.ok else None, self.parameters)
 
     # ------------------------------------------------------------ running offline
     def run(self) -> None:
@@ -344,7 +343,7 @@ class WindowModel:
             self.info.emit("A click is not a stroke: press and drag inside the ring.")
             return False
         added = self.pending.add(stroke)
-        self._check_strokes()
+        self.pending.check(self.validation.arm if self.validation.ok else None, self.parameters)
         self.inputs_changed.emit()
         self.pending_changed.emit()
         self.state_changed.emit()
@@ -366,6 +365,7 @@ class WindowModel:
         selection = Selection(chosen, focus)
         if selection != self.selection:
             self.selection = selection
+            self.playhead.show(self.focus_run)
             self.selection_changed.emit()
             self.state_changed.emit()
 
