@@ -144,6 +144,16 @@ class _PanelView:
             line.hide()
 
 
+class _FixedLegend(pg.LegendItem):
+    """A legend that stays in its margin: pyqtgraph's can be dragged, and claims drags meant for the cursor."""
+
+    def hoverEvent(self, ev: object) -> None:
+        pass
+
+    def mouseDragEvent(self, ev: object) -> None:
+        pass
+
+
 def _add_legend_beside(plot: pg.PlotItem) -> None:
     """The legend in a margin right of the data, never over a curve."""
     # An empty right axis reserves the margin; the legend floats in it.
@@ -152,7 +162,7 @@ def _add_legend_beside(plot: pg.PlotItem) -> None:
     margin.setStyle(showValues=False, tickLength=0)
     margin.setPen(pg.mkPen(None))
     margin.setWidth(LEGEND_WIDTH)
-    legend = pg.LegendItem(labelTextColor="k", labelTextSize="8pt", verSpacing=-4, colCount=1)
+    legend = _FixedLegend(labelTextColor="k", labelTextSize="8pt", verSpacing=-4, colCount=1)
     legend.setParentItem(plot)
     legend.anchor(itemPos=(1, 0), parentPos=(1, 0), offset=(0, 2))
     plot.legend = legend

@@ -5,7 +5,7 @@ from __future__ import annotations
 from collections.abc import Callable
 
 from PySide6.QtCore import Qt, QTimer
-from PySide6.QtGui import QKeyEvent, QMouseEvent
+from PySide6.QtGui import QHideEvent, QKeyEvent, QMouseEvent
 from PySide6.QtWidgets import QComboBox, QHBoxLayout, QLabel, QSlider, QStyle, QToolButton, QWidget
 
 from app.model.playhead import SPEEDS, Playhead
@@ -126,6 +126,11 @@ class ScrubBar(QWidget):
         if not allowed:
             self.playhead.pause()
         self._show_time()
+
+    def hideEvent(self, event: QHideEvent) -> None:
+        # A closed window leaves no play timer running.
+        self.playhead.pause()
+        super().hideEvent(event)
 
     def toggle_playing(self) -> None:
         """Play or pause the run shown."""
