@@ -441,6 +441,14 @@ class ArmCanvas(pg.PlotWidget):
         self.links.setData([0.0, elbow_x, tip_x], [0.0, elbow_y, tip_y])
         self.links.show()
 
+    def cache_still_items(self, still: bool) -> None:
+        """Keep the long curves of finished runs as pixmaps (``still``), so scrubbing repaints only the arm:
+        a 40,000-point trace costs milliseconds each time it is drawn. A running run's curves change every
+        frame, so caching them would only add a copy."""
+        mode = QGraphicsItem.CacheMode.DeviceCoordinateCache if still else QGraphicsItem.CacheMode.NoCache
+        for item in (self.trace, self.run_references):
+            item.curve.setCacheMode(mode)  # the PlotCurveItem inside paints the line
+
     def show_target(self, x: float, y: float) -> None:
         """Mark the reference point ``(x*, y*)`` the tip is following now."""
         self.target.setData([x], [y])

@@ -108,6 +108,7 @@ class RunDisplay:
         """Clear the previous drawing for a new run."""
         show_links = active.plot_mode is PlotMode.TRACE_AND_LINKS
         self.canvas.begin_run(show_links=show_links)
+        self.canvas.cache_still_items(False)
         if isinstance(active.job, LiveJob) and show_links:
             # The arm is at the pressed point from the press on, before the first frame.
             start = active.job.simulator.latest()
@@ -144,6 +145,7 @@ class RunDisplay:
         if model.is_running:
             return
         self.canvas.show_runs(model.selected_runs, show_links=self._links_at_end)
+        self.canvas.cache_still_items(True)
         self.time_plots.show_runs([(run.number, run.result) for run in model.selected_runs])
         self.show_playhead()
 
@@ -169,7 +171,9 @@ class RunDisplay:
             self.canvas.show_pose(run.arm, q1, q2)
         else:
             self.canvas.hide_pose()
-        self.canvas.show_target(float(result.x_ref[index]), float(result.y_ref[index]))
+        # One sample's reference point: x* = x − δx (the x_ref columns would be computed whole).
+        x_ref = float(result.x[index]) - float(result.dx[index])
+        self.canvas.show_target(x_ref, float(result.y[index]) - float(result.dy[index]))
         self.time_plots.set_cursor(playhead.time)
         self.readouts.show_sample(
             run.arm, float(result.t[index]), q1, q2, float(result.dx[index]), float(result.dy[index])

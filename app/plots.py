@@ -12,7 +12,7 @@ from functools import partial
 
 from PySide6.QtCore import Qt, Signal, SignalInstance
 from PySide6.QtGui import QColor
-from PySide6.QtWidgets import QWidget
+from PySide6.QtWidgets import QGraphicsItem, QGraphicsView, QWidget
 
 import numpy as np
 import pyqtgraph as pg
@@ -86,6 +86,9 @@ class _PanelView:
         plot = self.plot
         # Both plots share t: the same tick labels on every plot, in seconds, never "ms" on one only. δ
         # stays in metres too (tiny values read 2e-12): an SI prefix would jump from fm to pm as a run plays.
+        for name in ("left", "bottom", "right", "top"):
+            # Kept as pixmaps: the cursor's band crosses the axes at every move while scrubbing.
+            plot.getAxis(name).setCacheMode(QGraphicsItem.CacheMode.DeviceCoordinateCache)
         for name in ("left", "bottom"):
             axis = plot.getAxis(name)
             axis.enableAutoSIPrefix(False)
@@ -123,11 +126,15 @@ class _PanelView:
             for curve in pair:
                 curve.setData([], [])
 
-    def set_downsampling(self, enabled: bool) -> None:
+    def set_still(self, still: bool) -> None:
+        """A finished run's curves (``still``): thinned per pixel column and kept as pixmaps, so moving the
+        cursor over them repaints no curve. A running run's change every frame: neither."""
+        mode = QGraphicsItem.CacheMode.DeviceCoordinateCache if still else QGraphicsItem.CacheMode.NoCache
         for pair in self.curves:
             for curve in pair:
-                curve.setDownsampling(auto=enabled, method="peak")
-                curve.setClipToView(enabled)
+                curve.setDownsampling(auto=still, method="peak")
+                curve.setClipToView(still)
+                curve.curve.setCacheMode(mode)  # the PlotCurveItem inside paints the line
 
     def show_vmax(self, lines: Sequence[tuple[float, QColor]]) -> None:
         """Horizontal dashed lines at each ``vmax`` (speed plot only)."""
@@ -177,6 +184,8 @@ class TimePlots(pg.GraphicsLayoutWidget):
         super().__init__(parent)
         self.setObjectName("timePlots")
         self.setBackground("w")
+        # A moving cursor dirties a thin band on each plot: repaint the band's bounds, not every axis.
+        self.setViewportUpdateMode(QGraphicsView.ViewportUpdateMode.BoundingRectViewportUpdate)
         self.panels = {panel: _PanelView(spec, self.cursor_dragged) for panel, spec in SPECS.items()}
         for view in self.panels.values():
             # The "A" button (shown on hover) puts the view back where the app placed it: pyqtgraph's
@@ -274,7 +283,7 @@ class TimePlots(pg.GraphicsLayoutWidget):
         self._rate_buffer.clear()
         self._rate_tracker.reset()
         for view in self.panels.values():
-            view.set_downsampling(False)
+            view.set_still(False)
             view.clear_from(0)
             view.range = _GrowingRange()
             view.plot.legend.clear()
@@ -362,7 +371,7 @@ class TimePlots(pg.GraphicsLayoutWidget):
 
     def _draw_panel(self, panel: Panel) -> None:
         view = self.panels[panel]
-        view.set_downsampling(True)
+        view.set_still(True)
         everything: list[Series] = []
         for index, (_, run) in enumerate(self._shown):
             series = finished_series(panel, run, self._degrees, partial(self._rates.of, run))

@@ -39,7 +39,9 @@ def scrubbed(make_window, qtbot, clock):
 
 def slider_click(window, qtbot, fraction: float) -> None:
     slider = window.scrub_bar.slider
-    qtbot.mouseClick(slider, Qt.MouseButton.LeftButton, pos=QPoint(round(fraction * slider.width()), slider.height() // 2))
+    qtbot.mouseClick(
+        slider, Qt.MouseButton.LeftButton, pos=QPoint(round(fraction * slider.width()), slider.height() // 2)
+    )
 
 
 def test_a_finished_run_is_shown_at_its_end_and_the_bar_is_ready(scrubbed):
@@ -70,7 +72,9 @@ def test_clicking_the_slider_shows_the_arm_the_cursor_and_the_readouts_at_that_t
     np.testing.assert_allclose(x, [0.0, elbow[0], tip[0]], atol=1e-12)
     np.testing.assert_allclose(y, [0.0, elbow[1], tip[1]], atol=1e-12)
     target_x, target_y = window.canvas.target.getData()
-    assert target_x[0] == pytest.approx(float(result.x_ref[index])) and target_y[0] == pytest.approx(float(result.y_ref[index]))
+    assert target_x[0] == pytest.approx(float(result.x_ref[index])) and target_y[0] == pytest.approx(
+        float(result.y_ref[index])
+    )
     for panel in window.time_plots.visible_panels:
         cursor = window.time_plots.panels[panel].cursor
         assert cursor.isVisible() and cursor.value() == pytest.approx(playhead.time)
@@ -160,7 +164,9 @@ def test_joint_rates_singularity_and_speed_plots_show_what_the_run_did(scrubbed)
     (t1, q1_rate), (_, q2_rate) = plots.panel_data(Panel.RATES)
     # Independently: each step's change over its length, at the step's end.
     np.testing.assert_array_equal(t1, result.t[1:])
-    np.testing.assert_allclose(q1_rate, [(b - a) / 0.001 for a, b in zip(result.q1[:-1], result.q1[1:])], rtol=1e-9)
+    np.testing.assert_allclose(
+        q1_rate, [(b - a) / 0.001 for a, b in zip(result.q1[:-1], result.q1[1:], strict=True)], rtol=1e-9
+    )
     np.testing.assert_allclose(q2_rate, np.diff(result.q2) / np.diff(result.t))
     ((_, sine),) = plots.panel_data(Panel.SINGULARITY)
     np.testing.assert_allclose(sine, [abs(math.sin(q)) for q in result.q2])
@@ -208,7 +214,7 @@ def test_the_plot_choice_is_kept_for_the_next_launch(make_window, settings):
 
 
 # A popup menu offscreen cannot raise itself or grab the keyboard, and says so; a real screen is silent.
-@pytest.mark.qt_log_ignore(r"^This plugin does not support (raise\(\)|grabbing the keyboard)$")
+@pytest.mark.qt_log_ignore(r"^This plugin does not support (raise\(\)|grabbing the keyboard|propagateSizeHints\(\))$")
 def test_right_click_on_the_plots_offers_the_choice(window, qtbot):
     seen: list[list[str]] = []
 
