@@ -67,9 +67,9 @@ SPECS: dict[Panel, PanelSpec] = {
         PanelSpec(Panel.ANGLES, "Joint angles q1, q2", "q", ("q1", "q2"), "The joint angles"),
         PanelSpec(
             Panel.RATES,
-            "Joint rates q̇1, q̇2",
-            "q̇",
-            ("q̇1", "q̇2"),
+            "Joint rates dq1/dt, dq2/dt",
+            "dq/dt",
+            ("dq1/dt", "dq2/dt"),
             "Each step's change of angle over its length; they grow without bound near a singular pose",
         ),
         PanelSpec(
@@ -81,9 +81,9 @@ SPECS: dict[Panel, PanelSpec] = {
         ),
         PanelSpec(
             Panel.SPEED,
-            "Tip speed |ẋ|, |ẏ| and vmax",
+            "Tip speed |vx|, |vy| and vmax",
             "|v|",
-            ("|ẋ|", "|ẏ|"),
+            ("|vx|", "|vy|"),
             "Each axis of the tip's velocity against vmax, which limits each axis of the reference",
         ),
     )
@@ -111,7 +111,7 @@ def finished_series(panel: Panel, run: RunResult, degrees: bool, run_rates: Call
 
 def live_series(panel: Panel, samples: list[FloatArray], rate_columns: list[FloatArray], degrees: bool) -> list[Series]:
     """The curves of ``panel`` while a run goes, from the drawn samples ``(t, δx, δy, q1, q2)`` and rates
-    ``(t, q̇1, q̇2, |ẋ|, |ẏ|)``."""
+    ``(t, dq1/dt, dq2/dt, |vx|, |vy|)``."""
     scale = DEGREES_PER_RADIAN if degrees else 1.0
     t, dx, dy, q1, q2 = samples
     if panel is Panel.ERROR:

@@ -1,4 +1,4 @@
-"""Time plots of the runs on a shared time axis: δ, q, q̇, |sin q2| and tip speed, chosen by the user, with a time cursor.
+"""Time plots of the runs on a shared time axis: δ, q, dq/dt, |sin q2| and tip speed, chosen by the user, with a time cursor.
 
 One run shows its two curves in two colours; several selected runs are overlaid, each in its
 run's colour (first curve solid, second dashed), with a legend of run numbers above the plots.
@@ -317,7 +317,7 @@ class TimePlots(pg.GraphicsLayoutWidget):
             series = live_series(panel, samples, rate_columns, self._degrees)
             for curve, (t, values) in zip(view.curve_pair(0), series, strict=True):
                 curve.setData(t, values)
-            span = value_span(series)
+            span = (0.0, 1.0) if panel is Panel.SINGULARITY else value_span(series)
             if span is not None:
                 self._include(panel, span)
         t = samples[0]
@@ -386,6 +386,8 @@ class TimePlots(pg.GraphicsLayoutWidget):
             view.show_vmax(vmax_lines)
         view.range = _GrowingRange()
         span = value_span(everything, tuple(value for value, _ in vmax_lines) + ((0.0,) if vmax_lines else ()))
+        if panel is Panel.SINGULARITY:
+            span = (0.0, 1.0)  # |sin q2| lies in [0, 1]: its whole scale shows how near singular the arm is
         if span is not None:
             self._include(panel, span)
 

@@ -230,7 +230,7 @@ def test_right_click_on_the_plots_offers_the_choice(window, qtbot):
     event = QContextMenuEvent(QContextMenuEvent.Reason.Mouse, point, viewport.mapToGlobal(point))
     QApplication.sendEvent(viewport, event)
     qtbot.waitUntil(lambda: bool(seen), timeout=2000)
-    assert "Joint rates q̇1, q̇2" in seen[0] and "Angles in degrees" in seen[0]
+    assert "Joint rates dq1/dt, dq2/dt" in seen[0] and "Angles in degrees" in seen[0]
 
 
 def test_several_selected_runs_are_overlaid_each_in_its_colour(make_window, qtbot):
