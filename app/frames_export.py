@@ -74,34 +74,32 @@ def _remove_tree_quietly(path: Path) -> None:
     shutil.rmtree(path, ignore_errors=True)
 
 
-class FramesExport(SlicedExport):
-    """Renders a run's frames one at a time on a hidden canvas of its own, from a zero-interval QTimer.
+class CanvasFrames(SlicedExport):
+    """A run replayed frame by frame on a hidden canvas of its own, from a zero-interval QTimer.
 
-    The window's canvas is never touched. Frames go to a temporary folder beside
-    ``folder``; only a complete set is renamed to ``run<N>_frames`` (or ``_2``, ``_3``…
-    if that exists). ``ended`` carries ``(path, error)`` as :class:`app.progress.CsvExport`'s does.
+    The shared part of the animation exports: the frame plan, the hidden canvas and
+    what each frame shows. Subclasses say where each rendered frame goes
+    (:meth:`_save_frame`), and open, commit and discard their target. The window's
+    canvas is never touched.
     """
 
     def __init__(
         self,
-        folder: str | Path,
         run: Run,
         size: QSize,
         clock: Clock,
+        timer_name: str,
         parent: QObject | None = None,
-        fps: float | None = None,
-        max_frames: int | None = None,
+        fps: float = FRAMES_PER_SECOND,
+        max_frames: int = MAX_FRAMES,
     ) -> None:
-        super().__init__(clock, "framesExportTimer", parent)
-        self.folder = Path(folder)
+        super().__init__(clock, timer_name, parent)
         self.run = run
         self.size = size if size.width() > 0 and size.height() > 0 else FALLBACK_SIZE
         result = run.result
-        # Read when called, not when defined, so a changed module setting applies.
-        self.requested_fps = FRAMES_PER_SECOND if fps is None else fps
-        self.plan = plan_frames(result.t, self.requested_fps, MAX_FRAMES if max_frames is None else max_frames)
+        self.requested_fps = fps
+        self.plan = plan_frames(result.t, fps, max_frames)
         self.written = 0
-        self._temporary: Path | None = None
         self._canvas: ArmCanvas | None = None
         # The trace is drawn thinned like a finished run's; each frame adds its own last sample exactly.
         self._stride = max(1, int(math.ceil(len(result) / STATIC_POINTS_PER_RUN)))
@@ -111,34 +109,13 @@ class FramesExport(SlicedExport):
         """Share of the frames written so far."""
         return self.written / len(self.plan) if len(self.plan) else 1.0
 
-    @property
-    def name(self) -> str:
-        """The folder the frames end up in, before any ``_2`` is added: ``run3_frames``."""
-        return f"run{self.run.number}_frames"
-
-    def summary(self, written: Path) -> str:
-        """What to tell the user once ``written`` holds every frame, including the rate used."""
-        rate = f"{self.plan.fps:.3g} frames per simulated second"
-        if self.plan.fps < self.requested_fps:
-            rate += f" (lowered from {self.requested_fps:g} to keep at most {len(self.plan)} frames)"
-        return f"Saved {len(self.plan)} frames of run {self.run.number} at {rate} to {written}"
-
-    def _open(self) -> None:
-        """Create the temporary folder and the hidden canvas; FILE_ERROR if the folder cannot be used."""
-        result = self.run.result
-        if not len(result):
+    def _check_run(self) -> None:
+        """FILE_ERROR if the run has nothing to show."""
+        if not len(self.run.result):
             raise FileError(f"Run {self.run.number} has no samples: there is nothing to animate.")
-        if not self.folder.is_dir():
-            problem = "is not a folder" if self.folder.exists() else "does not exist"
-            raise FileError(f"Cannot save frames to {str(self.folder)!r}: it {problem}.")
-        try:
-            self._temporary = Path(tempfile.mkdtemp(prefix=f".{self.name}.", suffix=".tmp", dir=self.folder))
-        except OSError as exc:
-            raise FileError(f"Cannot save frames to {str(self.folder)!r}: {exc.strerror or exc}.") from None
-        self._canvas = self._make_canvas()
 
     def _make_canvas(self) -> ArmCanvas:
-        """A hidden canvas the size of the window's, showing the run's arm and its whole reference."""
+        """A hidden canvas of the export's size, showing the run's arm and its whole reference."""
         canvas = ArmCanvas(self._clock)
         canvas.resize(self.size)
         if self.run.arm is not None:
@@ -165,21 +142,90 @@ class FramesExport(SlicedExport):
             # Where an error ended the run, marked as the window marks it, once the arm gets there.
             canvas.stop_markers.setData([float(result.x[-1] - result.dx[-1])], [float(result.y[-1] - result.dy[-1])])
 
+    def _save_frame(self, canvas: ArmCanvas, frame: int) -> None:
+        """Put frame number ``frame`` (from 0), drawn on ``canvas``, where the export collects them; FILE_ERROR on failure."""
+        raise NotImplementedError
+
     def _work_until(self, deadline: float) -> bool:
-        canvas, temporary = self._canvas, self._temporary
-        assert canvas is not None and temporary is not None
+        canvas = self._canvas
+        assert canvas is not None
         while self.written < len(self.plan):
             self._draw_frame(canvas, self.written)
-            path = temporary / frame_name(self.run.number, self.written + 1)
-            if not canvas.grab().save(str(path), "PNG"):
-                raise FileError(
-                    f"Cannot write the frame {str(path)!r}: the folder may be full or read-only. No frames were kept."
-                )
+            self._save_frame(canvas, self.written)
             self.written += 1
             # At least one frame per slice, so the export always moves on.
             if self.written < len(self.plan) and self._clock() >= deadline:
                 return False
         return True
+
+    def _drop_canvas(self) -> None:
+        if self._canvas is not None:
+            self._canvas.deleteLater()
+            self._canvas = None
+
+
+class FramesExport(CanvasFrames):
+    """Renders a run's frames as numbered PNG files, one at a time on a hidden canvas.
+
+    Frames go to a temporary folder beside ``folder``; only a complete set is renamed to
+    ``run<N>_frames`` (or ``_2``, ``_3``… if that exists). ``ended`` carries
+    ``(path, error)`` as :class:`app.progress.CsvExport`'s does.
+    """
+
+    def __init__(
+        self,
+        folder: str | Path,
+        run: Run,
+        size: QSize,
+        clock: Clock,
+        parent: QObject | None = None,
+        fps: float | None = None,
+        max_frames: int | None = None,
+    ) -> None:
+        # Read when called, not when defined, so a changed module setting applies.
+        super().__init__(
+            run,
+            size,
+            clock,
+            "framesExportTimer",
+            parent,
+            FRAMES_PER_SECOND if fps is None else fps,
+            MAX_FRAMES if max_frames is None else max_frames,
+        )
+        self.folder = Path(folder)
+        self._temporary: Path | None = None
+
+    @property
+    def name(self) -> str:
+        """The folder the frames end up in, before any ``_2`` is added: ``run3_frames``."""
+        return f"run{self.run.number}_frames"
+
+    def summary(self, written: Path) -> str:
+        """What to tell the user once ``written`` holds every frame, including the rate used."""
+        rate = f"{self.plan.fps:.3g} frames per simulated second"
+        if self.plan.fps < self.requested_fps:
+            rate += f" (lowered from {self.requested_fps:g} to keep at most {len(self.plan)} frames)"
+        return f"Saved {len(self.plan)} frames of run {self.run.number} at {rate} to {written}"
+
+    def _open(self) -> None:
+        """Create the temporary folder and the hidden canvas; FILE_ERROR if the folder cannot be used."""
+        self._check_run()
+        if not self.folder.is_dir():
+            problem = "is not a folder" if self.folder.exists() else "does not exist"
+            raise FileError(f"Cannot save frames to {str(self.folder)!r}: it {problem}.")
+        try:
+            self._temporary = Path(tempfile.mkdtemp(prefix=f".{self.name}.", suffix=".tmp", dir=self.folder))
+        except OSError as exc:
+            raise FileError(f"Cannot save frames to {str(self.folder)!r}: {exc.strerror or exc}.") from None
+        self._canvas = self._make_canvas()
+
+    def _save_frame(self, canvas: ArmCanvas, frame: int) -> None:
+        assert self._temporary is not None
+        path = self._temporary / frame_name(self.run.number, frame + 1)
+        if not canvas.grab().save(str(path), "PNG"):
+            raise FileError(
+                f"Cannot write the frame {str(path)!r}: the folder may be full or read-only. No frames were kept."
+            )
 
     def _commit(self) -> Path:
         """Rename the complete temporary folder to a name not yet taken; FILE_ERROR (frames removed) on failure."""
@@ -207,6 +253,4 @@ class FramesExport(SlicedExport):
         if self._temporary is not None:
             _remove_tree_quietly(self._temporary)
             self._temporary = None
-        if self._canvas is not None:
-            self._canvas.deleteLater()
-            self._canvas = None
+        self._drop_canvas()
