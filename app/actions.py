@@ -6,6 +6,7 @@ from PySide6.QtCore import Qt
 from PySide6.QtGui import QAction, QKeySequence
 from PySide6.QtWidgets import QMainWindow, QPushButton
 
+from app.animation.settings import AnimationFormat, missing_by_format, missing_note
 from app.frames_export import FRAMES_PER_SECOND
 from app.model import UiState
 from app.model.texts import wrap_tip
@@ -50,6 +51,12 @@ class WindowActions:
             "Save the selected run (or the last) as numbered PNG frames of the canvas, "
             f"{FRAMES_PER_SECOND:g} per simulated second",
         )
+        self.export_animation = make(
+            "exportAnimationAction",
+            "Export animation…",
+            "Save the selected run (or the last) as a GIF or an MP4 video, at the frame rate and size you choose",
+        )
+        self._animation_blocked = self._note_missing_libraries()
         self.quit = make("quitAction", "Quit", "Close twolink", "Ctrl+Q")
         self.run = make("runAction", "Run", "Simulate the reference", "F5")
         self.pause = make("pauseAction", "Pause", "Pause or resume the playback", "Space")
@@ -75,6 +82,18 @@ class WindowActions:
             "guideAction", "twolink guide", "The modes, the control law, the error codes and the shortcuts"
         )
         self._standard_keys(self.guide, QKeySequence.StandardKey.HelpContents)
+
+    def _note_missing_libraries(self) -> bool:
+        """Say in Export animation's tips which libraries are missing (checked once); True when no format can be written."""
+        missing = missing_by_format()
+        if not missing:
+            return False
+        blocked = len(missing) == len(AnimationFormat)
+        notes = "; ".join(missing_note(*entry) for entry in missing.items())
+        tip = f"Cannot export animations: {notes}" if blocked else f"{self.export_animation.statusTip()}. {notes}"
+        self.export_animation.setToolTip(wrap_tip(tip))
+        self.export_animation.setStatusTip(tip)
+        return blocked
 
     def _action(self, name: str, text: str, tip: str, shortcut: str | None = None) -> QAction:
         action = QAction(text, self._window)
@@ -122,6 +141,7 @@ class WindowActions:
             self.export_csv,
             self.export_picture,
             self.export_frames,
+            self.export_animation,
             None,
             self.quit,
         ):
@@ -175,4 +195,5 @@ class WindowActions:
         self.rerun_all.setEnabled(state.rerun_enabled)
         self.export_csv.setEnabled(state.export_csv_enabled)
         self.export_frames.setEnabled(state.export_frames_enabled)
+        self.export_animation.setEnabled(state.export_animation_enabled and not self._animation_blocked)
         self.delete_runs.setEnabled(state.delete_enabled)

@@ -8,6 +8,7 @@ from pathlib import Path
 from PySide6.QtCore import QSettings
 from PySide6.QtWidgets import QFileDialog, QMessageBox, QWidget
 
+from app.animation.command import AnimationCommand
 from app.canvas import ArmCanvas
 from app.frames_export import FramesExport
 from app.jobs import Clock
@@ -68,6 +69,7 @@ class FileCommands:
         self.last_open_ok = False
         # Quitting asked to export first and the export goes on from the event loop: close once it is written.
         self.close_after_export = False
+        self.animation = AnimationCommand(parent, model, settings, long_work, messages, clock)
 
     # ------------------------------------------------------------ folders
     def last_folder(self, kind: str) -> Path:
@@ -186,6 +188,10 @@ class FileCommands:
             self.messages.error(error)
             return False
         return True
+
+    def export_animation(self) -> bool:
+        """File → Export animation…: the run in focus (or the last) as GIF or MP4, chosen in a dialog; True when it opened."""
+        return self.animation.start()
 
     # ------------------------------------------------------------ sessions
     def save_session(self) -> bool:

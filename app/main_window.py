@@ -156,6 +156,7 @@ class MainWindow(QMainWindow):
             (actions.export_csv, self.files.export_results),
             (actions.export_picture, self.files.export_picture),
             (actions.export_frames, self.files.export_frames),
+            (actions.export_animation, self.files.export_animation),
             (actions.save_session, self.files.save_session),
             (actions.open_session, self.files.open_session),
             (actions.rerun_all, self.files.rerun_all),

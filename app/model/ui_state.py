@@ -26,7 +26,7 @@ class WorkKind(StrEnum):
     """Long work done in slices from the event loop, one at a time."""
 
     EXPORT = "export"
-    """A results CSV or animation frames being written."""
+    """A results CSV, animation frames or an animation (GIF, MP4) being written."""
     REPLAY = "replay"
     """A session being opened, or every run being re-run: nothing may add or change runs meanwhile."""
 
@@ -71,6 +71,8 @@ class UiState:
     rerun_enabled: bool
     export_csv_enabled: bool
     export_frames_enabled: bool
+    export_animation_enabled: bool
+    """File → Export animation… as far as the window's state goes (the menu also needs its libraries)."""
     delete_enabled: bool
     undo_enabled: bool
     """Undo and Redo (as far as the window's state goes: the undo stack says whether there is an edit)."""
@@ -150,6 +152,7 @@ def ui_state(state: WindowState, stop_when_idle: bool = False) -> UiState:
         rerun_enabled=not running and not replaying and has_runs,
         export_csv_enabled=not replaying and has_runs,
         export_frames_enabled=not running and not replaying and has_runs,
+        export_animation_enabled=not running and not replaying and has_runs,
         delete_enabled=not running and not replaying and has_runs,
         undo_enabled=not running and not replaying,
         panel_locked=running,
