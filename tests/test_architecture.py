@@ -14,6 +14,8 @@ QT = {"PySide6", "shiboken6", "pyqtgraph"}
 # Modules of the app that must work without Qt: the window model and what it stands on, the command line, and the
 # original's API when it runs headless (app.api reaches the window only from inside start_simulation).
 QT_FREE_APP = (
+    "app.animation.gif",
+    "app.animation.settings",
     "app.cli",
     "app.description",
     "app.jobs",

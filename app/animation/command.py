@@ -131,6 +131,10 @@ class AnimationCommand:
         path = self._ask_path(run, choices)
         if not path:
             return
+        if self.model.is_running or self.model.work is not None:
+            # Checked again after the dialogs: one piece of long work at a time.
+            self.messages.info("Wait for the run, export or replay going on to end (or Cancel it), then export.")
+            return
         target, animation_format = target_path(path, choices.format)
         if animation_format is not choices.format:
             # The typed suffix chose the format: the same rate, size and speed, if that format takes them.

@@ -34,12 +34,14 @@ def test_while_idle_with_runs_everything_about_runs_is_offered():
     shown = ui_state(WindowState(runs=2))
     assert shown.export_csv_enabled and shown.export_frames_enabled and shown.rerun_enabled and shown.delete_enabled
     assert shown.save_session_enabled and shown.open_session_enabled and shown.clear_enabled
+    assert shown.export_animation_enabled
     assert not shown.stop_enabled and not shown.pause_enabled and not shown.panel_locked
 
 
 def test_with_no_runs_nothing_about_runs_is_offered():
     shown = ui_state(WindowState())
     assert not (shown.export_csv_enabled or shown.export_frames_enabled or shown.rerun_enabled or shown.delete_enabled)
+    assert not shown.export_animation_enabled
 
 
 def test_a_playback_locks_the_panel_offers_pause_and_stop_and_keeps_export_csv():
@@ -47,6 +49,7 @@ def test_a_playback_locks_the_panel_offers_pause_and_stop_and_keeps_export_csv()
     assert shown.panel_locked and shown.pause_enabled and shown.paused and shown.stop_enabled
     assert shown.export_csv_enabled  # what was made before can be written meanwhile
     assert not (shown.export_frames_enabled or shown.delete_enabled or shown.rerun_enabled or shown.clear_enabled)
+    assert not shown.export_animation_enabled  # it draws the run on a canvas of its own, like the frames
     assert not (shown.save_session_enabled or shown.open_session_enabled or shown.open_reference_enabled)
     assert not shown.drawing_enabled
 
@@ -66,7 +69,7 @@ def test_drawing_is_on_in_the_modes_that_draw(mode):
 def test_opening_a_session_blocks_every_change_to_runs_but_not_the_panel():
     shown = ui_state(WindowState(runs=3, work=REPLAY))
     assert not (shown.rerun_enabled or shown.delete_enabled or shown.export_csv_enabled or shown.export_frames_enabled)
-    assert not (shown.save_session_enabled or shown.open_session_enabled)
+    assert not (shown.save_session_enabled or shown.open_session_enabled or shown.export_animation_enabled)
     assert not shown.panel_locked
 
 
