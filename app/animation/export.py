@@ -28,6 +28,15 @@ from app.jobs import Clock
 from app.model import Run
 from core import FileError
 
+# What a writer raises when the disk is full or its ffmpeg fails (imageio raises RuntimeError or ValueError then):
+# each becomes FILE_ERROR, so the export always ends and removes its temporary file.
+WRITE_ERRORS = (OSError, RuntimeError, ValueError)
+
+
+def _reason(exc: Exception) -> str:
+    """The system's words for an OSError ("No space left on device"), else the exception's message."""
+    return str(getattr(exc, "strerror", None) or exc)
+
 
 def image_to_rgb(image: QImage, width: int, height: int) -> np.ndarray:
     """``image`` as a ``height`` × ``width`` × 3 uint8 array (scaled to that size first if it differs, as on a HiDPI screen)."""
@@ -116,6 +125,8 @@ def _open_writer(path: Path, settings: AnimationSettings) -> FrameWriter:
             f"Cannot write {info.label}: a library it needs is missing ({exc}). "
             f"Install it with {install_command(packages)}, then restart twolink."
         ) from None
+    except OSError as exc:
+        raise FileError(f"Cannot write {str(path)!r}: {_reason(exc)}. Choose a folder you can write to.") from None
     except RuntimeError as exc:
         raise FileError(
             f"Cannot write {info.label}: {exc}. Reinstall it: {install_command(['imageio-ffmpeg'])}"
@@ -193,9 +204,9 @@ class AnimationExport(CanvasFrames):
         rgb = image_to_rgb(canvas.grab().toImage(), self.settings.width, self.settings.height)
         try:
             self._writer.append(rgb)
-        except OSError as exc:
+        except WRITE_ERRORS as exc:
             raise FileError(
-                f"Cannot write frame {frame + 1} to {str(self.path)!r}: {exc.strerror or exc}. "
+                f"Cannot write frame {frame + 1} to {str(self.path)!r}: {_reason(exc)}. "
                 "The folder may be full; nothing was written."
             ) from None
 
@@ -211,9 +222,9 @@ class AnimationExport(CanvasFrames):
             os.umask(mask)
             os.chmod(temporary, 0o666 & ~mask)
             os.replace(temporary, self.path)
-        except OSError as exc:
+        except WRITE_ERRORS as exc:
             raise FileError(
-                f"Cannot save the animation to {str(self.path)!r}: {exc.strerror or exc}. "
+                f"Cannot save the animation to {str(self.path)!r}: {_reason(exc)}. "
                 "Nothing was written (an earlier file is unchanged)."
             ) from None
         self._temporary = None

@@ -398,3 +398,29 @@ def test_a_library_that_fails_to_import_when_writing_says_file_error_with_the_pi
         qtbot.mouseClick(dialog.export_button, Qt.MouseButton.LeftButton)
     assert reported.args[0] == "FILE_ERROR" and "python -m pip install pillow" in reported.args[1]
     assert leftovers(out) == []
+
+
+def test_an_ffmpeg_that_fails_mid_mp4_says_file_error_and_leaves_no_temporary(
+    make_window, out, save_as, qtbot, monkeypatch
+):
+    from app.animation import export
+
+    window = make_window(DrivenClock())
+    run_given_at_once(window)
+    (out / "arm.mp4").write_bytes(OLD_BYTES)
+
+    def ffmpeg_fails(writer, rgb):
+        raise RuntimeError("ffmpeg ended with code 1")
+
+    monkeypatch.setattr(export._Mp4Writer, "append", ffmpeg_fails)
+    dialog = open_dialog_from_the_menu(window, qtbot)
+    choose(dialog.format_combo, "mp4")
+    type_into(qtbot, dialog.width_spin, "320")
+    type_into(qtbot, dialog.height_spin, "240")
+    save_as(out / "arm.mp4")
+    with qtbot.waitSignal(window.messages.error_reported) as reported:
+        qtbot.mouseClick(dialog.export_button, Qt.MouseButton.LeftButton)
+    assert reported.args[0] == "FILE_ERROR"
+    assert "Cannot write frame 1" in reported.args[1] and "ffmpeg ended with code 1" in reported.args[1]
+    assert leftovers(out) == ["arm.mp4"] and (out / "arm.mp4").read_bytes() == OLD_BYTES
+    assert not window.long_work.busy
