@@ -22,8 +22,9 @@ _SETTINGS_KEY = "animation/"
 def target_path(path: str, chosen: AnimationFormat) -> tuple[Path, AnimationFormat]:
     """The file to write and its format: a typed ``.gif`` or ``.mp4`` wins over the dialog's choice; no suffix gets it.
 
-    >>> target_path("/tmp/arm", AnimationFormat.GIF)
-    (PosixPath('/tmp/arm.gif'), <AnimationFormat.GIF: 'gif'>)
+    >>> target, chosen = target_path("/tmp/arm", AnimationFormat.GIF)
+    >>> target.name, chosen
+    ('arm.gif', <AnimationFormat.GIF: 'gif'>)
     >>> target_path("/tmp/arm.MP4", AnimationFormat.GIF)[1]
     <AnimationFormat.MP4: 'mp4'>
     """

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import doctest
 import io
 import os
 import sys
@@ -15,6 +16,8 @@ import numpy as np
 import pytest
 from PIL import Image
 
+from app.animation import command as command_module
+from app.animation import settings as settings_module
 from app.animation.command import target_path
 from app.animation.gif import GifStream
 from app.animation.settings import MAX_ANIMATION_FRAMES, AnimationFormat, AnimationSettings
@@ -137,6 +140,12 @@ def test_settings_are_checked_with_a_message_naming_the_fix():
     assert "not 0.01×" in AnimationSettings(speed=0.01).problem()
     assert target_path("/x/arm", AnimationFormat.MP4)[0].name == "arm.mp4"
     assert target_path("/x/arm.GIF", AnimationFormat.MP4)[1] is AnimationFormat.GIF  # the typed suffix wins
+
+
+@pytest.mark.parametrize("module", [settings_module, command_module])
+def test_the_docstring_examples_give_what_they_say(module):
+    failures, attempted = doctest.testmod(module)
+    assert attempted > 0 and failures == 0
 
 
 # ----------------------------------------------------------------------------------------------- in the window
