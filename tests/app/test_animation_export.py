@@ -433,3 +433,29 @@ def test_an_ffmpeg_that_fails_mid_mp4_says_file_error_and_leaves_no_temporary(
     assert "Cannot write frame 1" in reported.args[1] and "ffmpeg ended with code 1" in reported.args[1]
     assert leftovers(out) == ["arm.mp4"] and (out / "arm.mp4").read_bytes() == OLD_BYTES
     assert not window.long_work.busy
+
+
+def test_an_image_becomes_rgb_rows_without_padding_and_at_the_chosen_size(qtbot):
+    from PySide6.QtGui import QColor, QImage
+
+    from app.animation.export import image_to_rgb
+
+    image = QImage(201, 3, QImage.Format.Format_ARGB32)  # 603 bytes of RGB a row: Qt pads it to 604
+    image.fill(QColor(255, 255, 255))
+    image.setPixelColor(200, 2, QColor(0, 0, 170))
+    rgb = image_to_rgb(image, 201, 3)
+    assert rgb.shape == (3, 201, 3) and rgb.dtype == np.uint8
+    assert rgb[2, 200].tolist() == [0, 0, 170] and rgb[2, 199].tolist() == [255, 255, 255]
+    assert arm_pixels(rgb) == 1
+    # A screen with two device pixels a point grabs twice the size: the frame is scaled to the one chosen.
+    assert image_to_rgb(image.scaled(402, 6), 201, 3).shape == (3, 201, 3)
+
+
+def test_a_canvas_without_a_run_has_no_arm_pixels(qtbot):
+    from app.animation.export import image_to_rgb
+    from app.canvas import ArmCanvas
+
+    canvas = ArmCanvas(DrivenClock())
+    qtbot.addWidget(canvas)
+    canvas.resize(320, 240)
+    assert arm_pixels(image_to_rgb(canvas.grab().toImage(), 320, 240)) == 0  # so the exports' count is the arm's
