@@ -60,6 +60,14 @@ class WindowActions:
         self._standard_keys(self.undo, QKeySequence.StandardKey.Undo)
         self.redo = make("redoAction", "Redo", "Make the last undone edit again")
         self._standard_keys(self.redo, QKeySequence.StandardKey.Redo, first=REDO_KEYS)
+        self.show_law = make(
+            "showLawAction",
+            "Show the law's terms",
+            "Draw at the tip what the control law adds up: the feed-forward ẋ* and the correction −Kδ as arrows, "
+            "and the manipulability ellipse of J Jᵀ (the tip velocities 1 rad/s of joint speed gives)",
+        )
+        self.show_law.setCheckable(True)
+        self.show_law.setIconText("ẋ*  −Kδ")  # the canvas's tool button
         self.rerun_all = make(
             "rerunAllAction",
             "Re-run all runs",
@@ -111,7 +119,7 @@ class WindowActions:
         return rows
 
     def build_menus(self) -> None:
-        """File, Edit, Simulation and Help."""
+        """File, Edit, View, Simulation and Help."""
         menu_bar = self._window.menuBar()
         file_menu = menu_bar.addMenu("&File")
         for action in (
@@ -132,6 +140,8 @@ class WindowActions:
         edit_menu = menu_bar.addMenu("&Edit")
         edit_menu.addAction(self.undo)
         edit_menu.addAction(self.redo)
+        view_menu = menu_bar.addMenu("&View")
+        view_menu.addAction(self.show_law)
         simulation_menu = menu_bar.addMenu("&Simulation")
         for action in (self.run, self.pause, self.stop, self.clear):
             simulation_menu.addAction(action)

@@ -13,6 +13,7 @@ import numpy as np
 import pyqtgraph as pg
 
 from app.decimation import DecimatedSeries, GrowingColumns
+from app.law_overlay import LawOverlay
 from app.model import Run
 from app.model.texts import wrap_tip
 from core import Arm, SampleBlock, Stroke
@@ -113,6 +114,8 @@ class ArmCanvas(pg.PlotWidget):
         self._set_up_axes()
         self._add_ring_items()
         self._add_curves()
+        #: The law's terms at the tip (View → Show the law's terms), above every curve.
+        self.law_overlay = LawOverlay(self.getPlotItem())
         self.set_arm(self._arm)
         self.getPlotItem().getViewBox().sigResized.connect(self._fit)
 
@@ -423,6 +426,7 @@ class ArmCanvas(pg.PlotWidget):
         self.target.setData([], [])
         self.stop_markers.setData([], [])
         self.hide_pose()
+        self.law_overlay.hide()
 
     def append_run(self, samples: SampleBlock, arm: Arm) -> None:
         """Draw the samples of the running run (made with ``arm``) computed since the last frame."""

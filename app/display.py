@@ -12,6 +12,7 @@ from app.plots import TimePlots
 from app.readouts import CheckNote, ReadoutPanel
 from app.stroke_check import StrokeCheck, segment_curve
 from core import Mode, PlotMode, SampleBlock
+from core.law_terms import latest_law_terms, law_terms_at
 
 # The status bar shows the running time every this many frames (about 6 times a second).
 STATUS_EVERY_FRAMES = 10
@@ -111,6 +112,10 @@ class RunDisplay:
             start = active.job.simulator.latest()
             self.canvas.show_pose(active.arm, float(start[1]), float(start[2]))
         self.time_plots.begin_run(*active.time_span)
+        job = active.job
+        if isinstance(job, LiveJob) and active.plot_mode is not PlotMode.NONE:
+            # The arm is at the pressed point already: so are the law's terms.
+            self.canvas.law_overlay.follow(lambda: latest_law_terms(job.simulator))
         self._frames_since_status = 0
 
     def show_frame(self, samples: SampleBlock) -> None:
@@ -121,6 +126,8 @@ class RunDisplay:
         if active.plot_mode is not PlotMode.NONE:
             self.canvas.append_run(samples, active.arm)
             self.time_plots.append(samples)
+            simulator = active.job.simulator
+            self.canvas.law_overlay.follow(lambda: latest_law_terms(simulator))
         self.readouts.show_sample(
             active.arm,
             float(samples.t[-1]),
@@ -146,10 +153,20 @@ class RunDisplay:
         self.time_plots.show_run(None if focus is None else focus.result)
         self._show_last_sample(focus)
 
+    def show_law_at(self, run: Run, index: int) -> None:
+        """The law's terms at sample ``index`` of the finished ``run`` (``-1``: its last) on the canvas, when shown."""
+        result = run.result
+        self.canvas.law_overlay.follow(lambda: law_terms_at(result, index))
+
     def _show_last_sample(self, run: Run | None) -> None:
         if run is None or not len(run.result) or run.arm is None:
             self.readouts.clear()
+            if run is not None and len(run.result):
+                self.show_law_at(run, -1)  # says why there is nothing to show
+            else:
+                self.canvas.law_overlay.hide()
             return
+        self.show_law_at(run, -1)
         result = run.result
         self.readouts.show_sample(
             run.arm,

@@ -16,6 +16,7 @@ from app.display import RunDisplay
 from app.file_commands import FileCommands
 from app.help import GuideDock
 from app.jobs import Clock
+from app.law_overlay import LawToggle
 from app.messages import ErrorBanner, MessageCenter
 from app.model import ActiveRun, WindowModel, ui_state
 from app.plots import TimePlots
@@ -101,6 +102,7 @@ class MainWindow(QMainWindow):
             self, model, self.settings, self.long_work, self.messages, self.canvas, self.time_plots, self.clock
         )
         self.commands = WindowActions(self)
+        self.law_toggle = LawToggle(self.canvas, self.canvas.law_overlay, self.commands.show_law, self.settings)
         self.history = UndoHistory(model, self.commands.undo, self.commands.redo, self.messages, self)
 
     def _build_layout(self) -> None:

@@ -51,13 +51,16 @@ class LawTerms:
         """The tip velocity the law asks for, ``ẋ* − Kδ`` (m/s)."""
         return self.feed_forward[0] + self.correction[0], self.feed_forward[1] + self.correction[1]
 
-    def ellipse(self, seconds: float, points: int = ELLIPSE_POINTS) -> tuple[FloatArray, FloatArray]:
-        """The ellipse around the tip as a closed polyline: where the tip gets in ``seconds`` at 1 rad/s of joint speed."""
-        seconds = finite_number("seconds", seconds)
+    def ellipse(self, radians: float, points: int = ELLIPSE_POINTS) -> tuple[FloatArray, FloatArray]:
+        """The ellipse around the tip as a closed polyline: where joint moves of ``|Δq| = radians`` take the tip.
+
+        That is the tip velocities of 1 rad/s of joint speed, times ``radians`` seconds (to first order in Δq).
+        """
+        radians = finite_number("radians", radians)
         count = whole_number("points", points, at_least=3)
         angle = np.linspace(0.0, 2.0 * math.pi, count)
-        major = seconds * self.semi_axes[0] * np.cos(angle)
-        minor = seconds * self.semi_axes[1] * np.sin(angle)
+        major = radians * self.semi_axes[0] * np.cos(angle)
+        minor = radians * self.semi_axes[1] * np.sin(angle)
         xs: FloatArray = self.tip[0] + major * self.major_axis[0] + minor * self.minor_axis[0]
         ys: FloatArray = self.tip[1] + major * self.major_axis[1] + minor * self.minor_axis[1]
         return xs, ys

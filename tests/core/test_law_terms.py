@@ -10,7 +10,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from core import ArgError, Arm, EdgePolicy, LiveSimulator, Reference, RunResult, Simulator, simulate
-from core.law_terms import law_terms, law_terms_at, latest_law_terms
+from core.law_terms import latest_law_terms, law_terms, law_terms_at
 from core.reference import forward_difference
 from core.simulator import nearest_reachable
 

@@ -1,0 +1,224 @@
+"""What the law is doing, drawn at the tip: the feed-forward ẋ* and the correction −Kδ as arrows, the ellipse of J Jᵀ."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+
+from PySide6.QtCore import QEvent, QObject, QSettings
+from PySide6.QtGui import QAction, QColor
+from PySide6.QtWidgets import QToolButton, QWidget
+
+import numpy as np
+import pyqtgraph as pg
+
+from app.model.texts import wrap_tip
+from core import ArgError
+from core.law_terms import LawTerms
+
+#: The arrows show where each term alone would take the tip in this time: 1 m/s is 0.5 m, under a
+#: third of the default reach, and the 0.6 m/s of the report's circle still reads at a glance.
+ARROW_SECONDS = 0.5
+#: The ellipse shows where joint moves of this size take the tip (1 rad/s for 0.2 s): about a tenth
+#: of the reach across at its widest, so it stays a mark at the tip and not a second ring.
+ELLIPSE_RADIANS = 0.2
+FEED_FORWARD_COLOR = QColor(0, 150, 40)
+CORRECTION_COLOR = QColor(220, 0, 170)
+ELLIPSE_COLOR = QColor(70, 70, 70)
+# Above every curve of the canvas (they stack from 0 up).
+Z_VALUE = 40
+# Arrow heads: this share of the arrow, at most this share of the view's width, at ±25° from the shaft.
+HEAD_SHARE = 0.3
+HEAD_MAX_SHARE = 0.025
+HEAD_ANGLE = math.radians(25.0)
+SETTINGS_KEY = "view/law_terms"
+LEGEND_TIP = (
+    f"The control law q̇ = J⁻¹ (ẋ* − K δ) at the tip. Green arrow: the feed-forward ẋ*, the reference's speed; "
+    f"magenta arrow: the correction −K δ, which pulls the tip back onto the path. Each arrow is where that term "
+    f"alone would move the tip in {ARROW_SECONDS:g} s. Dashed ellipse: the manipulability ellipse of J Jᵀ, the tip "
+    "velocities joint speeds of 1 rad/s can give (its semi-axes are the singular values σ of J), drawn as where "
+    f"joint moves of {ELLIPSE_RADIANS:g} rad take the tip: it flattens near the ring's edges, where the arm is "
+    "close to singular, and is a segment at them."
+)
+HEADER = f"Arrows: where the tip goes in {ARROW_SECONDS:g} s"
+# Shown when the run in view does not record what the law needs (a results CSV).
+UNAVAILABLE = "The law's terms: this run does not record its gain and arm"
+
+LawSource = Callable[[], LawTerms | None]
+
+
+def _arrow(x: float, y: float, dx: float, dy: float, head_max: float) -> tuple[list[float], list[float]]:
+    """A shaft from ``(x, y)`` by ``(dx, dy)`` and a two-stroke head, NaN-separated; nothing for a zero arrow."""
+    length = math.hypot(dx, dy)
+    if not length > 0.0 or not math.isfinite(length):
+        return [], []
+    tip_x, tip_y = x + dx, y + dy
+    head = min(HEAD_SHARE * length, head_max)
+    back = math.atan2(-dy, -dx)
+    xs = [x, tip_x, math.nan]
+    ys = [y, tip_y, math.nan]
+    for side in (-HEAD_ANGLE, HEAD_ANGLE):
+        xs += [tip_x + head * math.cos(back + side), tip_x, math.nan]
+        ys += [tip_y + head * math.sin(back + side), tip_y, math.nan]
+    return xs, ys
+
+
+def _speed(vector: tuple[float, float]) -> str:
+    return f"{math.hypot(*vector):.3g} m/s"
+
+
+class LawOverlay:
+    """The law's terms on a plot: two arrows and an ellipse at the tip, with a legend; created once, set with setData.
+
+    :meth:`follow` gives it where the terms come from (a run's sample, a running run's
+    latest); they are computed and drawn only while the overlay is enabled, so a hidden
+    overlay costs a frame nothing.
+    """
+
+    def __init__(self, plot_item: pg.PlotItem) -> None:
+        self._plot = plot_item
+        self._enabled = False
+        self._source: LawSource | None = None
+        self.feed_forward = pg.PlotDataItem(pen=pg.mkPen(FEED_FORWARD_COLOR, width=2.5), connect="finite")
+        self.correction = pg.PlotDataItem(pen=pg.mkPen(CORRECTION_COLOR, width=2.5), connect="finite")
+        self.ellipse = pg.PlotDataItem(pen=pg.mkPen(ELLIPSE_COLOR, width=1.5, style=pg.QtCore.Qt.PenStyle.DashLine))
+        self.items = (self.ellipse, self.feed_forward, self.correction)
+        for z, item in enumerate(self.items):
+            item.setZValue(Z_VALUE + z)
+            plot_item.addItem(item)
+        self.legend = pg.LegendItem(
+            offset=(8, -8), brush=pg.mkBrush(255, 255, 255, 220), pen=pg.mkPen(200, 200, 200), labelTextColor="k"
+        )
+        self.legend.setParentItem(plot_item.getViewBox())
+        self.legend.anchor(itemPos=(0, 1), parentPos=(0, 1), offset=(8, -8))
+        self.legend.setToolTip(wrap_tip(LEGEND_TIP))
+        # A header row without a sample: the scale, or why nothing is drawn.
+        self._header = pg.PlotDataItem(pen=None)
+        self.legend.addItem(self._header, HEADER)
+        for item in (self.feed_forward, self.correction, self.ellipse):
+            self.legend.addItem(item, "")
+        self._texts: dict[pg.PlotDataItem, str] = {}
+        self.hide()
+
+    @property
+    def enabled(self) -> bool:
+        """True while the terms are shown."""
+        return self._enabled
+
+    def set_enabled(self, enabled: bool) -> None:
+        """Show the terms (of the source last followed), or hide them."""
+        self._enabled = enabled
+        self._refresh()
+
+    def follow(self, source: LawSource) -> None:
+        """Draw the terms ``source`` computes (now, if enabled, and again whenever the overlay is enabled)."""
+        self._source = source
+        if self._enabled:
+            self._refresh()
+
+    def hide(self) -> None:
+        """Nothing to show (no run in view): forget the source and clear the items."""
+        self._source = None
+        self._clear()
+
+    def label_text(self, item: pg.PlotDataItem) -> str:
+        """The legend's text for ``item`` (one of :attr:`items`)."""
+        return self._texts.get(item, "")
+
+    @property
+    def header_text(self) -> str:
+        """The legend's first row: the scale, or why nothing is drawn."""
+        return self._texts.get(self._header, "")
+
+    def _refresh(self) -> None:
+        if not self._enabled or self._source is None:
+            self._clear()
+            return
+        try:
+            terms = self._source()
+        except ArgError:
+            self._clear()
+            self._set_label(self._header, UNAVAILABLE)
+            for item in self.items:
+                self._set_label(item, "")
+            self.legend.show()
+            return
+        if terms is None:
+            self._clear()
+        else:
+            self.show(terms)
+
+    def show(self, terms: LawTerms) -> None:
+        """Draw ``terms``: the arrows scaled to :data:`ARROW_SECONDS`, the ellipse to :data:`ELLIPSE_RADIANS`."""
+        x, y = terms.tip
+        (left, right), _ = self._plot.getViewBox().viewRange()
+        head_max = HEAD_MAX_SHARE * (right - left)
+        for item, (vx, vy) in ((self.feed_forward, terms.feed_forward), (self.correction, terms.correction)):
+            item.setData(*_arrow(x, y, ARROW_SECONDS * vx, ARROW_SECONDS * vy, head_max), connect="finite")
+            item.show()
+        self.ellipse.setData(*terms.ellipse(ELLIPSE_RADIANS))
+        self.ellipse.show()
+        major, minor = terms.semi_axes
+        self._set_label(self._header, HEADER)
+        self._set_label(self.feed_forward, f"ẋ* feed-forward: {_speed(terms.feed_forward)}")
+        self._set_label(self.correction, f"−Kδ correction: {_speed(terms.correction)}")
+        self._set_label(
+            self.ellipse, f"J Jᵀ ellipse, {ELLIPSE_RADIANS:g} rad: σ {major:.3g}, {minor:.3g} m/s per rad/s"
+        )
+        self.legend.show()
+
+    def _set_label(self, item: pg.PlotDataItem, text: str) -> None:
+        # Only when it changes: laying the legend out again costs more than the rest of a frame's drawing.
+        if self._texts.get(item) != text:
+            self._texts[item] = text
+            label = self.legend.getLabel(item)
+            if label is not None:
+                label.setText(text)
+
+    def _clear(self) -> None:
+        for item in self.items:
+            item.setData(np.empty(0), np.empty(0))
+            item.hide()
+        self.legend.hide()
+
+
+class LawToggle(QObject):
+    """The toggle of the overlay: ``action`` (View → Show the law's terms), a tool button floating on ``canvas``,
+    and the choice kept in ``settings`` for the next launch."""
+
+    MARGIN = 8
+    #: Pixels kept clear below the button for the canvas's x axis.
+    AXIS_SPACE = 40
+
+    def __init__(self, canvas: QWidget, overlay: LawOverlay, action: QAction, settings: QSettings) -> None:
+        super().__init__(canvas)
+        self._canvas = canvas
+        self._overlay = overlay
+        self._settings = settings
+        self.button = QToolButton(canvas)
+        self.button.setObjectName("lawTermsButton")
+        self.button.setDefaultAction(action)
+        self.button.setAutoRaise(False)
+        canvas.installEventFilter(self)
+        shown = str(settings.value(SETTINGS_KEY, "false")).lower() == "true"  # INI files give back text
+        action.setChecked(shown)
+        overlay.set_enabled(shown)
+        action.toggled.connect(self._toggled)
+        self._place()
+
+    def _toggled(self, checked: bool) -> None:
+        self._overlay.set_enabled(checked)
+        self._settings.setValue(SETTINGS_KEY, "true" if checked else "false")
+
+    def eventFilter(self, watched: QObject, event: QEvent) -> bool:
+        if event.type() == QEvent.Type.Resize:
+            self._place()
+        return False
+
+    def _place(self) -> None:
+        """At the canvas's bottom right, above the x axis (the check note takes the top)."""
+        self.button.adjustSize()
+        x = self._canvas.width() - self.button.width() - self.MARGIN
+        y = self._canvas.height() - self.button.height() - self.AXIS_SPACE - self.MARGIN
+        self.button.move(max(0, x), max(0, y))
+        self.button.raise_()
