@@ -14,14 +14,8 @@ import pyqtgraph as pg
 
 from app.model.texts import wrap_tip
 from core import ArgError
-from core.law_terms import LawTerms
+from core.law_terms import ARROW_SECONDS, ELLIPSE_RADIANS, LawTerms
 
-#: The arrows show where each term alone would take the tip in this time: 1 m/s is 0.5 m, under a
-#: third of the default reach, and the 0.6 m/s of the report's circle still reads at a glance.
-ARROW_SECONDS = 0.5
-#: The ellipse shows where joint moves of this size take the tip (1 rad/s for 0.2 s): about a tenth
-#: of the reach across at its widest, so it stays a mark at the tip and not a second ring.
-ELLIPSE_RADIANS = 0.2
 FEED_FORWARD_COLOR = QColor(0, 150, 40)
 CORRECTION_COLOR = QColor(220, 0, 170)
 ELLIPSE_COLOR = QColor(70, 70, 70)

@@ -27,6 +27,12 @@ from core.vocabulary import EdgePolicy, FloatArray, Mode
 
 #: Points of the closed polyline :meth:`LawTerms.ellipse` returns (the first repeated at the end).
 ELLIPSE_POINTS = 97
+#: The window draws each velocity as where it would move the tip in this time: 1 m/s is 0.5 m, under a
+#: third of the default reach, and the 0.6 m/s of the report's circle still reads at a glance.
+ARROW_SECONDS = 0.5
+#: The window draws the ellipse as where joint moves of this size take the tip (1 rad/s for 0.2 s): about
+#: a tenth of the reach across at its widest, so it stays a mark at the tip and not a second ring.
+ELLIPSE_RADIANS = 0.2
 Vector = tuple[float, float]
 
 

@@ -13,6 +13,7 @@ import re
 from collections.abc import Sequence
 
 from core import ERROR_CLASSES, Mode
+from core.law_terms import ARROW_SECONDS, ELLIPSE_RADIANS
 
 MODES: tuple[tuple[Mode, str, str], ...] = (
     (
@@ -107,6 +108,15 @@ CONTROL_LAW = (
     "first reference point, so the error δ = x(q) − x* starts at zero. K says how fast any error dies away: "
     "δ' = −K δ, so an error shrinks like e^(−K t) — with the default gain of 10 1/s, to about a third in 0.1 s."
 )
+LAW_TERMS = (
+    "View → *Show the law's terms* (or the ẋ* −Kδ button at the canvas's bottom right) draws at the tip what the "
+    "law adds up: the feed-forward ẋ* (green arrow) and the correction −Kδ (magenta arrow), each as where it alone "
+    f"would move the tip in {ARROW_SECONDS:g} s, and the manipulability ellipse of J Jᵀ (dashed): the tip "
+    "velocities joint speeds of 1 rad/s give, its semi-axes the singular values of J, drawn as where joint moves "
+    f"of {ELLIPSE_RADIANS:g} rad take the tip. It flattens near the ring's edges and is a segment at them. They "
+    "follow the running run every frame and show the last sample of the run in focus; the legend gives their "
+    "sizes. The choice is kept for the next launch."
+)
 STABILITY = (
     "The solver steps that law by h. Beyond K·h = 2 (Euler) or K·h ≈ 2.785 (RK4) every error grows instead: "
     "the gain field turns orange, the note over the canvas says so, and such a run stops with "
@@ -133,16 +143,24 @@ def error_rows() -> list[tuple[str, str, str]]:
     return rows
 
 
+# *words*: the opening star not after a letter (or a combining mark, as in ẋ*), the closing one not before one.
+_EMPHASIS = re.compile(r"(?<![\w\u0300-\u036f])\*(?=\S)([^*]+?)(?<=\S)\*(?![\w\u0300-\u036f])")
+
+
 def inline(text: str) -> str:
     """``text`` as HTML: escaped, with the README's `code` and *emphasis* marks.
+
+    A star right after a letter is the reference's mark (x*, dx*/dt, ẋ*), never emphasis.
 
     Example:
         >>> inline("use `NO_PLOT` (see *Stability*) & more")
         'use <code>NO_PLOT</code> (see <i>Stability</i>) &amp; more'
+        >>> inline("dx*/dt − K (x − x*), in *View*")
+        'dx*/dt − K (x − x*), in <i>View</i>'
     """
     escaped = html.escape(text, quote=False)
     escaped = re.sub(r"`([^`]+)`", r"<code>\1</code>", escaped)
-    return re.sub(r"\*([^*]+)\*", r"<i>\1</i>", escaped)
+    return re.sub(_EMPHASIS, r"<i>\1</i>", escaped)
 
 
 def _table(header: Sequence[str], rows: Sequence[Sequence[str]], code_column: bool = False) -> str:
@@ -164,6 +182,8 @@ def guide_html(shortcuts: Sequence[tuple[str, str]]) -> str:
         _table(("mode", "what to do"), modes),
         "<h3>The control law</h3>",
         f"<p>{inline(CONTROL_LAW)}</p>",
+        "<h3>What the law is doing</h3>",
+        f"<p>{inline(LAW_TERMS)}</p>",
         "<h3>Stability</h3>",
         f"<p>{inline(STABILITY)}</p>",
         "<h3>Undo and Clear</h3>",

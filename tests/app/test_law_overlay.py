@@ -191,3 +191,13 @@ def test_clicking_another_run_in_the_table_shows_its_last_sample(window, qtbot):
     # Clear empties the canvas: nothing of the law is left on it.
     window.commands.clear.trigger()
     assert not any(item.isVisible() for item in overlay.items) and not overlay.legend.isVisible()
+
+
+def test_the_guide_says_what_the_arrows_and_the_ellipse_show():
+    from app.model.help_text import guide_html
+
+    text = guide_html([])
+    assert "<h3>What the law is doing</h3>" in text
+    assert f"{ARROW_SECONDS:g} s" in text and f"{ELLIPSE_RADIANS:g} rad" in text
+    # The reference's star (x*, dx*/dt, ẋ*) is never taken for emphasis.
+    assert "dx*/dt" in text and "the feed-forward ẋ* (green arrow)" in text and "<i>/dt" not in text
