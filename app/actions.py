@@ -67,7 +67,7 @@ class WindowActions:
             "and the manipulability ellipse of J Jᵀ (the tip velocities 1 rad/s of joint speed gives)",
         )
         self.show_law.setCheckable(True)
-        self.show_law.setIconText("ẋ*  −Kδ")  # the canvas's tool button
+        self.show_law.setIconText("Law: ẋ*, −Kδ")  # the canvas's tool button
         self.rerun_all = make(
             "rerunAllAction",
             "Re-run all runs",

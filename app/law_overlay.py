@@ -192,7 +192,12 @@ class LawToggle(QObject):
         self.button = QToolButton(canvas)
         self.button.setObjectName("lawTermsButton")
         self.button.setDefaultAction(action)
-        self.button.setAutoRaise(False)
+        # Pressed in, green-edged, while on: the platform's own checked look is faint on a white canvas.
+        self.button.setStyleSheet(
+            "#lawTermsButton { background: rgba(255, 255, 255, 230); border: 1px solid #b0b0b0; border-radius: 3px;"
+            " padding: 2px 6px; }"
+            " #lawTermsButton:checked { background: #dff3e3; border: 1px solid #2e8b4a; }"
+        )
         canvas.installEventFilter(self)
         shown = str(settings.value(SETTINGS_KEY, "false")).lower() == "true"  # INI files give back text
         action.setChecked(shown)

@@ -109,7 +109,7 @@ CONTROL_LAW = (
     "δ' = −K δ, so an error shrinks like e^(−K t) — with the default gain of 10 1/s, to about a third in 0.1 s."
 )
 LAW_TERMS = (
-    "View → *Show the law's terms* (or the ẋ* −Kδ button at the canvas's bottom right) draws at the tip what the "
+    "View → *Show the law's terms* (or the Law: ẋ*, −Kδ button at the canvas's bottom right) draws at the tip what the "
     "law adds up: the feed-forward ẋ* (green arrow) and the correction −Kδ (magenta arrow), each as where it alone "
     f"would move the tip in {ARROW_SECONDS:g} s, and the manipulability ellipse of J Jᵀ (dashed): the tip "
     "velocities joint speeds of 1 rad/s give, its semi-axes the singular values of J, drawn as where joint moves "
