@@ -127,7 +127,7 @@ class RunDisplay:
             self.canvas.append_run(samples, active.arm)
             self.time_plots.append(samples)
             simulator = active.job.simulator
-            self.canvas.law_overlay.follow(lambda: latest_law_terms(simulator))
+            self.canvas.law_overlay.follow(lambda: latest_law_terms(simulator), every_frame=True)
         self.readouts.show_sample(
             active.arm,
             float(samples.t[-1]),

@@ -5,11 +5,10 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 
-from PySide6.QtCore import QEvent, QObject, QSettings
+from PySide6.QtCore import QEvent, QObject, QSettings, Qt
 from PySide6.QtGui import QAction, QColor
 from PySide6.QtWidgets import QToolButton, QWidget
 
-import numpy as np
 import pyqtgraph as pg
 
 from app.model.texts import wrap_tip
@@ -26,6 +25,8 @@ HEAD_SHARE = 0.3
 HEAD_MAX_SHARE = 0.025
 HEAD_ANGLE = math.radians(25.0)
 SETTINGS_KEY = "view/law_terms"
+# While a run goes, the legend's numbers change every this many frames (about 6 times a second).
+LABEL_EVERY_FRAMES = 10
 LEGEND_TIP = (
     f"The control law q̇ = J⁻¹ (ẋ* − K δ) at the tip. Green arrow: the feed-forward ẋ*, the reference's speed; "
     f"magenta arrow: the correction −K δ, which pulls the tip back onto the path. Each arrow is where that term "
@@ -73,25 +74,34 @@ class LawOverlay:
         self._plot = plot_item
         self._enabled = False
         self._source: LawSource | None = None
-        self.feed_forward = pg.PlotDataItem(pen=pg.mkPen(FEED_FORWARD_COLOR, width=2.5), connect="finite")
-        self.correction = pg.PlotDataItem(pen=pg.mkPen(CORRECTION_COLOR, width=2.5), connect="finite")
-        self.ellipse = pg.PlotDataItem(pen=pg.mkPen(ELLIPSE_COLOR, width=1.5, style=pg.QtCore.Qt.PenStyle.DashLine))
+        self._every_frame = False
+        self._frames_since_labels = 0
+        pens = (
+            pg.mkPen(FEED_FORWARD_COLOR, width=2.5),
+            pg.mkPen(CORRECTION_COLOR, width=2.5),
+            pg.mkPen(ELLIPSE_COLOR, width=1.5, style=Qt.PenStyle.DashLine),
+        )
+        # Plain curves, not PlotDataItems: they are set every frame, and a PlotDataItem costs several times more.
+        self.feed_forward, self.correction, self.ellipse = (pg.PlotCurveItem(pen=pen) for pen in pens)
         self.items = (self.ellipse, self.feed_forward, self.correction)
         for z, item in enumerate(self.items):
             item.setZValue(Z_VALUE + z)
             plot_item.addItem(item)
         self.legend = pg.LegendItem(
-            offset=(8, -8), brush=pg.mkBrush(255, 255, 255, 220), pen=pg.mkPen(200, 200, 200), labelTextColor="k"
+            brush=pg.mkBrush(255, 255, 255, 220), pen=pg.mkPen(200, 200, 200), labelTextColor="k"
         )
         self.legend.setParentItem(plot_item.getViewBox())
         self.legend.anchor(itemPos=(0, 1), parentPos=(0, 1), offset=(8, -8))
         self.legend.setToolTip(wrap_tip(LEGEND_TIP))
-        # A header row without a sample: the scale, or why nothing is drawn.
-        self._header = pg.PlotDataItem(pen=None)
-        self.legend.addItem(self._header, HEADER)
-        for item in (self.feed_forward, self.correction, self.ellipse):
-            self.legend.addItem(item, "")
-        self._texts: dict[pg.PlotDataItem, str] = {}
+        # The legend's samples are stand-ins outside the plot: a legend hides an item clicked in it, and
+        # draws a hidden one as a crossed eye. The first row has none: the scale, or why nothing is drawn.
+        self._keys: dict[pg.PlotCurveItem | None, pg.PlotCurveItem] = {None: pg.PlotCurveItem(pen=None)}
+        self._keys.update((item, pg.PlotCurveItem(pen=item.opts["pen"])) for item in self.items)
+        self._texts: dict[pg.PlotCurveItem, str] = {}
+        for item in (None, self.feed_forward, self.correction, self.ellipse):
+            self.legend.addItem(self._keys[item], "")
+        for sample, _ in self.legend.items:
+            sample.setEnabled(False)  # a disabled item gets no clicks
         self.hide()
 
     @property
@@ -102,11 +112,19 @@ class LawOverlay:
     def set_enabled(self, enabled: bool) -> None:
         """Show the terms (of the source last followed), or hide them."""
         self._enabled = enabled
+        self._frames_since_labels = 0
         self._refresh()
 
-    def follow(self, source: LawSource) -> None:
-        """Draw the terms ``source`` computes (now, if enabled, and again whenever the overlay is enabled)."""
+    def follow(self, source: LawSource, every_frame: bool = False) -> None:
+        """Draw the terms ``source`` computes (now, if enabled, and again whenever the overlay is enabled).
+
+        ``every_frame``: a running run's, followed each frame; the legend's numbers then change a few
+        times a second, not every frame (unreadable, and laying the legend out again is most of the cost).
+        """
         self._source = source
+        if not every_frame or not self._every_frame:
+            self._frames_since_labels = 0
+        self._every_frame = every_frame
         if self._enabled:
             self._refresh()
 
@@ -115,14 +133,9 @@ class LawOverlay:
         self._source = None
         self._clear()
 
-    def label_text(self, item: pg.PlotDataItem) -> str:
-        """The legend's text for ``item`` (one of :attr:`items`)."""
-        return self._texts.get(item, "")
-
-    @property
-    def header_text(self) -> str:
-        """The legend's first row: the scale, or why nothing is drawn."""
-        return self._texts.get(self._header, "")
+    def label_text(self, item: pg.PlotCurveItem | None = None) -> str:
+        """The legend's text for ``item`` (one of :attr:`items`; ``None``: the first row, the scale)."""
+        return self._texts.get(self._keys[item], "")
 
     def _refresh(self) -> None:
         if not self._enabled or self._source is None:
@@ -132,9 +145,8 @@ class LawOverlay:
             terms = self._source()
         except ArgError:
             self._clear()
-            self._set_label(self._header, UNAVAILABLE)
-            for item in self.items:
-                self._set_label(item, "")
+            for item in self._keys:
+                self._set_label(item, UNAVAILABLE if item is None else "")
             self.legend.show()
             return
         if terms is None:
@@ -152,26 +164,30 @@ class LawOverlay:
             item.show()
         self.ellipse.setData(*terms.ellipse(ELLIPSE_RADIANS))
         self.ellipse.show()
-        major, minor = terms.semi_axes
-        self._set_label(self._header, HEADER)
-        self._set_label(self.feed_forward, f"ẋ* feed-forward: {_speed(terms.feed_forward)}")
-        self._set_label(self.correction, f"−Kδ correction: {_speed(terms.correction)}")
-        self._set_label(
-            self.ellipse, f"J Jᵀ ellipse, {ELLIPSE_RADIANS:g} rad: σ {major:.3g}, {minor:.3g} m/s per rad/s"
-        )
+        if self._frames_since_labels == 0:
+            major, minor = terms.semi_axes
+            self._set_label(None, HEADER)
+            self._set_label(self.feed_forward, f"ẋ* feed-forward: {_speed(terms.feed_forward)}")
+            self._set_label(self.correction, f"−Kδ correction: {_speed(terms.correction)}")
+            self._set_label(
+                self.ellipse, f"J Jᵀ ellipse, {ELLIPSE_RADIANS:g} rad: σ {major:.3g}, {minor:.3g} m/s per rad/s"
+            )
+        if self._every_frame:
+            self._frames_since_labels = (self._frames_since_labels + 1) % LABEL_EVERY_FRAMES
         self.legend.show()
 
-    def _set_label(self, item: pg.PlotDataItem, text: str) -> None:
-        # Only when it changes: laying the legend out again costs more than the rest of a frame's drawing.
-        if self._texts.get(item) != text:
-            self._texts[item] = text
-            label = self.legend.getLabel(item)
+    def _set_label(self, item: pg.PlotCurveItem | None, text: str) -> None:
+        key = self._keys[item]
+        # Only when it changes: laying the legend out again costs more than the rest of the overlay's drawing.
+        if self._texts.get(key) != text:
+            self._texts[key] = text
+            label = self.legend.getLabel(key)
             if label is not None:
                 label.setText(text)
 
     def _clear(self) -> None:
         for item in self.items:
-            item.setData(np.empty(0), np.empty(0))
+            item.setData([], [])
             item.hide()
         self.legend.hide()
 

@@ -171,7 +171,7 @@ def test_any_sample_of_a_run_can_be_shown_and_a_run_without_its_parameters_says_
     assert (end - start)[0] == pytest.approx(ARROW_SECONDS * expected, rel=1e-12)
     bare = Run(99, core.RunResult.from_columns([getattr(result, name) for name in core.COLUMNS]))
     window.display.show_law_at(bare, -1)
-    assert overlay.legend.isVisible() and overlay.header_text == UNAVAILABLE
+    assert overlay.legend.isVisible() and overlay.label_text() == UNAVAILABLE
     assert not any(item.isVisible() for item in overlay.items)
 
 
