@@ -12,6 +12,7 @@ import pytest
 import core
 from app.law_overlay import ARROW_SECONDS, ELLIPSE_RADIANS, SETTINGS_KEY, UNAVAILABLE
 from app.model import Run
+from core.law_terms import law_terms_at
 from tests.app.helpers import DrivenClock, choose, curve_length, drag_to, press, release
 
 FRAME = 1 / 60
@@ -201,3 +202,41 @@ def test_the_guide_says_what_the_arrows_and_the_ellipse_show():
     assert f"{ARROW_SECONDS:g} s" in text and f"{ELLIPSE_RADIANS:g} rad" in text
     # The reference's star (x*, dx*/dt, ẋ*) is never taken for emphasis.
     assert "dx*/dt" in text and "the feed-forward ẋ* (green arrow)" in text and "<i>/dt" not in text
+
+
+def test_clicking_the_legend_never_hides_an_arrow(window, qtbot):
+    window.commands.show_law.trigger()
+    run_example(window, qtbot)
+    overlay, canvas = window.canvas.law_overlay, window.canvas
+    sample, _ = overlay.legend.items[1]  # the feed-forward's row
+    point = canvas.mapFromScene(sample.sceneBoundingRect().center())
+    assert canvas.viewport().rect().contains(point)
+    qtbot.mouseClick(canvas.viewport(), Qt.MouseButton.LeftButton, Qt.KeyboardModifier.NoModifier, point)
+    assert overlay.feed_forward.isVisible() and curve_length(overlay.feed_forward) == 9
+    assert sample.item.isVisible()  # the legend's key too: not drawn as a crossed eye
+
+
+def test_while_a_run_goes_the_legend_numbers_change_a_few_times_a_second_and_the_arrows_every_frame(make_window):
+    from app.law_overlay import LABEL_EVERY_FRAMES
+
+    clock = DrivenClock()
+    window = make_window(clock)
+    window.commands.show_law.trigger()
+    choose(window.controls.preset_combo, "benchmark")  # 7 m/s around a circle: the speed's digits barely move,
+    choose(window.controls.speed_combo, 1.0)  # but its direction turns every frame
+    window.commands.run.trigger()
+    overlay = window.canvas.law_overlay
+    ends, texts = [], []
+    for _ in range(2 * LABEL_EVERY_FRAMES):
+        clock.advance(FRAME)
+        window.runner.tick()
+        ends.append(tuple(arrow(overlay.correction)[1]) + tuple(arrow(overlay.feed_forward)[1]))
+        texts.append(overlay.label_text(overlay.ellipse))
+    assert len(set(ends)) == len(ends)  # the arrows every frame
+    changes = sum(1 for before, after in zip(texts, texts[1:], strict=False) if after != before)
+    assert 1 <= changes <= 2  # σ changes every frame, its text once every LABEL_EVERY_FRAMES
+    window.commands.stop.trigger()
+    # Once the run is over the legend gives the numbers of the sample shown.
+    result = window.model.runs[len(window.model.runs) - 1].result
+    speed = math.hypot(*law_terms_at(result, -1).feed_forward)
+    assert overlay.label_text(overlay.feed_forward) == f"ẋ* feed-forward: {speed:.3g} m/s"
