@@ -119,7 +119,7 @@ class WindowActions:
         return rows
 
     def build_menus(self) -> None:
-        """File, Edit, View, Simulation and Help."""
+        """File, Edit, Simulation, View and Help."""
         menu_bar = self._window.menuBar()
         file_menu = menu_bar.addMenu("&File")
         for action in (
@@ -140,14 +140,14 @@ class WindowActions:
         edit_menu = menu_bar.addMenu("&Edit")
         edit_menu.addAction(self.undo)
         edit_menu.addAction(self.redo)
-        view_menu = menu_bar.addMenu("&View")
-        view_menu.addAction(self.show_law)
         simulation_menu = menu_bar.addMenu("&Simulation")
         for action in (self.run, self.pause, self.stop, self.clear):
             simulation_menu.addAction(action)
         simulation_menu.addSeparator()
         simulation_menu.addAction(self.rerun_all)
         simulation_menu.addAction(self.delete_runs)
+        self.view_menu = menu_bar.addMenu("&View")
+        self.view_menu.addAction(self.show_law)
         help_menu = menu_bar.addMenu("&Help")
         help_menu.addAction(self.guide)
         help_menu.addAction(self.about)

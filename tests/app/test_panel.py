@@ -70,7 +70,7 @@ def test_widgets_have_the_names_units_tooltips_and_item_data_of_the_issue(window
         assert window.findChild(object, name).shortcut() == QKeySequence(keys), name
     assert window.findChild(object, "openReferenceAction") is window.commands.open_reference
     menus = [action.text() for action in window.menuBar().actions()]
-    assert menus == ["&File", "&Edit", "&Simulation", "&Help"]
+    assert menus == ["&File", "&Edit", "&Simulation", "&View", "&Help"]
 
 
 def test_no_plot_is_disabled_in_live_follow(window):
