@@ -28,8 +28,8 @@ SETTINGS_KEY = "view/law_terms"
 # While a run goes, the legend's numbers change every this many frames (about 6 times a second).
 LABEL_EVERY_FRAMES = 10
 LEGEND_TIP = (
-    f"The control law q̇ = J⁻¹ (ẋ* − K δ) at the tip. Green arrow: the feed-forward ẋ*, the reference's speed; "
-    f"magenta arrow: the correction −K δ, which pulls the tip back onto the path. Each arrow is where that term "
+    "The control law q̇ = J⁻¹ (ẋ* − K δ) at the tip. Green arrow: the feed-forward ẋ*, the reference's speed; "
+    "magenta arrow: the correction −K δ, which pulls the tip back onto the path. Each arrow is where that term "
     f"alone would move the tip in {ARROW_SECONDS:g} s. Dashed ellipse: the manipulability ellipse of J Jᵀ, the tip "
     "velocities joint speeds of 1 rad/s can give (its semi-axes are the singular values σ of J), drawn as where "
     f"joint moves of {ELLIPSE_RADIANS:g} rad take the tip: it flattens near the ring's edges, where the arm is "
