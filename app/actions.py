@@ -27,6 +27,44 @@ class WindowActions:
     def __init__(self, window: QMainWindow) -> None:
         self._window = window
         make = self._action
+        self._make_file_actions()
+        self.quit = make("quitAction", "Quit", "Close twolink", "Ctrl+Q")
+        self.run = make("runAction", "Run", "Simulate the reference", "F5")
+        self.pause = make("pauseAction", "Pause", "Pause or resume the playback", "Space")
+        self.pause.setCheckable(True)
+        self.stop = make("stopAction", "Stop", "End the run now, keeping what was computed", "Esc")
+        self.clear = make("clearAction", "Clear", CLEAR_TIP)
+        self.undo = make("undoAction", "Undo", "Take back the last drawn stroke, deletion of runs, or Clear")
+        self._standard_keys(self.undo, QKeySequence.StandardKey.Undo)
+        self.redo = make("redoAction", "Redo", "Make the last undone edit again")
+        self._standard_keys(self.redo, QKeySequence.StandardKey.Redo, first=REDO_KEYS)
+        self.show_law = make(
+            "showLawAction",
+            "Show the law's terms",
+            "Draw at the tip what the control law adds up: the feed-forward ẋ* and the correction −Kδ as arrows, "
+            "and the manipulability ellipse of J Jᵀ (the tip velocities 1 rad/s of joint speed gives)",
+        )
+        self.show_law.setCheckable(True)
+        self.show_law.setIconText("Law: ẋ*, −Kδ")  # the canvas's tool button
+        self.rerun_all = make(
+            "rerunAllAction",
+            "Re-run all runs",
+            "Run every run again from its recorded inputs and check that it reproduces bit for bit",
+        )
+        self.delete_runs = QAction("Delete selected runs", window)
+        self.delete_runs.setObjectName("deleteRunsAction")
+        self.delete_runs.setShortcut(QKeySequence(QKeySequence.StandardKey.Delete))
+        # Del acts in the runs table only: elsewhere it edits text.
+        self.delete_runs.setShortcutContext(Qt.ShortcutContext.WidgetShortcut)
+        self.about = make("aboutAction", "About twolink", "Version, modes and the control law")
+        self.guide = make(
+            "guideAction", "twolink guide", "The modes, the control law, the error codes and the shortcuts"
+        )
+        self._standard_keys(self.guide, QKeySequence.StandardKey.HelpContents)
+
+    def _make_file_actions(self) -> None:
+        """The File menu's commands but Quit."""
+        make = self._action
         self.open_reference = make(
             "openReferenceAction", "Load reference CSV…", "Use a reference from a CSV file with header t,x,y"
         )
@@ -57,31 +95,6 @@ class WindowActions:
             "Save the selected run (or the last) as a GIF or an MP4 video, at the frame rate and size you choose",
         )
         self._animation_blocked = self._note_missing_libraries()
-        self.quit = make("quitAction", "Quit", "Close twolink", "Ctrl+Q")
-        self.run = make("runAction", "Run", "Simulate the reference", "F5")
-        self.pause = make("pauseAction", "Pause", "Pause or resume the playback", "Space")
-        self.pause.setCheckable(True)
-        self.stop = make("stopAction", "Stop", "End the run now, keeping what was computed", "Esc")
-        self.clear = make("clearAction", "Clear", CLEAR_TIP)
-        self.undo = make("undoAction", "Undo", "Take back the last drawn stroke, deletion of runs, or Clear")
-        self._standard_keys(self.undo, QKeySequence.StandardKey.Undo)
-        self.redo = make("redoAction", "Redo", "Make the last undone edit again")
-        self._standard_keys(self.redo, QKeySequence.StandardKey.Redo, first=REDO_KEYS)
-        self.rerun_all = make(
-            "rerunAllAction",
-            "Re-run all runs",
-            "Run every run again from its recorded inputs and check that it reproduces bit for bit",
-        )
-        self.delete_runs = QAction("Delete selected runs", window)
-        self.delete_runs.setObjectName("deleteRunsAction")
-        self.delete_runs.setShortcut(QKeySequence(QKeySequence.StandardKey.Delete))
-        # Del acts in the runs table only: elsewhere it edits text.
-        self.delete_runs.setShortcutContext(Qt.ShortcutContext.WidgetShortcut)
-        self.about = make("aboutAction", "About twolink", "Version, modes and the control law")
-        self.guide = make(
-            "guideAction", "twolink guide", "The modes, the control law, the error codes and the shortcuts"
-        )
-        self._standard_keys(self.guide, QKeySequence.StandardKey.HelpContents)
 
     def _note_missing_libraries(self) -> bool:
         """Say in Export animation's tips which libraries are missing (checked once); True when no format can be written."""
@@ -159,6 +172,7 @@ class WindowActions:
         simulation_menu.addAction(self.rerun_all)
         simulation_menu.addAction(self.delete_runs)
         self.view_menu = menu_bar.addMenu("&View")
+        self.view_menu.addAction(self.show_law)
         help_menu = menu_bar.addMenu("&Help")
         help_menu.addAction(self.guide)
         help_menu.addAction(self.about)
