@@ -268,3 +268,23 @@ def test_a_new_run_disables_the_bar_until_it_ends(make_window, qtbot):
     window.commands.stop.trigger()
     qtbot.waitUntil(lambda: not window.model.is_running, timeout=5000)
     assert window.scrub_bar.slider.isEnabled()
+
+
+def test_the_law_terms_follow_the_scrubbed_sample(scrubbed, qtbot):
+    from core.law_terms import ARROW_SECONDS, law_terms_at
+
+    window = scrubbed
+    window.commands.show_law.trigger()
+    overlay = window.canvas.law_overlay
+    result = window.model.focus_run.result
+    slider_click(window, qtbot, 0.3)
+    index = window.model.playhead.index
+    assert 0 < index < len(result) - 1
+    terms = law_terms_at(result, index)
+    x, y = overlay.feed_forward.getData()
+    # The arrow starts at the tip of that sample and shows the feed-forward over ARROW_SECONDS.
+    assert (x[0], y[0]) == pytest.approx((float(result.x[index]), float(result.y[index])))
+    assert (x[1] - x[0], y[1] - y[0]) == pytest.approx(tuple(ARROW_SECONDS * np.asarray(terms.feed_forward)), abs=1e-9)
+    qtbot.keyClick(window.scrub_bar.slider, Qt.Key.Key_Right)
+    x, _ = overlay.feed_forward.getData()
+    assert x[0] == pytest.approx(float(result.x[index + 1]))
