@@ -115,8 +115,8 @@ def prepare_simulation(
     ``xs``, ``ys`` must have the length of MATLAB's ``tmin:h_step:tmax``; an ``h_step`` over
     0.01 s is set to 0.01 s with a warning, the signal then interpolated at that step; the
     runs integrate with forward Euler (the original's ``ode1``; ``solver="rk4"`` for the
-    continuous law). ``start_offset=(dx0, dy0)`` or ``start_q=(q1, q2)`` (at most one; headless
-    OFFLINE_GIVEN only) start the run off its path, as in :func:`core.simulate`; ``q1_initial``,
+    continuous law). ``start_offset=(dx0, dy0)`` or ``start_q=(q1, q2)`` (at most one; every
+    mode, the window shows it as its start pose) start the runs off their path, as in :func:`core.simulate`; ``q1_initial``,
     ``q2_initial`` then hold that pose. Raises ARG_ERROR, PLOT_MODE_ERROR, MODE_ERROR,
     INVALID_INPUT_SIZE_ERROR, INFINITE_SIGNAL_ERROR or FIRST_POINT_NOT_REACHABLE_ERROR, as the
     original did, and SINGULAR_CONFIGURATION_ERROR for a singular start pose.
@@ -130,7 +130,7 @@ def prepare_simulation(
     check_mode_pair(chosen_mode, number_of_plot_mode)
     settings = _controller_settings(gain, solver, elbow, edge)
     start = StartPose.of(start_offset, start_q)
-    settings.update(start_fields(start, headless=chosen_mode is Mode.GIVEN and number_of_plot_mode == 0))
+    settings.update(start_fields(start))
     given_step, h_step = h_step, _clamped_step(h_step)
     description: dict[str, Any] = dict(
         h_step=h_step, l1=l1, l2=l2, vmax=vmax, sw=SWITCH_BY_MODE[chosen_mode], plot_mode_num=number_of_plot_mode
@@ -235,7 +235,6 @@ def run_simulation(sim: SimulationDescription | Mapping[str, Any]) -> list[RunRe
     description = _description(sim)
     if description.headless:
         return _run_headless(description)
-    start_fields(description.start, headless=False)  # the window starts every run on its path
     return _run_in_window(description)
 
 

@@ -42,6 +42,7 @@ from app.parameters import (
     Parameters,
     with_preset,
 )
+from app.start_pose_box import StartPoseBox
 from core import EdgePolicy, Mode, PlotMode
 
 INVALID_COLOR, INVALID_BACKGROUND = "#d00000", "#fff3f3"
@@ -215,6 +216,7 @@ class ControlsPanel(QWidget):
                 self.y_edit,
             )
         }
+        self._fields.update(self.start_box.fields())
         self._tooltips = {name: widget.toolTip() for name, widget in self._fields.items()}
         self.set_parameters(Parameters(), preset="example1")
         self._connect()
@@ -260,6 +262,7 @@ class ControlsPanel(QWidget):
             "POINT_NOT_REACHABLE_ERROR (the original), or let the arm follow the nearest "
             "reachable point (damped least squares) and record the error it leaves",
         )
+        self.start_box = StartPoseBox(ChoiceField())
         self.retime_check = QCheckBox("Retime to vmax")
         self.retime_check.setObjectName("retimeCheck")
         self.retime_check.setToolTip(
@@ -343,7 +346,8 @@ class ControlsPanel(QWidget):
         arm_form.addRow("h", self.h_spin)
         arm_form.addRow("gain K", self.gain_spin)
         arm_form.addRow("Solver", self.solver_combo)
-        arm_form.addRow("Start pose", self.elbow_combo)
+        arm_form.addRow("Elbow", self.elbow_combo)
+        arm_form.addRow("Start", self.start_box)
         arm_form.addRow("At the edge", self.edge_combo)
         arm_form.addRow(self.retime_check)
         layout.addWidget(arm_group)
@@ -386,6 +390,7 @@ class ControlsPanel(QWidget):
         for combo in (self.plot_mode_combo, self.solver_combo, self.elbow_combo, self.speed_combo, self.edge_combo):
             combo.currentIndexChanged.connect(self._changed)
         self.retime_check.toggled.connect(self._changed)
+        self.start_box.changed.connect(self._changed)
         self.mode_combo.currentIndexChanged.connect(self._mode_changed)
         self.preset_combo.currentIndexChanged.connect(self._preset_chosen)
 
@@ -409,6 +414,7 @@ class ControlsPanel(QWidget):
             speed=float(self.speed_combo.currentData()),
             edge=self.edge_combo.currentData(),
             retime=self.retime_check.isChecked(),
+            start=self.start_box.choice(),
         )
 
     @property
@@ -439,6 +445,7 @@ class ControlsPanel(QWidget):
             if not _select_data(self.edge_combo, parameters.edge):
                 _select_data(self.edge_combo, EdgePolicy.STOP)
             self.retime_check.setChecked(bool(parameters.retime))
+            self.start_box.set_choice(parameters.start)
             if not _select_data(self.preset_combo, preset):
                 _select_data(self.preset_combo, CUSTOM_PRESET)
             del blockers

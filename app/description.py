@@ -102,7 +102,7 @@ class SimulationDescription:
     that :func:`start_simulation` opens, so ``n`` is 0). ``gain``, ``solver``, ``elbow``,
     ``edge``, ``start_offset`` and ``start_q`` are this project's additions, with the
     original's behaviour as default (``q1_initial``, ``q2_initial`` then hold the start pose
-    they give, headless OFFLINE_GIVEN only).
+    they give, for OFFLINE_GIVEN; the window starts every run of every mode there).
     """
 
     h_step: float
@@ -190,14 +190,14 @@ class SimulationDescription:
         if plot_number not in (0, 1, 2):
             raise PlotModeError(f"Given plot mode is not valid: plot_mode_num = {shown(plot_number)} (use 0, 1 or 2).")
         check_mode_pair(MODE_BY_SWITCH[int(switch)], int(plot_number))
-        extras = _struct_extras(sim, headless=switch == 1 and plot_number == 0)
+        extras = _struct_extras(sim)
         offline: dict[str, Any] = {}
         if switch == 1:
             offline = _struct_runs(sim)
         return cls(**values, sw=int(switch), plot_mode_num=int(plot_number), **offline, **extras)
 
 
-def _struct_extras(sim: Mapping[str, Any], headless: bool) -> dict[str, Any]:
+def _struct_extras(sim: Mapping[str, Any]) -> dict[str, Any]:
     extras: dict[str, Any] = {}
     if "gain" in sim:
         if not _is_number(sim["gain"]):
@@ -219,7 +219,7 @@ def _struct_extras(sim: Mapping[str, Any], headless: bool) -> dict[str, Any]:
                 f"Field {name!r} of sim_struct must be two numbers or None, got {shown(sim[name])}."
             )
     start = StartPose.of(sim.get("start_offset"), sim.get("start_q"))
-    extras.update(start_fields(start, headless=headless))
+    extras.update(start_fields(start))
     return extras
 
 
@@ -229,19 +229,12 @@ def _is_pair(value: object) -> bool:
     return isinstance(value, (list, tuple)) and len(value) == 2 and all(_is_number(item) for item in value)
 
 
-def start_fields(start: StartPose | None, *, headless: bool) -> dict[str, tuple[float, float]]:
+def start_fields(start: StartPose | None) -> dict[str, tuple[float, float]]:
     """The description's ``start_offset`` or ``start_q`` field for ``start`` (none for a start on the path).
 
-    The window starts every run on its path for now: a start off it there is ARG_ERROR.
+    Every mode takes it: headless runs pass it to core, the window shows it as its start pose.
     """
-    if start is None:
-        return {}
-    if not headless:
-        raise ArgError(
-            f"A start off the path ({start.describe()}) works headless only, OFFLINE_GIVEN with NO_PLOT, for now: "
-            "the window starts every run on its path."
-        )
-    return start.keywords()
+    return {} if start is None else start.keywords()
 
 
 def _per_run_numbers(sim: Mapping[str, Any], name: str, runs: int) -> tuple[float, ...]:

@@ -111,6 +111,7 @@ class RunDisplay:
             start = active.job.simulator.latest()
             self.canvas.show_pose(active.arm, float(start[1]), float(start[2]))
         self.time_plots.begin_run(*active.time_span)
+        self.time_plots.envelope.begin(active.parameters.gain)
         self._frames_since_status = 0
 
     def show_frame(self, samples: SampleBlock) -> None:

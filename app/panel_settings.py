@@ -8,6 +8,7 @@ from typing import Any
 from PySide6.QtCore import QSettings
 
 from app.parameters import CUSTOM_PRESET, FILE_PRESET, SPEEDS, Parameters
+from app.start_choice import StartChoice
 from core import EdgePolicy, Elbow, Mode, PlotMode, Solver
 
 SETTINGS_GROUP = "parameters"
@@ -34,6 +35,8 @@ def save_parameters(settings: QSettings, parameters: Parameters, preset: str) ->
         settings.setValue(name, str(getattr(parameters, name)))
     # As text: INI files read booleans back as the strings "true"/"false".
     settings.setValue("retime", "true" if parameters.retime else "false")
+    for key, text in parameters.start.settings().items():
+        settings.setValue(key, text)
     speeds = [speed for speed, _ in SPEEDS]
     settings.setValue("speed_index", speeds.index(parameters.speed) if parameters.speed in speeds else REAL_TIME_INDEX)
     settings.setValue("preset", CUSTOM_PRESET if preset == FILE_PRESET else preset)
@@ -61,6 +64,7 @@ def stored_parameters(settings: QSettings) -> tuple[Parameters, str] | None:
             text = str(settings.value(name, getattr(defaults, name)))
             values[name] = kind(text) if text in set(kind) else getattr(defaults, name)
         values["retime"] = str(settings.value("retime", "false")).lower() == "true"
+        values["start"] = StartChoice.from_settings(settings.value)
         try:
             speed_index = int(str(settings.value("speed_index", REAL_TIME_INDEX)))
         except (TypeError, ValueError):

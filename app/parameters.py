@@ -7,6 +7,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from app.start_choice import StartChoice, StartKind, start_problems
 from app.stroke_check import StrokeCheck, check_given
 from core import Arm, EdgePolicy, Elbow, Mode, PlotMode, Reference, SimulationError, Solver, Violation
 from core.checks import number_problem, run_size_problem
@@ -55,6 +56,10 @@ class Preset:
     vmax: float | None = None
     l1: float | None = None
     l2: float | None = None
+    gain: float | None = None
+    solver: Solver | None = None
+    start: StartChoice | None = None
+    """Where the run starts (``None``: the panel's choice stays)."""
 
 
 PRESETS: tuple[Preset, ...] = (
@@ -81,6 +86,22 @@ PRESETS: tuple[Preset, ...] = (
         vmax=100.0,
         l1=1.0,
         l2=0.8,
+    ),
+    # The feedback term at work: the circle of Example 1 from 5.8 cm off, |δ| dying as e^(-5t) (RK4 follows it).
+    Preset(
+        "converge",
+        "Converge from an offset",
+        "0.6*cos(t)",
+        "0.6*sin(t)",
+        0.0,
+        1.5,
+        0.001,
+        vmax=1.0,
+        l1=1.0,
+        l2=0.8,
+        gain=5.0,
+        solver=Solver.RK4,
+        start=StartChoice(StartKind.OFFSET, offset=("0.05", "-0.03")),
     ),
     Preset("figure8", "Figure eight", "1.1 + 0.4*sin(t)", "0.3*sin(2*t)", 0.0, 6.2832, 0.001),
     Preset("line", "Straight line", "0.5 + 0.25*t", "0.8 - 0.4*t", 0.0, 4.0, 0.001),
@@ -112,6 +133,8 @@ class Parameters:
     """Live follow at the ring's edge: stop (the original) or follow (damped least squares)."""
     retime: bool = False
     """Drawn strokes faster than vmax are replayed slower instead of failing."""
+    start: StartChoice = StartChoice()
+    """Where each run starts: on its path (the original), off it by an offset, or at given joint angles."""
 
     def __post_init__(self) -> None:
         # Plain strings (settings, sessions, scripts) become the vocabulary's enums.
@@ -127,7 +150,7 @@ class Parameters:
 
 
 def with_preset(parameters: Parameters, preset: Preset) -> Parameters:
-    """``parameters`` with the given signal of ``preset`` (and the arm and vmax of the report's examples)."""
+    """``parameters`` with the given signal of ``preset`` (and the arm, vmax, gain, solver, start it sets)."""
     return replace(
         parameters,
         l1=preset.l1 if preset.l1 is not None else parameters.l1,
@@ -138,6 +161,9 @@ def with_preset(parameters: Parameters, preset: Preset) -> Parameters:
         tmax=preset.tmax,
         x_expr=preset.x_expr,
         y_expr=preset.y_expr,
+        gain=preset.gain if preset.gain is not None else parameters.gain,
+        solver=preset.solver if preset.solver is not None else parameters.solver,
+        start=preset.start if preset.start is not None else parameters.start,
     )
 
 
@@ -194,6 +220,7 @@ def validate(parameters: Parameters, loaded_reference: Reference | None = None) 
                 "UNSTABLE_INTEGRATION_ERROR once the error grows."
             )
     if parameters.mode is not Mode.GIVEN:
+        problems.update(start_problems(parameters.start, validation.arm, parameters.elbow))
         return validation
     given = loaded_reference if loaded_reference is not None else _given_reference(parameters, problems)
     validation.reference = given
@@ -206,6 +233,7 @@ def validate(parameters: Parameters, loaded_reference: Reference | None = None) 
             return validation
         # With Retime to vmax, Run simulates the retimed signal.
         validation.given_check, validation.reference, validation.violation = check, check.reference, check.violation
+    problems.update(start_problems(parameters.start, validation.arm, parameters.elbow, validation.reference))
     return validation
 
 

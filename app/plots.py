@@ -11,6 +11,7 @@ import numpy as np
 import pyqtgraph as pg
 
 from app.decimation import DecimatedSeries
+from app.envelope import DeltaEnvelope
 from core import RunResult, SampleBlock
 
 FIRST_COLOR = QColor(30, 90, 220)
@@ -85,6 +86,7 @@ class TimePlots(pg.GraphicsLayoutWidget):
         self.q1_curve = self.joint_plot.plot(pen=pg.mkPen(FIRST_COLOR, width=1), name="q1")
         self.q2_curve = self.joint_plot.plot(pen=pg.mkPen(SECOND_COLOR, width=1), name="q2")
         self._curves = (self.dx_curve, self.dy_curve, self.q1_curve, self.q2_curve)
+        self.envelope = DeltaEnvelope(self.error_plot)  # |δ| and its ideal decay, for a run started off its path
         for curve in self._curves:
             curve.setSkipFiniteCheck(True)
         self._buffer = DecimatedSeries(5, LIVE_POINTS)
@@ -139,6 +141,9 @@ class TimePlots(pg.GraphicsLayoutWidget):
         )
         if shown is not None:
             self._set_value_range("error", shown)
+        top = self.envelope.follow(t, self._buffer.column(1), self._buffer.column(2))
+        if top is not None and (shown := self._error_range.include(0.0, top)) is not None:
+            self._set_value_range("error", shown)
         shown = self._joint_range.include(
             float(min(samples.q1.min(), samples.q2.min())), float(max(samples.q1.max(), samples.q2.max()))
         )
@@ -148,6 +153,7 @@ class TimePlots(pg.GraphicsLayoutWidget):
     def show_run(self, run: RunResult | None) -> None:
         """Show every sample of a finished run (or nothing); pyqtgraph thins long runs per pixel column."""
         self._buffer.clear()
+        top = self.envelope.show_run(run)
         if run is None or not len(run):
             for curve in self._curves:
                 curve.setData([], [])
@@ -162,6 +168,8 @@ class TimePlots(pg.GraphicsLayoutWidget):
         self._set_time_range(start - margin, end + margin)
         for name, series in (("error", (run.dx, run.dy)), ("joint", (run.q1, run.q2))):
             span = _GrowingRange()
+            if name == "error" and top is not None:
+                span.include(0.0, top)
             shown = span.include(float(min(s.min() for s in series)), float(max(s.max() for s in series)))
             if shown is not None:
                 self._set_value_range(name, shown)

@@ -19,6 +19,7 @@ from app.jobs import Clock
 from app.main_window import MainWindow
 from app.messages import show_exceptions_in
 from app.parameters import Parameters
+from app.start_choice import StartChoice
 from core import Reference, RunResult, RunStatus, SimulationError
 
 # Only these groups of the user's settings are copied into a scripted window's private settings:
@@ -84,6 +85,7 @@ def preset_parameters(description: SimulationDescription) -> Parameters:
         solver=description.solver,
         elbow=description.elbow,
         edge=description.edge,
+        start=StartChoice.of(description.start),
     )
     if description.n:
         values.update(tmin=description.tmin[0], tmax=description.tmax[0])

@@ -18,6 +18,7 @@ QT_FREE_APP = (
     "app.description",
     "app.jobs",
     "app.parameters",
+    "app.start_choice",
     "app.stroke_check",
     "app.system_check",
     "app.model",

@@ -68,6 +68,7 @@ class Batch:
             parameters.solver,
             parameters.elbow,
             parameters.mode,
+            **parameters.start.keywords(),
         )
         return PlaybackJob(simulator, math.inf if parameters.plot_mode is PlotMode.NONE else parameters.speed)
 
@@ -82,6 +83,7 @@ class Batch:
             parameters.solver,
             parameters.elbow,
             edge=parameters.edge,
+            **parameters.start.keywords(),
         )
         job = LiveJob(simulator)
         job.begin(t, x, y)

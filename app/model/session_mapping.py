@@ -50,6 +50,7 @@ def run_parameters(parameters: Parameters, h: float | None = None) -> RunParamet
         solver=parameters.solver,
         elbow=parameters.elbow,
         retime_vmax=retime_vmax(parameters) if parameters.mode is not Mode.LIVE else None,
+        start=parameters.start.pose(),
     )
 
 

@@ -82,15 +82,21 @@ def test_a_dict_with_a_bad_start_is_refused(value: object, code: str) -> None:
     assert caught.value.code == code
 
 
-def test_the_window_refuses_a_start_off_the_path(monkeypatch: pytest.MonkeyPatch) -> None:
+def test_the_window_modes_take_the_start_and_hand_it_to_the_window(monkeypatch: pytest.MonkeyPatch) -> None:
+    seen = []
     fake_gui = types.ModuleType("app.gui")
-    fake_gui.run_scripted = lambda description: []  # type: ignore[attr-defined]
+    fake_gui.run_scripted = lambda description: seen.append(description) or []  # type: ignore[attr-defined]
     monkeypatch.setitem(sys.modules, "app.gui", fake_gui)
-    with pytest.raises(SimulationError, match="headless only") as caught:
-        prepare_simulation("OFFLINE_GIVEN", "PLOT_NO_LINKS", 1, 1, 0.8, H_STEP, TMIN, TMAX, XS, YS, start_q=(0.3, -1.2))
-    assert caught.value.code == "ARG_ERROR"
-    with pytest.raises(SimulationError, match="headless only"):
-        prepare_simulation("OFFLINE_MANUAL", "PLOT_WITH_LINKS", 1, 1, 0.8, H_STEP, start_offset=(0.01, 0.0))
+    given = prepare_simulation(
+        "OFFLINE_GIVEN", "PLOT_NO_LINKS", 1, 1, 0.8, H_STEP, TMIN, TMAX, XS, YS, start_q=(0.3, -1.2)
+    )
+    assert (given.q1_initial[0], given.q2_initial[0]) == (0.3, -1.2)
+    drawn = prepare_simulation("OFFLINE_MANUAL", "PLOT_WITH_LINKS", 1, 1, 0.8, H_STEP, start_offset=(0.01, 0.0))
     online = {"h_step": 1e-3, "l1": 1, "l2": 0.8, "vmax": 1, "sw": -1, "plot_mode_num": 2, "start_offset": (0.01, 0)}
-    with pytest.raises(SimulationError, match="headless only"):
-        start_simulation(online)
+    for sim in (given, drawn, online):
+        assert start_simulation(sim) == ([], [], [], [], [], [], [])
+    assert [description.start.keywords() for description in seen] == [
+        {"start_q": (0.3, -1.2)},
+        {"start_offset": (0.01, 0.0)},
+        {"start_offset": (0.01, 0.0)},
+    ]
