@@ -82,9 +82,9 @@ def validate_parameters(parameters: Mapping[str, Any], *, fill_defaults: bool = 
     """
     if not isinstance(parameters, Mapping):
         raise InvalidField("", f"must be a mapping of parameter names to values, found {shown(parameters)}.")
-    unknown = sorted(str(key) for key in parameters if key not in DEFAULT_PARAMETERS)
+    unknown = sorted(str(key) for key in parameters if key not in DEFAULT_PARAMETERS and key != "start")
     if unknown:
-        raise InvalidField(unknown[0], f"is not a known parameter (known: {', '.join(DEFAULT_PARAMETERS)}).")
+        raise InvalidField(unknown[0], f"is not a known parameter (known: {', '.join(DEFAULT_PARAMETERS)}, start).")
     checked: dict[str, Any] = {}
     for key, default in DEFAULT_PARAMETERS.items():
         if key not in parameters:
@@ -108,6 +108,10 @@ def validate_parameters(parameters: Mapping[str, Any], *, fill_defaults: bool = 
             checked[key] = check.choice(value, key, _CHOICES[key])
         else:
             checked[key] = check.text(value, key)
+    # Optional, as a run record's: the panel's start pose off the path (absent or null: on it).
+    start = parameters.get("start")
+    if start is not None:
+        checked["start"] = start if isinstance(start, StartPose) else _start_from_document(start, "start")
     return checked
 
 
@@ -677,12 +681,17 @@ def _input_document(run_input: RunInput) -> dict[str, Any]:
 def _parameters_document(parameters: RunParameters) -> dict[str, Any]:
     document = {entry.name: getattr(parameters, entry.name) for entry in fields(parameters) if entry.name != "start"}
     # Optional, so a run on its path is written as before a start could be chosen (and such files read as before).
-    start = parameters.start
-    if start is not None and start.offset is not None:
-        document["start"] = {"offset": list(start.offset)}
-    elif start is not None and start.q is not None:
-        document["start"] = {"q": list(start.q)}
+    if parameters.start is not None:
+        document["start"] = _start_document(parameters.start)
     return document
+
+
+def _start_document(start: StartPose) -> dict[str, list[float]]:
+    """``{"offset": [dx0, dy0]}`` or ``{"q": [q1, q2]}``."""
+    if start.offset is not None:
+        return {"offset": list(start.offset)}
+    assert start.q is not None
+    return {"q": list(start.q)}
 
 
 def _start_from_document(document: object, name: str) -> StartPose | None:
@@ -729,7 +738,8 @@ def session_document(session: Session) -> dict[str, Any]:
         "version": FORMAT_VERSION,
         "generator": f"twolink {__version__}",
         "parameters": {
-            key: None if key == "speed" and value == math.inf else value for key, value in session.parameters.items()
+            key: None if key == "speed" and value == math.inf else _start_document(value) if key == "start" else value
+            for key, value in session.parameters.items()
         },
         "loaded_reference": None if session.loaded_reference is None else _arrays_document(session.loaded_reference),
         "pending_strokes": [_arrays_document(stroke) for stroke in session.pending_strokes],
@@ -858,7 +868,7 @@ def session_from_document(document: object) -> Session:
         raise InvalidField(
             "version", f"is {shown(version)}, which no twolink ever wrote (this one reads version {FORMAT_VERSION})."
         )
-    parameters = _keys(data["parameters"], "parameters", list(DEFAULT_PARAMETERS))
+    parameters = _keys(data["parameters"], "parameters", list(DEFAULT_PARAMETERS), ["start"])
     with within("parameters"):
         parameters = validate_parameters(parameters, fill_defaults=False)
     loaded = None

@@ -8,6 +8,7 @@ from typing import Any
 
 from app.model.runs import Path, Run
 from app.parameters import CUSTOM_PRESET, PRESETS, SPEEDS, Parameters
+from app.start_choice import StartChoice
 from core import LiveSimulator, Reference, RunResult, SimulationError
 from core.errors import FileFormatError
 from core.inputs import CursorInput, ExpressionInput, SamplesInput, Stroke
@@ -26,8 +27,10 @@ def retime_vmax(parameters: Parameters) -> float | None:
 
 
 def session_parameters(parameters: Parameters) -> dict[str, Any]:
-    """The panel's values under the keys of :data:`core.session.DEFAULT_PARAMETERS`."""
-    return {name: getattr(parameters, name) for name in DEFAULT_PARAMETERS}
+    """The panel's values under the keys of :data:`core.session.DEFAULT_PARAMETERS`, and its start off the path."""
+    values = {name: getattr(parameters, name) for name in DEFAULT_PARAMETERS}
+    start = parameters.start.pose()
+    return values if start is None else {**values, "start": start}
 
 
 def panel_parameters(values: Mapping[str, Any]) -> Parameters:
@@ -36,6 +39,7 @@ def panel_parameters(values: Mapping[str, Any]) -> Parameters:
     # The panel offers a few playback speeds; a file's other speed falls back to real time.
     if "speed" in chosen and chosen["speed"] not in [value for value, _ in SPEEDS]:
         chosen["speed"] = 1.0
+    chosen["start"] = StartChoice.of(values.get("start"))
     return Parameters(**chosen)
 
 
