@@ -58,7 +58,7 @@ class StartPoseBox(QWidget):
             edit.setObjectName(name)
             edit.setPlaceholderText(UNITS[kind])
             edit.setToolTip(wrap_tip(TOOLTIPS[name]))
-            edit.textChanged.connect(self.changed.emit)
+            edit.textChanged.connect(self._edited)
             self.edits[name] = edit
             label = QLabel(f"{FIELD_LABELS[name]} ({UNITS[kind]})")
             label.setBuddy(edit)
@@ -89,6 +89,9 @@ class StartPoseBox(QWidget):
                 self.edits[name].setText(text)
         del blockers
         self._show_rows()
+
+    def _edited(self, _text: str) -> None:
+        self.changed.emit()
 
     def _kind_chosen(self) -> None:
         self._show_rows()
