@@ -13,8 +13,9 @@ import pyqtgraph as pg
 from core import RunResult
 from core.envelope import envelope_at, ideal_envelope, starts_off_path
 
-NORM_COLOR = QColor(0, 140, 70)
-ENVELOPE_COLOR = QColor(40, 40, 40)
+# Where the two agree (RK4) they coincide: |δ| is a broad light band and the envelope a dark dash drawn over it.
+NORM_COLOR = QColor(60, 180, 90)
+ENVELOPE_COLOR = QColor(20, 20, 20)
 NORM_NAME, ENVELOPE_NAME = "|δ|", "ideal"
 
 
@@ -23,10 +24,11 @@ class DeltaEnvelope:
 
     def __init__(self, plot: pg.PlotItem) -> None:
         self.plot = plot
-        self.norm_curve = pg.PlotDataItem(pen=pg.mkPen(NORM_COLOR, width=2))
+        self.norm_curve = pg.PlotDataItem(pen=pg.mkPen(NORM_COLOR, width=4))
         self.envelope_curve = pg.PlotDataItem(pen=pg.mkPen(ENVELOPE_COLOR, width=1.5, style=Qt.PenStyle.DashLine))
-        for curve in (self.norm_curve, self.envelope_curve):
+        for z, curve in enumerate((self.norm_curve, self.envelope_curve), start=1):
             curve.setSkipFiniteCheck(True)
+            curve.setZValue(z)  # above δx and δy, the dash on top
             plot.addItem(curve)
         self.gain = math.nan
         self._in_legend = False

@@ -197,11 +197,11 @@ def test_the_preset_converge_from_an_offset_follows_the_envelope_to_rk4_accuracy
     assert start_combo(window).currentText() == "Offset by (δx0, δy0)"
     assert edit(window, "startDxEdit").text() == "0.05" and edit(window, "startDyEdit").text() == "-0.03"
     run = run_at_full_speed(qtbot, window)
-    assert run.ok and run.t[0] == 0.0 and run.t[-1] == pytest.approx(1.5)
+    assert run.ok and run.t[0] == 0.0 and run.t[-1] == pytest.approx(1.0)
     norm = np.hypot(run.dx, run.dy)
     envelope = closed_form(run, math.hypot(0.05, 0.03), 5.0)
-    # Decays visibly: from 5.8 cm to under 0.05 mm, on the envelope to RK4's accuracy all the way.
-    assert norm[0] == pytest.approx(0.0583, abs=1e-4) and norm[-1] < 5e-5
+    # Decays visibly: from 5.8 cm to under 0.4 mm, on the envelope to RK4's accuracy all the way.
+    assert norm[0] == pytest.approx(0.0583, abs=1e-4) and norm[-1] < 4e-4
     assert np.max(np.abs(norm - envelope)) < 1e-9 * norm[0]
     _, drawn = window.time_plots.envelope.curve_data()["envelope"]
     np.testing.assert_allclose(drawn, envelope, rtol=1e-12)
