@@ -11,11 +11,13 @@ import numpy as np
 import pyqtgraph as pg
 
 from core import RunResult
-from core.envelope import envelope_at, ideal_envelope, starts_off_path
+from core.envelope import envelope_curve, starts_off_path
 
-# Where the two agree (RK4) they coincide: |δ| is a broad light band and the envelope a dark dash drawn over it.
-NORM_COLOR = QColor(60, 180, 90)
-ENVELOPE_COLOR = QColor(20, 20, 20)
+# Where the two agree (RK4) they coincide: the envelope is a broad light dash and |δ| a thin line on it.
+# Only the envelope is broad, at a few hundred points: a wide pen over every sample would cost
+# several ms a frame (measured ~10 ms more per frame at 6,000 points, offscreen).
+NORM_COLOR = QColor(0, 110, 50)
+ENVELOPE_COLOR = QColor(150, 150, 150)
 NORM_NAME, ENVELOPE_NAME = "|δ|", "ideal"
 
 
@@ -24,11 +26,11 @@ class DeltaEnvelope:
 
     def __init__(self, plot: pg.PlotItem) -> None:
         self.plot = plot
-        self.norm_curve = pg.PlotDataItem(pen=pg.mkPen(NORM_COLOR, width=4))
-        self.envelope_curve = pg.PlotDataItem(pen=pg.mkPen(ENVELOPE_COLOR, width=1.5, style=Qt.PenStyle.DashLine))
-        for z, curve in enumerate((self.norm_curve, self.envelope_curve), start=1):
+        self.envelope_curve = pg.PlotDataItem(pen=pg.mkPen(ENVELOPE_COLOR, width=3, style=Qt.PenStyle.DashLine))
+        self.norm_curve = pg.PlotDataItem(pen=pg.mkPen(NORM_COLOR, width=1))
+        for z, curve in enumerate((self.envelope_curve, self.norm_curve), start=1):
             curve.setSkipFiniteCheck(True)
-            curve.setZValue(z)  # above δx and δy, the dash on top
+            curve.setZValue(z)  # above δx and δy, |δ| on top of its envelope
             plot.addItem(curve)
         self.gain = math.nan
         self._in_legend = False
@@ -44,7 +46,7 @@ class DeltaEnvelope:
             return None
         norm = np.hypot(dx, dy)
         self._set_downsampling(False)
-        self.show(t, norm, envelope_at(t, float(t[0]), float(norm[0]), self.gain))
+        self.show(t, norm, envelope_curve(float(t[0]), float(t[-1]), float(norm[0]), self.gain))
         return float(norm.max())
 
     def show_run(self, run: RunResult | None) -> float | None:
@@ -55,13 +57,13 @@ class DeltaEnvelope:
             return None
         norm = run.error_norm
         self._set_downsampling(True)
-        self.show(run.t, norm, ideal_envelope(run, run.gain))
+        self.show(run.t, norm, envelope_curve(float(run.t[0]), float(run.t[-1]), float(norm[0]), run.gain))
         return float(np.max(norm[np.isfinite(norm)], initial=0.0))
 
-    def show(self, t: np.ndarray, measured_norm: np.ndarray, envelope: np.ndarray) -> None:
-        """Draw measured |δ| and the envelope against ``t``."""
+    def show(self, t: np.ndarray, measured_norm: np.ndarray, envelope: tuple[np.ndarray, np.ndarray]) -> None:
+        """Draw measured |δ| against ``t`` and the envelope, given as its own ``(times, values)``."""
         self.norm_curve.setData(t, measured_norm)
-        self.envelope_curve.setData(t, envelope)
+        self.envelope_curve.setData(*envelope)
         if not self._in_legend and self.plot.legend is not None:
             self.plot.legend.addItem(self.norm_curve, NORM_NAME)
             self.plot.legend.addItem(self.envelope_curve, ENVELOPE_NAME)
@@ -81,6 +83,6 @@ class DeltaEnvelope:
         return {"norm": self.norm_curve.getData(), "envelope": self.envelope_curve.getData()}
 
     def _set_downsampling(self, enabled: bool) -> None:
-        for curve in (self.norm_curve, self.envelope_curve):
-            curve.setDownsampling(auto=enabled, method="peak")
-            curve.setClipToView(enabled)
+        # Only |δ| has a point per sample; the envelope's few hundred never need thinning.
+        self.norm_curve.setDownsampling(auto=enabled, method="peak")
+        self.norm_curve.setClipToView(enabled)

@@ -15,6 +15,8 @@ from core.vocabulary import FloatArray
 
 #: A first error at most this large (m) is a start on the path: the rounding of the inverse kinematics.
 ON_PATH_TOLERANCE = 1e-9
+#: The envelope is smooth: this many points draw it to the pixel on any plot, however long the run.
+CURVE_POINTS = 512
 
 
 def starts_off_path(dx0: float, dy0: float) -> bool:
@@ -26,6 +28,12 @@ def envelope_at(t: FloatArray, t0: float, delta0: float, gain: float) -> FloatAr
     """``delta0·e^(−gain·(t − t0))`` at the times ``t`` (s), for a first error ``delta0`` (m) at ``t0``."""
     values: FloatArray = delta0 * np.exp(-gain * (np.asarray(t, dtype=np.float64) - t0))
     return values
+
+
+def envelope_curve(t_start: float, t_end: float, delta0: float, gain: float) -> tuple[FloatArray, FloatArray]:
+    """The envelope from ``t_start`` to ``t_end`` at :data:`CURVE_POINTS` evenly spaced times, for drawing: ``(t, values)``."""
+    t = np.linspace(t_start, t_end, CURVE_POINTS) if t_end > t_start else np.array([t_start])
+    return t, envelope_at(t, t_start, delta0, gain)
 
 
 def ideal_envelope(result: _Columns, gain: float) -> FloatArray:

@@ -12,6 +12,7 @@ import pytest
 
 import core
 from app.start_choice import StartChoice, StartKind
+from core.envelope import CURVE_POINTS, ideal_envelope
 from tests.app.helpers import DrivenClock, choose, drag_to, press, release, save_to, tip_text
 from tests.app.test_sessions import assert_same_runs, open_from, other_settings, runs_of
 
@@ -63,6 +64,14 @@ def closed_form(run: core.RunResult, delta0: float, gain: float) -> np.ndarray:
     return delta0 * np.exp(-gain * (run.t - run.t[0]))
 
 
+def drawn_envelope(window, run: core.RunResult, delta0: float, gain: float) -> np.ndarray:
+    """The dashed curve's values, checked to span the run and to be the closed form at its own times."""
+    t, values = window.time_plots.envelope.curve_data()["envelope"]
+    assert (t[0], t[-1]) == (run.t[0], run.t[-1]) and len(t) == CURVE_POINTS
+    np.testing.assert_allclose(values, delta0 * np.exp(-gain * (t - run.t[0])), rtol=1e-12)
+    return values
+
+
 def test_an_offset_typed_in_the_panel_is_the_first_error_and_the_delta_plot_draws_its_envelope(window, qtbot):
     choose(window.controls.preset_combo, "example1")
     combo = start_combo(window)
@@ -82,14 +91,14 @@ def test_an_offset_typed_in_the_panel_is_the_first_error_and_the_delta_plot_draw
     np.testing.assert_array_equal(run.columns(), wanted.columns())
 
     # The finished run, in focus: measured |δ| and the dashed envelope |δ0|·e^(-K(t-t0)), K = 10.
-    curves = window.time_plots.envelope.curve_data()
-    t, envelope = curves["envelope"]
+    drawn_envelope(window, run, math.hypot(0.04, 0.02), 10.0)
+    t, norm = window.time_plots.envelope.curve_data()["norm"]
     np.testing.assert_array_equal(t, run.t)
-    np.testing.assert_allclose(envelope, closed_form(run, math.hypot(0.04, 0.02), 10.0), rtol=1e-12)
-    np.testing.assert_array_equal(curves["norm"][1], np.hypot(run.dx, run.dy))
+    np.testing.assert_array_equal(norm, np.hypot(run.dx, run.dy))
     assert window.time_plots.envelope.envelope_curve.opts["pen"].style() == Qt.PenStyle.DashLine
-    # RK4 integrates δ' = -Kδ: the measured |δ| lies on the envelope.
-    assert np.max(np.abs(curves["norm"][1] - envelope)) < 1e-9
+    # RK4 integrates δ' = -Kδ: the measured |δ| lies on the envelope (core's, at every sample).
+    np.testing.assert_allclose(ideal_envelope(run, 10.0), closed_form(run, math.hypot(0.04, 0.02), 10.0), rtol=1e-12)
+    assert np.max(np.abs(norm - ideal_envelope(run, 10.0))) < 1e-9
     legend = [label.text for _, label in window.time_plots.error_plot.legend.items]
     assert legend == ["δx", "δy", "|δ|", "ideal"]
 
@@ -107,8 +116,7 @@ def test_joint_angles_chosen_with_the_mouse_start_the_run_there(window, qtbot):
     x0, y0 = core.Arm(1.0, 0.8).forward(0.2, -math.pi / 3)
     delta0 = math.hypot(x0 - 0.6 * math.cos(-0.1), y0 - 0.6 * math.sin(-0.1))
     assert math.hypot(run.dx[0], run.dy[0]) == pytest.approx(delta0, rel=1e-12)
-    _, envelope = window.time_plots.envelope.curve_data()["envelope"]
-    np.testing.assert_allclose(envelope, closed_form(run, delta0, 10.0), rtol=1e-12)
+    drawn_envelope(window, run, delta0, 10.0)
 
 
 def test_a_run_on_the_path_draws_no_envelope(window, qtbot):
@@ -182,9 +190,9 @@ def test_the_start_is_locked_while_a_run_goes_and_the_envelope_grows_with_it(mak
         clock.advance(FRAME)
         window.runner.tick()
     job = window.runner.job
-    t, envelope = window.time_plots.envelope.curve_data()["envelope"]
-    assert len(t) == len(job.simulator) > 400
-    np.testing.assert_allclose(envelope, math.hypot(0.05, 0.03) * np.exp(-5.0 * (t - t[0])), rtol=1e-12)
+    so_far = job.result()
+    assert len(window.time_plots.envelope.curve_data()["norm"][0]) == len(so_far) > 400
+    drawn_envelope(window, so_far, math.hypot(0.05, 0.03), 5.0)
     window.commands.stop.trigger()
     assert start_combo(window).isEnabled()
 
@@ -203,8 +211,7 @@ def test_the_preset_converge_from_an_offset_follows_the_envelope_to_rk4_accuracy
     # Decays visibly: from 5.8 cm to under 0.4 mm, on the envelope to RK4's accuracy all the way.
     assert norm[0] == pytest.approx(0.0583, abs=1e-4) and norm[-1] < 4e-4
     assert np.max(np.abs(norm - envelope)) < 1e-9 * norm[0]
-    _, drawn = window.time_plots.envelope.curve_data()["envelope"]
-    np.testing.assert_allclose(drawn, envelope, rtol=1e-12)
+    drawn_envelope(window, run, math.hypot(0.05, 0.03), 5.0)
 
 
 def test_a_live_run_starts_off_the_cursor_by_the_offset(make_window, qtbot):

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from core import Arm, Reference, RunResult, simulate
-from core.envelope import ON_PATH_TOLERANCE, envelope_at, ideal_envelope, starts_off_path
+from core.envelope import CURVE_POINTS, ON_PATH_TOLERANCE, envelope_at, envelope_curve, ideal_envelope, starts_off_path
 
 ARM = Arm(1.0, 0.8)
 CIRCLE = Reference.from_expression("0.6*cos(t)", "0.6*sin(t)", 0.0, 1.5, 0.001)
@@ -41,3 +41,10 @@ def test_rk4_follows_the_envelope_and_a_large_k_h_euler_parts_from_it(gain: floa
     euler = simulate(ARM, coarse, 1.0, gain, "euler", start_offset=(0.05, -0.03))
     ideal = ideal_envelope(euler, gain)
     assert ideal[0] == envelope[0] and abs(euler.error_norm[5] - ideal[5]) > 0.05 * ideal[5]
+
+
+def test_the_curve_to_draw_spans_the_run_at_a_few_hundred_points_of_the_closed_form() -> None:
+    t, values = envelope_curve(0.5, 3.5, 0.2, 4.0)
+    assert len(t) == CURVE_POINTS and (t[0], t[-1]) == (0.5, 3.5)
+    np.testing.assert_allclose(values, 0.2 * np.exp(-4.0 * (t - 0.5)), rtol=1e-15)
+    assert envelope_curve(1.0, 1.0, 0.2, 4.0)[1].tolist() == [0.2]  # a run of one sample
