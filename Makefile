@@ -34,6 +34,7 @@ bench: $(STAMP)
 	QT_QPA_PLATFORM=offscreen $(BIN)/python benchmarks/bench_scrub.py
 	@if [ -f benchmarks/bench_gui.py ]; then QT_QPA_PLATFORM=offscreen $(BIN)/python benchmarks/bench_gui.py; fi
 	QT_QPA_PLATFORM=offscreen $(BIN)/python benchmarks/bench_law.py
+	QT_QPA_PLATFORM=offscreen $(BIN)/python benchmarks/bench_envelope.py
 
 clean:
 	rm -rf $(VENV) build *.egg-info .pytest_cache .mypy_cache .ruff_cache

@@ -115,6 +115,7 @@ class RunDisplay:
             start = active.job.simulator.latest()
             self.canvas.show_pose(active.arm, float(start[1]), float(start[2]))
         self.time_plots.begin_run(*active.time_span, vmax=active.parameters.vmax)
+        self.time_plots.envelope.begin(active.parameters.gain)
         job = active.job
         if isinstance(job, LiveJob) and active.plot_mode is not PlotMode.NONE:
             # The arm is at the pressed point already: so are the law's terms.
