@@ -7,9 +7,12 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
+from dataclasses import replace
 from typing import Protocol
 
+from app.worker import WORKER_CHUNK, ComputeAhead
 from core import LiveSimulator, RunResult, RunStatus, SampleBlock, SimulationError, Simulator
+from core.results import COLUMNS
 
 Clock = Callable[[], float]
 """Seconds from an arbitrary origin, never decreasing (``time.perf_counter`` or a test's own)."""
@@ -54,15 +57,41 @@ class PlaybackJob:
         self.fell_behind = False
         """True once computing could not keep up with the playback speed."""
         self._stopped: RunResult | None = None
+        self._worker: ComputeAhead | None = None
+        # With a worker: samples the clock has reached and the worker has computed, ready to hand over.
+        self._ready = 0
+
+    def compute_ahead(self, chunk: int = WORKER_CHUNK) -> None:
+        """Compute the run on a worker thread from now on; the frame loop then only hands out what it computed."""
+        if self._worker is None and not self.finished:
+            self._ready = self._handed_over
+            self._worker = ComputeAhead(self.simulator, chunk)
+            self._worker.start()
+
+    @property
+    def threaded(self) -> bool:
+        """True when the run is computed on a worker thread."""
+        return self._worker is not None
+
+    @property
+    def computed(self) -> int:
+        """Samples computed so far (by the worker, ahead of what was played, when there is one)."""
+        return len(self.simulator) if self._worker is None else self._worker.computed
 
     @property
     def simulated_time(self) -> float:
-        """Time of the latest computed sample (s)."""
-        return float(self.simulator.reference.t[max(0, len(self.simulator) - 1)])
+        """Time of the latest computed sample (s); with a worker, of the latest one played."""
+        latest = len(self.simulator) if self._worker is None else self._ready
+        return float(self.simulator.reference.t[max(0, latest - 1)])
 
     @property
     def finished(self) -> bool:
-        return self._stopped is not None or self.simulator.finished
+        if self._stopped is not None:
+            return True
+        worker = self._worker
+        if worker is None:
+            return self.simulator.finished
+        return worker.done and self._ready >= worker.computed and worker.error is None
 
     def begin(self, now: float) -> None:
         """Start the playback clock: reference time ``tmin`` is now."""
@@ -92,6 +121,9 @@ class PlaybackJob:
         else:
             target_time = reference.tmin + (now - self._wall_origin) * self.speed
             wanted = min(len(reference), int(math.floor((target_time - reference.tmin) / reference.h + 1e-9)) + 1)
+        if self._worker is not None:
+            self._take_computed(wanted)
+            return
         deadline = now + budget
         while len(simulator) < wanted and not simulator.finished:
             before = len(simulator)
@@ -105,18 +137,52 @@ class PlaybackJob:
             self.fell_behind = True
             self._wall_origin += lag_samples * reference.h / self.speed
 
+    def _take_computed(self, wanted: int) -> None:
+        """With a worker: make ready what the clock has reached and the worker has computed; raise the run's error
+        once every sample before it is ready."""
+        worker = self._worker
+        assert worker is not None
+        worker.raise_crash()
+        done = worker.done  # read before the count: a done worker's count is final
+        available = worker.computed
+        self._ready = max(self._ready, min(wanted, available))
+        if not math.isinf(self.speed) and self._ready < wanted and not done:
+            # Computing is the limit: play on from here rather than rushing to catch up later.
+            lag_samples = wanted - self._ready
+            reference = self.simulator.reference
+            self.max_lag = max(self.max_lag, lag_samples * reference.h / self.speed)
+            self.fell_behind = True
+            self._wall_origin += lag_samples * reference.h / self.speed
+        error = worker.error
+        if done and error is not None and self._ready >= available:
+            raise error
+
     def take_new_samples(self) -> SampleBlock:
         """Samples computed since the previous call, exactly as the core computed them."""
+        if self._worker is not None:
+            start, self._handed_over = self._handed_over, self._ready
+            return self._worker.take(start, self._ready)
         start, stop = self._handed_over, len(self.simulator)
         self._handed_over = stop
         return SampleBlock.from_rows(self.simulator.rows(start, stop))
 
     def result(self) -> RunResult:
         """The run as computed so far (or as stopped)."""
-        return self._stopped if self._stopped is not None else self.simulator.result()
+        if self._stopped is not None:
+            return self._stopped
+        if self._worker is not None:
+            self._worker.join()  # asked for once it is done: the simulator is the frame loop's again
+        return self.simulator.result()
+
+    def cancel(self) -> None:
+        """Stop the worker, if any, and wait for it (the window is closing); nothing is kept."""
+        if self._worker is not None:
+            self._worker.cancel()
 
     def stop(self, now: float) -> RunResult:
-        """End the run early, keeping what was computed."""
+        """End the run early, keeping what was computed (with a worker: what was played, or all at full speed)."""
+        if self._stopped is None and self._worker is not None:
+            self._stopped = self._stop_worker()
         if self._stopped is None:
             if self.simulator.finished:
                 self._stopped = self.simulator.result()
@@ -126,6 +192,24 @@ class PlaybackJob:
                     RunStatus.STOPPED, f"Stopped by the user at t = {self.simulated_time:.4g} s."
                 )
         return self._stopped
+
+    def _stop_worker(self) -> RunResult:
+        worker = self._worker
+        assert worker is not None
+        worker.cancel()
+        if math.isinf(self.speed):
+            # Nothing is played as it goes: everything computed is kept (and handed over at once).
+            self._ready = worker.computed
+        simulator = self.simulator
+        if simulator.finished and self._ready >= len(simulator):
+            return simulator.result()
+        kept = self._ready
+        partial = simulator.result()
+        if kept < len(partial):
+            # Computed ahead of the playback: the run ends where the user saw it stop.
+            partial = replace(partial, **{name: getattr(partial, name)[:kept] for name in COLUMNS})
+        time = float(simulator.reference.t[max(0, kept - 1)])
+        return partial.with_status(RunStatus.STOPPED, f"Stopped by the user at t = {time:.4g} s.")
 
 
 class LiveJob:

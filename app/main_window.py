@@ -15,7 +15,7 @@ from app.controls import ControlsPanel
 from app.display import RunDisplay
 from app.file_commands import FileCommands
 from app.help import GuideDock
-from app.jobs import Clock
+from app.jobs import Clock, PlaybackJob
 from app.messages import ErrorBanner, MessageCenter
 from app.model import ActiveRun, WindowModel, ui_state
 from app.plots import TimePlots
@@ -60,12 +60,16 @@ class MainWindow(QMainWindow):
         settings: QSettings | None = None,
         clock: Clock = time.perf_counter,
         parent: QWidget | None = None,
+        compute_in_thread: bool | None = None,
     ) -> None:
         super().__init__(parent)
         self.setObjectName("mainWindow")
         self.setWindowTitle(WINDOW_TITLE)
         self.settings = settings if settings is not None else QSettings()
         self.clock = clock
+        # Offline runs are computed on a worker thread on the real clock. A test's own clock cannot see a
+        # thread's progress, so a window driven by one computes in its frame loop, deterministically.
+        self.compute_in_thread = clock is time.perf_counter if compute_in_thread is None else compute_in_thread
         self._showing_parameters = False
         self.model = WindowModel()
         self._build_widgets()
@@ -245,6 +249,8 @@ class MainWindow(QMainWindow):
             self.runner.start(active.job, compute_budget=NO_PLOT_COMPUTE_BUDGET)
         else:
             self.runner.start(active.job)
+        if self.compute_in_thread and isinstance(active.job, PlaybackJob):
+            active.job.compute_ahead()
 
     def _run_ended(self, result: RunResult, error: SimulationError | None) -> None:
         active = self.model.running

@@ -280,8 +280,7 @@ class LongWork(QObject):
             return
         if self._clock() - self._runner.started_at < SHOW_AFTER:
             return
-        simulator = job.simulator
-        self.indicator.show_progress("Computing", len(simulator) / max(1, len(simulator.reference)))
+        self.indicator.show_progress("Computing", job.computed / max(1, len(job.simulator.reference)))
 
     def _on_run_ended(self, *_: object) -> None:
         if not self.busy:

@@ -125,8 +125,10 @@ class Runner(QObject):
         self._end(result, error)
 
     def shutdown(self) -> None:
-        """Stop the timer and drop the job without emitting anything (the window is closing)."""
+        """Stop the timer and drop the job without emitting anything (the window is closing); its worker is joined."""
         self._timer.stop()
+        if isinstance(self._job, PlaybackJob):
+            self._job.cancel()
         self._job = None
         self._paused = False
 

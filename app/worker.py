@@ -1,0 +1,125 @@
+"""An offline run computed ahead on a worker thread, its samples handed to the frame loop under a lock (no Qt).
+
+After Qt has painted, the same Python float loop runs about twice as slowly in the painting
+thread (issue 11), so the samples of an offline run are computed on a thread of their own:
+the frame loop only takes the finished samples and plays or draws them. The worker owns its
+:class:`core.Simulator` until it ends; the frame loop reads the simulator only after that.
+"""
+
+from __future__ import annotations
+
+import threading
+
+import numpy as np
+
+from core import SampleBlock, SimulationError, Simulator
+from core.results import COLUMNS
+
+# Samples per chunk: tens of milliseconds of computing, so a Stop is obeyed that quickly, while the
+# per-chunk cost (slicing the reference's lists, converting) stays far below 1% of the chunk's.
+WORKER_CHUNK = 10_000
+
+
+class ComputeAhead:
+    """Computes ``simulator`` to its end (or its error) on a daemon thread, a chunk at a time.
+
+    Each chunk's rows are published under a lock; :meth:`take` hands out rows already
+    published, so the frame loop never sees a half-written sample. :meth:`cancel` asks the
+    thread to stop after its current chunk and waits for it.
+    """
+
+    def __init__(self, simulator: Simulator, chunk: int = WORKER_CHUNK) -> None:
+        if chunk < 1:
+            raise ValueError(f"chunk must be at least 1 sample, got {chunk!r}")
+        self.simulator = simulator
+        self.chunk = chunk
+        self._lock = threading.Lock()
+        self._cancelled = threading.Event()
+        # Published rows as (first sample index, (n, 7) array), oldest first; taken ones are dropped.
+        self._blocks: list[tuple[int, np.ndarray]] = []
+        self._computed = 0
+        self._done = False
+        self._error: SimulationError | None = None
+        self._crash: BaseException | None = None
+        self._thread = threading.Thread(target=self._run, name="twolink-compute", daemon=True)
+
+    def start(self) -> None:
+        """Start computing on the worker thread."""
+        self._thread.start()
+
+    @property
+    def computed(self) -> int:
+        """Samples computed and published so far."""
+        with self._lock:
+            return self._computed
+
+    @property
+    def done(self) -> bool:
+        """True once the worker has ended (run finished, failed or cancelled): it no longer touches the simulator."""
+        with self._lock:
+            return self._done
+
+    @property
+    def error(self) -> SimulationError | None:
+        """The error that ended the run (``None`` while it goes, or when it finished or was cancelled)."""
+        with self._lock:
+            return self._error
+
+    def raise_crash(self) -> None:
+        """Raise, in the caller's thread, an unexpected exception that ended the worker (a bug, never a run's error)."""
+        with self._lock:
+            crash = self._crash
+        if crash is not None:
+            raise RuntimeError("computing the run on its worker thread failed") from crash
+
+    def take(self, start: int, stop: int) -> SampleBlock:
+        """Published samples ``start`` to ``stop`` (``stop`` at most :attr:`computed`); earlier rows are let go."""
+        with self._lock:
+            stop = min(stop, self._computed)
+            pieces = []
+            for first, rows in self._blocks:
+                low, high = max(start, first), min(stop, first + len(rows))
+                if low < high:
+                    pieces.append(rows[low - first : high - first])
+            # Rows before ``stop`` are never asked for again: the frame loop takes them in order.
+            self._blocks = [(first, rows) for first, rows in self._blocks if first + len(rows) > stop]
+        if not pieces:
+            return SampleBlock.from_rows(np.empty((0, len(COLUMNS))))
+        return SampleBlock.from_rows(pieces[0] if len(pieces) == 1 else np.concatenate(pieces))
+
+    def cancel(self) -> None:
+        """Stop after the chunk being computed and wait for the thread (returns at once if it has ended)."""
+        self._cancelled.set()
+        self.join()
+
+    def join(self, timeout: float | None = None) -> bool:
+        """Wait for the worker to end (at most ``timeout`` seconds); True when it has."""
+        if self._thread.is_alive():
+            self._thread.join(timeout)
+        return not self._thread.is_alive()
+
+    def _run(self) -> None:
+        simulator = self.simulator
+        published = 0
+        error: SimulationError | None = None
+        try:
+            while not self._cancelled.is_set():
+                try:
+                    simulator.advance(self.chunk)
+                except SimulationError as raised:  # the run ended with it: its samples so far are kept
+                    error = raised
+                count = len(simulator)
+                rows = simulator.rows(published, count)
+                with self._lock:
+                    if len(rows):
+                        self._blocks.append((published, rows))
+                    self._computed = published = count
+                    self._error = error
+                if error is not None or simulator.finished:
+                    break
+        except BaseException as crash:  # handed to the frame loop, which raises it where it can be seen
+            with self._lock:
+                self._crash = crash
+        finally:
+            with self._lock:
+                self._done = True
