@@ -64,8 +64,9 @@ class PlaybackJob:
     def compute_ahead(self, chunk: int = WORKER_CHUNK) -> None:
         """Compute the run on a worker thread from now on; the frame loop then only hands out what it computed."""
         if self._worker is None and not self.finished:
-            self._ready = self._handed_over
             self._worker = ComputeAhead(self.simulator, chunk)
+            # What was computed before (the start pose, at least) is shown and kept, as without a worker.
+            self._ready = self._worker.computed
             self._worker.start()
 
     @property

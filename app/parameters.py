@@ -7,6 +7,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from app.given_cache import LastResult, exact_key
 from app.stroke_check import StrokeCheck, check_given
 from core import Arm, EdgePolicy, Elbow, Mode, PlotMode, Reference, SimulationError, Solver, Violation
 from core.checks import number_problem, run_size_problem
@@ -195,11 +196,11 @@ def validate(parameters: Parameters, loaded_reference: Reference | None = None) 
             )
     if parameters.mode is not Mode.GIVEN:
         return validation
-    given = loaded_reference if loaded_reference is not None else _given_reference(parameters, problems)
+    given = loaded_reference if loaded_reference is not None else _cached_given_reference(parameters, problems)
     validation.reference = given
     if given is not None and validation.arm is not None and "vmaxSpin" not in problems:
         try:
-            check = check_given(given, validation.arm, parameters.vmax, parameters.retime)
+            check = _checked_given(given, validation.arm, parameters.vmax, parameters.retime)
         except SimulationError as error:  # retimed to a tiny vmax: more samples than a run may hold
             problems["vmaxSpin"] = error.message
             validation.reference = None
@@ -207,6 +208,32 @@ def validate(parameters: Parameters, loaded_reference: Reference | None = None) 
         # With Retime to vmax, Run simulates the retimed signal.
         validation.given_check, validation.reference, validation.violation = check, check.reference, check.violation
     return validation
+
+
+# The given signal and its check as last made, by their inputs (panel edits that change neither reuse them).
+GIVEN_SIGNALS: LastResult[tuple[Reference | None, dict[str, str]]] = LastResult()
+GIVEN_CHECKS: LastResult[StrokeCheck] = LastResult()
+
+
+def _cached_given_reference(parameters: Parameters, problems: dict[str, str]) -> Reference | None:
+    """:func:`_given_reference`, built again only when the formulas, tmin, tmax or h changed."""
+    if "hStepSpin" in problems:
+        return None
+    key = exact_key(parameters.x_expr, parameters.y_expr, parameters.tmin, parameters.tmax, parameters.h)
+
+    def build() -> tuple[Reference | None, dict[str, str]]:
+        found: dict[str, str] = {}
+        return _given_reference(parameters, found), found
+
+    reference, found = GIVEN_SIGNALS.get(key, build)
+    problems.update(found)
+    return reference
+
+
+def _checked_given(given: Reference, arm: Arm, vmax: float, retime: bool) -> StrokeCheck:
+    """:func:`check_given`, done again only for another signal (by identity), arm, vmax or retime choice."""
+    key = exact_key(id(given), arm.l1, arm.l2, vmax, retime)
+    return GIVEN_CHECKS.get(key, lambda: check_given(given, arm, vmax, retime), held=(given,))
 
 
 def _given_reference(parameters: Parameters, problems: dict[str, str]) -> Reference | None:

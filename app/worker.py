@@ -36,8 +36,9 @@ class ComputeAhead:
         self._lock = threading.Lock()
         self._cancelled = threading.Event()
         # Published rows as (first sample index, (n, 7) array), oldest first; taken ones are dropped.
-        self._blocks: list[tuple[int, np.ndarray]] = []
-        self._computed = 0
+        # What the simulator holds already (its first sample, the start pose) is published at once.
+        self._computed = len(simulator)
+        self._blocks: list[tuple[int, np.ndarray]] = [(0, simulator.rows(0, self._computed))]
         self._done = False
         self._error: SimulationError | None = None
         self._crash: BaseException | None = None
@@ -100,7 +101,7 @@ class ComputeAhead:
 
     def _run(self) -> None:
         simulator = self.simulator
-        published = 0
+        published = self._computed  # set before the thread started; only this thread changes it from here on
         error: SimulationError | None = None
         try:
             while not self._cancelled.is_set():
