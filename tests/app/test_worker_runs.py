@@ -1,0 +1,176 @@
+"""Offline runs computed on a worker thread in the real window: same samples as core.simulate, Stop, Pause, Cancel, close."""
+
+from __future__ import annotations
+
+import threading
+
+from PySide6.QtCore import QEvent, QObject
+from PySide6.QtWidgets import QProgressBar
+
+import numpy as np
+import pytest
+
+import core
+from app.jobs import PlaybackJob
+from app.worker import ComputeAhead
+from core import COLUMNS, Arm, Reference, Simulator, simulate
+from tests.app.helpers import choose
+
+WAIT_MS = 60_000
+
+
+@pytest.fixture
+def compute_threads(monkeypatch) -> list[str]:
+    """The name of the thread of every Simulator.advance call."""
+    names: list[str] = []
+    advance = Simulator.advance
+
+    def recording(self, samples=None):
+        names.append(threading.current_thread().name)
+        return advance(self, samples)
+
+    monkeypatch.setattr(Simulator, "advance", recording)
+    return names
+
+
+def worker_threads() -> list[threading.Thread]:
+    return [thread for thread in threading.enumerate() if thread.name == "twolink-compute"]
+
+
+class PaintCounter(QObject):
+    def __init__(self, widget) -> None:
+        super().__init__()
+        self.count = 0
+        widget.installEventFilter(self)
+
+    def eventFilter(self, watched, event) -> bool:
+        if event.type() == QEvent.Type.Paint:
+            self.count += 1
+        return False
+
+
+def set_circle(window, tmax: float, solver: str = "euler", plot: str = "NO_PLOT") -> Reference:
+    """The panel's circle (example 1) from 0 to ``tmax``; the reference Run will simulate, built by the core."""
+    controls = window.controls
+    choose(controls.plot_mode_combo, plot)
+    choose(controls.solver_combo, solver)
+    controls.tmin_spin.setValue(0.0)
+    controls.tmax_spin.setValue(tmax)
+    return Reference.from_expression("0.6*cos(t)", "0.6*sin(t)", 0.0, tmax, 0.001)
+
+
+def assert_same_samples(result, expected) -> None:
+    for name in COLUMNS:
+        np.testing.assert_array_equal(getattr(result, name), getattr(expected, name))
+
+
+def test_a_no_plot_run_is_computed_off_the_painting_thread_and_equals_simulate(window, qtbot, compute_threads):
+    reference = set_circle(window, 30.0, solver="rk4")
+    window.commands.run.trigger()
+    job = window.runner.job
+    assert isinstance(job, PlaybackJob) and job.threaded
+    qtbot.waitUntil(lambda: not window.runner.is_running, timeout=WAIT_MS)
+    result = window.model.runs[0].result
+    assert result.ok and len(result) == 30_001
+    assert compute_threads and set(compute_threads) == {"twolink-compute"}
+    assert_same_samples(result, simulate(Arm(1.0, 0.8), reference, vmax=1.0, solver="rk4"))
+    assert not worker_threads()
+
+
+def test_the_window_keeps_painting_and_cancel_keeps_what_was_computed(window, qtbot):
+    reference = set_circle(window, 2000.0)  # 2,000,001 samples: seconds of computing
+    bar = window.findChild(QProgressBar, "progressBar")
+    painted = PaintCounter(bar)
+    window.commands.run.trigger()
+    qtbot.waitUntil(lambda: bar.isVisible() and bar.value() > 0, timeout=WAIT_MS)
+    before = painted.count
+    qtbot.waitUntil(lambda: painted.count > before + 2, timeout=WAIT_MS)  # the bar repaints as the run goes
+    assert window.runner.is_running
+    job = window.runner.job
+    window.long_work.indicator.cancel_button.click()
+    # Cancel waits for the worker's chunk: the run has ended and its thread is gone when the click returns.
+    assert not window.runner.is_running and not worker_threads()
+    result = window.model.runs[0].result
+    assert result.status == "stopped" and 0 < len(result) < 2_000_001
+    assert len(result) == job.computed
+    assert_same_samples(result, first_samples(reference, len(result), "euler"))
+
+
+def first_samples(reference: Reference, count: int, solver: str) -> core.RunResult:
+    """The first ``count`` samples of the run, computed by the core in one call."""
+    simulator = Simulator(Arm(1.0, 0.8), reference, 1.0, solver=solver)
+    simulator.advance(count - 1)
+    return simulator.result()
+
+
+def test_playback_at_1x_plays_what_the_worker_computed_ahead_and_stop_keeps_what_was_played(window, qtbot):
+    reference = set_circle(window, 30.0, solver="rk4", plot="PLOT_WITH_LINKS")
+    choose(window.controls.speed_combo, 1.0)
+    window.commands.run.trigger()
+    job = window.runner.job
+    assert job.threaded
+    # The worker is far ahead of the clock (30,001 samples take well under 30 s); playback follows the clock.
+    qtbot.waitUntil(lambda: job.computed == len(reference), timeout=WAIT_MS)
+    qtbot.waitUntil(lambda: job.simulated_time > 0.2, timeout=WAIT_MS)
+    window.commands.pause.trigger()
+    paused_at = job.simulated_time
+    qtbot.wait(100)
+    assert job.simulated_time == paused_at and window.runner.is_running
+    window.commands.pause.trigger()
+    qtbot.waitUntil(lambda: job.simulated_time > paused_at + 0.1, timeout=WAIT_MS)
+    window.commands.stop.trigger()
+    assert not window.runner.is_running
+    result = window.model.runs[0].result
+    assert result.status == "stopped" and 0.3 < result.duration < 29.0
+    # The canvas drew exactly the samples kept: what was played, not what was computed ahead.
+    trace_x, _ = window.canvas.trace.getData()
+    assert trace_x[-1] == result.x[-1]
+    assert_same_samples(result, first_samples(reference, len(result), "rk4"))
+
+
+def test_a_run_that_leaves_the_ring_reports_its_error_with_the_same_partial_run(window, qtbot):
+    choose(window.controls.plot_mode_combo, "NO_PLOT")
+    window.controls.tmin_spin.setValue(0.0)
+    window.controls.tmax_spin.setValue(40.0)
+    window.controls.x_edit.setText("0.5 + 0.05*t")  # leaves the ring (reach 1.8 m) at t = 26 s
+    window.controls.y_edit.setText("0.1 + 0*t")
+    with qtbot.waitSignal(window.messages.error_reported, timeout=WAIT_MS) as reported:
+        window.commands.run.trigger()
+    assert reported.args[0] == "POINT_NOT_REACHABLE_ERROR"
+    result = window.model.runs[0].result
+    reference = Reference.from_expression("0.5 + 0.05*t", "0.1 + 0*t", 0.0, 40.0, 0.001)
+    with pytest.raises(core.SimulationError) as raised:
+        simulate(Arm(1.0, 0.8), reference, vmax=1.0)
+    expected = raised.value.partial
+    assert result.status == expected.status and 20_000 < len(result) < 40_001
+    assert_same_samples(result, expected)
+
+
+def test_closing_the_window_mid_run_joins_the_worker(window, qtbot, quit_questions):
+    set_circle(window, 2000.0)
+    window.commands.run.trigger()
+    job = window.runner.job
+    qtbot.waitUntil(lambda: job.computed > 1, timeout=WAIT_MS)
+    assert worker_threads()
+    window.close()
+    assert not worker_threads()
+    assert window.model.runs[0].result.status == "stopped"
+
+
+def test_the_worker_hands_out_rows_in_order_and_cancel_ends_it():
+    reference = Reference.from_expression("0.6*cos(t)", "0.6*sin(t)", 0.0, 5.0, 0.001)
+    worker = ComputeAhead(Simulator(Arm(1.0, 0.8), reference, 1.0), chunk=700)
+    assert worker.computed == 1 and not worker.done  # the start pose, before the thread starts
+    worker.start()
+    assert worker.join(timeout=WAIT_MS / 1000)
+    assert worker.done and worker.error is None and worker.computed == len(reference)
+    pieces = [worker.take(start, start + 1234) for start in range(0, len(reference), 1234)]
+    rows = np.concatenate([np.column_stack([getattr(p, name) for name in COLUMNS]) for p in pieces])
+    np.testing.assert_array_equal(rows, simulate(Arm(1.0, 0.8), reference, vmax=1.0).columns())
+    long = Reference.from_expression("0.6*cos(t)", "0.6*sin(t)", 0.0, 2000.0, 0.001)
+    busy = ComputeAhead(Simulator(Arm(1.0, 0.8), long, 1.0), chunk=1000)
+    busy.start()
+    busy.cancel()
+    assert busy.done and 1 <= busy.computed < len(long)
+    with pytest.raises(ValueError, match="chunk must be at least 1"):
+        ComputeAhead(Simulator(Arm(1.0, 0.8), reference, 1.0), chunk=0)
