@@ -12,7 +12,8 @@ from PySide6.QtWidgets import QGraphicsItem, QGraphicsPathItem, QGraphicsView, Q
 import numpy as np
 import pyqtgraph as pg
 
-from app.decimation import DecimatedSeries, GrowingColumns
+from app.decimation import GrowingColumns, PixelTrace, thin_to_pixels
+from app.given_cache import LastResult
 from app.model import Run
 from app.model.texts import wrap_tip
 from core import Arm, SampleBlock, Stroke
@@ -37,8 +38,10 @@ RANGE_MARGIN = 1.08
 CIRCLE_POINTS = 721
 # A finished run is drawn from at most this many points per curve (longer ones are thinned).
 STATIC_POINTS_PER_RUN = 40_000
-# While a run goes, the trace keeps at most this many points (the stride doubles beyond).
-LIVE_TRACE_POINTS = 30_000
+# Curves of up to this many points are drawn as given (a few milliseconds a paint); longer ones, as
+# traces and references of long runs, are thinned to what the pixels can show: no point of the full
+# curve farther than half a pixel from the drawn one (a 30,000-point trace cost about 14 ms a paint).
+DRAWN_AS_GIVEN_POINTS = 10_000
 
 
 def _markers(symbol: str, size: int, brush: object, pen: object) -> pg.PlotDataItem:
@@ -62,7 +65,19 @@ def _thin(values: np.ndarray, limit: int) -> np.ndarray:
     return thinned
 
 
-def _joined(curves: Sequence[tuple[np.ndarray, np.ndarray]]) -> tuple[np.ndarray, np.ndarray]:
+def _drawn(x: np.ndarray, y: np.ndarray, tolerance: float) -> tuple[np.ndarray, np.ndarray]:
+    """What to draw of one curve: itself if short, else thinned to ``tolerance`` (or every n-th point without one)."""
+    x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+    if x.size <= DRAWN_AS_GIVEN_POINTS:
+        return x, y
+    if tolerance > 0.0:
+        return thin_to_pixels(x, y, tolerance)
+    return _thin(x, STATIC_POINTS_PER_RUN), _thin(y, STATIC_POINTS_PER_RUN)
+
+
+def _joined(
+    curves: Sequence[tuple[np.ndarray, np.ndarray]], tolerance: float = 0.0
+) -> tuple[np.ndarray, np.ndarray]:
     """Several curves as one pair of arrays separated by NaN, for one plot item with connect='finite'."""
     if not curves:
         return np.empty(0), np.empty(0)
@@ -72,8 +87,9 @@ def _joined(curves: Sequence[tuple[np.ndarray, np.ndarray]]) -> tuple[np.ndarray
         if xs:
             xs.append(np.array([math.nan]))
             ys.append(np.array([math.nan]))
-        xs.append(_thin(np.asarray(x, dtype=float), STATIC_POINTS_PER_RUN))
-        ys.append(_thin(np.asarray(y, dtype=float), STATIC_POINTS_PER_RUN))
+        drawn_x, drawn_y = _drawn(x, y, tolerance)
+        xs.append(drawn_x)
+        ys.append(drawn_y)
     return np.concatenate(xs), np.concatenate(ys)
 
 
@@ -102,7 +118,9 @@ class ArmCanvas(pg.PlotWidget):
         self._stroke_cancelled = False
         self._stamp_offset: float | None = None
         self._last_sample_time = 0.0
-        self._trace_buffer = DecimatedSeries(2, LIVE_TRACE_POINTS)
+        self._trace_buffer = PixelTrace(as_given=DRAWN_AS_GIVEN_POINTS)
+        # The references waiting for Run are drawn again at every panel edit: thinned once per curve.
+        self._pending_drawn: LastResult[tuple[np.ndarray, np.ndarray]] = LastResult()
         self._show_links = True
         # A short moving item and a long trace change together: repaint only their bounds.
         self.setViewportUpdateMode(QGraphicsView.ViewportUpdateMode.BoundingRectViewportUpdate)
@@ -263,6 +281,12 @@ class ArmCanvas(pg.PlotWidget):
                     bands.addEllipse(QPointF(0.0, 0.0), radius, radius)
         return bands
 
+    def pixel_tolerance(self) -> float:
+        """Half a device pixel, in metres: how far a thinned curve may be from the full one (0 before layout)."""
+        width, height = self.getPlotItem().getViewBox().viewPixelSize()
+        size = min(abs(width), abs(height)) / max(1.0, self.devicePixelRatioF())
+        return 0.5 * size if math.isfinite(size) else 0.0
+
     def data_point(self, viewport_position: QPoint) -> tuple[float, float]:
         """Data coordinates (m) of a point of the viewport (pixels)."""
         scene_point = self.mapToScene(viewport_position)
@@ -360,7 +384,10 @@ class ArmCanvas(pg.PlotWidget):
     # ------------------------------------------------------------- content
     def show_pending_references(self, curves: Sequence[tuple[np.ndarray, np.ndarray]]) -> None:
         """The references waiting for Run (a given signal's preview, drawn strokes), in red."""
-        self.pending_references.setData(*_joined(curves), connect="finite")
+        tolerance = self.pixel_tolerance()
+        key = (tolerance, *(id(array) for curve in curves for array in curve))
+        drawn = self._pending_drawn.get(key, lambda: _joined(curves, tolerance), held=tuple(curves))
+        self.pending_references.setData(*drawn, connect="finite")
 
     def mark_violation(self, point: tuple[float, float] | None) -> None:
         """Mark where the reference waiting for Run breaks a rule (unreachable or too fast), or clear the mark."""
@@ -398,9 +425,10 @@ class ArmCanvas(pg.PlotWidget):
         curve it did not finish. A run ended by an error is marked where it stopped.
         """
         self._trace_buffer.clear()
-        self.run_references.setData(*_joined([run.path for run in runs]), connect="finite")
+        tolerance = self.pixel_tolerance()
+        self.run_references.setData(*_joined([run.path for run in runs], tolerance), connect="finite")
         self.trace.setData(
-            *_joined([(run.result.x, run.result.y) for run in runs if len(run.result)]), connect="finite"
+            *_joined([(run.result.x, run.result.y) for run in runs if len(run.result)], tolerance), connect="finite"
         )
         self.target.setData([], [])
         stops = [run.result for run in runs if len(run.result) and run.result.failed]
@@ -416,7 +444,7 @@ class ArmCanvas(pg.PlotWidget):
 
     def begin_run(self, show_links: bool) -> None:
         """Clear the previous run's drawing before a new run's samples arrive."""
-        self._trace_buffer.clear()
+        self._trace_buffer.clear(self.pixel_tolerance())
         self._show_links = show_links
         self.run_references.setData([], [])
         self.trace.setData([], [])
@@ -429,7 +457,7 @@ class ArmCanvas(pg.PlotWidget):
         if not len(samples):
             return
         self._trace_buffer.append(samples.x, samples.y)
-        self.trace.setData(self._trace_buffer.column(0), self._trace_buffer.column(1))
+        self.trace.setData(*self._trace_buffer.points())
         if self._show_links:
             self.show_pose(arm, float(samples.q1[-1]), float(samples.q2[-1]))
         self.target.setData([float(samples.x[-1] - samples.dx[-1])], [float(samples.y[-1] - samples.dy[-1])])
