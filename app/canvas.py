@@ -75,9 +75,7 @@ def _drawn(x: np.ndarray, y: np.ndarray, tolerance: float) -> tuple[np.ndarray, 
     return _thin(x, STATIC_POINTS_PER_RUN), _thin(y, STATIC_POINTS_PER_RUN)
 
 
-def _joined(
-    curves: Sequence[tuple[np.ndarray, np.ndarray]], tolerance: float = 0.0
-) -> tuple[np.ndarray, np.ndarray]:
+def _joined(curves: Sequence[tuple[np.ndarray, np.ndarray]], tolerance: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
     """Several curves as one pair of arrays separated by NaN, for one plot item with connect='finite'."""
     if not curves:
         return np.empty(0), np.empty(0)

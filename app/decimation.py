@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 
@@ -167,17 +169,36 @@ def _longest_chord(length: np.ndarray, turning: np.ndarray, start: int, limit: f
     return good
 
 
+# Before the chords are chosen, a point in the same grid cell as the point before it is dropped: cells this
+# share of the tolerance wide. It is within a cell's diagonal of a point kept, so the chords get what is left.
+CELL_SHARE = 0.125
+
+
+def _cell_changes(x: np.ndarray, y: np.ndarray, cell: float) -> np.ndarray:
+    """Indices of the points that are in another grid cell than the point before them (the first and last too)."""
+    with np.errstate(invalid="ignore", over="ignore"):
+        column, row = np.floor(x / cell), np.floor(y / cell)
+    changed = np.ones(len(x), dtype=bool)
+    changed[1:-1] = (column[1:-1] != column[:-2]) | (row[1:-1] != row[:-2])
+    return np.flatnonzero(changed)
+
+
 def pixel_points(x: np.ndarray, y: np.ndarray, tolerance: float) -> np.ndarray:
     """Indices of the points of the polyline ``(x, y)`` to draw so that no dropped point is farther than
     ``tolerance`` from the drawn one (and no drawn point farther from the full one); the first and last are kept."""
     count = len(x)
     if count <= 2 or not tolerance > 0.0:
         return np.arange(count)
-    length, turning = _turning(np.asarray(x, dtype=float), np.asarray(y, dtype=float))
+    x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+    cell = CELL_SHARE * tolerance
+    # Dense samples (a long run, a fine step) are mostly many to a cell: the costly part below sees few of them.
+    candidates = _cell_changes(x, y, cell)
+    length, turning = _turning(x[candidates], y[candidates])
+    limit = 2.0 * (tolerance - cell * math.sqrt(2.0))
     kept = [0]
-    while kept[-1] < count - 1:
-        kept.append(_longest_chord(length, turning, kept[-1], 2.0 * tolerance))
-    return np.asarray(kept)
+    while kept[-1] < len(candidates) - 1:
+        kept.append(_longest_chord(length, turning, kept[-1], limit))
+    return candidates[np.asarray(kept)]
 
 
 def thin_to_pixels(x: np.ndarray, y: np.ndarray, tolerance: float) -> tuple[np.ndarray, np.ndarray]:

@@ -231,6 +231,8 @@ class LiveJob:
         self._result: RunResult | None = None
         self.max_lag = 0.0
         """Largest delay, in seconds, of the simulated time behind the clock at the end of a frame while held."""
+        self.lags: list[float] = []
+        """That delay at the end of each frame while held (one float a frame, for percentiles)."""
 
     @property
     def finished(self) -> bool:
@@ -317,7 +319,10 @@ class LiveJob:
                 break
         if not self.released or simulator.catching_up:
             # Behind the clock, while held or while catching up.
-            self.max_lag = max(self.max_lag, target - simulator.time if self.released else elapsed - simulator.time)
+            lag = target - simulator.time if self.released else elapsed - simulator.time
+            self.max_lag = max(self.max_lag, lag)
+            if not self.released:
+                self.lags.append(lag)
         if self._release_time is not None and not simulator.catching_up:
             # Caught up (or its time bound reached); a stop while held never released the core.
             self._result = simulator.finish()

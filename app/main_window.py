@@ -21,7 +21,7 @@ from app.model import ActiveRun, WindowModel, ui_state
 from app.plots import TimePlots
 from app.progress import LongWork
 from app.readouts import CheckNote, ReadoutPanel
-from app.runner import NO_PLOT_COMPUTE_BUDGET, Runner
+from app.runner import NO_PLOT_COMPUTE_BUDGET, PROGRESS_INTERVAL_MS, Runner
 from app.runs_table import RunsTable
 from app.undo import UndoHistory
 from core import PlotMode, RunResult, SimulationError, Stroke
@@ -251,6 +251,9 @@ class MainWindow(QMainWindow):
             self.runner.start(active.job)
         if self.compute_in_thread and isinstance(active.job, PlaybackJob):
             active.job.compute_ahead()
+            if active.plot_mode is PlotMode.NONE:
+                # Nothing to draw: progress a few times a second leaves the CPU (and the GIL) to the worker.
+                self.runner.timer.setInterval(PROGRESS_INTERVAL_MS)
 
     def _run_ended(self, result: RunResult, error: SimulationError | None) -> None:
         active = self.model.running

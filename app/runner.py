@@ -15,6 +15,8 @@ FRAME_INTERVAL_MS = 16
 FRAME_COMPUTE_BUDGET = 0.010
 # With nothing to draw, a frame may compute longer: it only has to keep Stop responsive.
 NO_PLOT_COMPUTE_BUDGET = 0.040
+# With nothing to draw and the run computed on its worker thread, frames only show progress: this often.
+PROGRESS_INTERVAL_MS = 100
 
 
 class Runner(QObject):
@@ -41,6 +43,7 @@ class Runner(QObject):
         self._timer.setObjectName("frameTimer")
         self._timer.setTimerType(Qt.TimerType.PreciseTimer)
         self._timer.setInterval(interval_ms)
+        self._interval_ms = interval_ms
         self._timer.timeout.connect(self.tick)
         self._job: Job | None = None
         self._paused = False
@@ -74,6 +77,7 @@ class Runner(QObject):
         self.started_at = now
         if isinstance(job, PlaybackJob):
             job.begin(now)
+        self._timer.setInterval(self._interval_ms)  # a run that only shows progress may have slowed it
         self._timer.start()
 
     def pause(self) -> None:

@@ -55,7 +55,9 @@ def paths() -> dict[str, np.ndarray]:
     t = np.linspace(0.0, 6.0, 6001)
     walk = np.cumsum(rng.normal(0.0, 0.01, (4000, 2)), axis=0)
     zigzag = np.column_stack((np.linspace(0.0, 1.0, 3000), 0.05 * np.sign(np.sin(np.linspace(0.0, 40.0, 3000)))))
-    back_and_forth = np.column_stack((np.concatenate((np.linspace(0, 1, 1500), np.linspace(1, 0.2, 1500))), 0 * t[:3000]))
+    back_and_forth = np.column_stack(
+        (np.concatenate((np.linspace(0, 1, 1500), np.linspace(1, 0.2, 1500))), 0 * t[:3000])
+    )
     resting = np.repeat(np.column_stack((np.cos(t[::10]), np.sin(t[::10]))), 5, axis=0)  # every point five times
     return {
         "loops": np.column_stack((0.7 * np.cos(10 * t), 0.7 * np.sin(10 * t) + 0.01)),
