@@ -67,6 +67,8 @@ class PlaybackJob:
             self._worker = ComputeAhead(self.simulator, chunk)
             # What was computed before (the start pose, at least) is shown and kept, as without a worker.
             self._ready = self._worker.computed
+            if self._paused_at is not None:
+                self._worker.hold()
             self._worker.start()
 
     @property
@@ -99,15 +101,19 @@ class PlaybackJob:
         self._wall_origin = now
 
     def pause(self, now: float) -> None:
-        """Hold the playback clock."""
+        """Hold the playback clock (and the worker computing ahead, if any)."""
         if self._paused_at is None:
             self._paused_at = now
+            if self._worker is not None:
+                self._worker.hold()
 
     def resume(self, now: float) -> None:
         """Let the playback clock run again from where it was held."""
         if self._paused_at is not None:
             self._wall_origin += now - self._paused_at
             self._paused_at = None
+            if self._worker is not None:
+                self._worker.go_on()
 
     def advance(self, now: float, clock: Clock, budget: float) -> None:
         """Compute the samples the clock has reached, within ``budget`` seconds; raises the run's SimulationError."""

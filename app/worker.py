@@ -35,6 +35,9 @@ class ComputeAhead:
         self.chunk = chunk
         self._lock = threading.Lock()
         self._cancelled = threading.Event()
+        # Cleared while the playback is paused: the worker waits before its next chunk.
+        self._go_on = threading.Event()
+        self._go_on.set()
         # Published rows as (first sample index, (n, 7) array), oldest first; taken ones are dropped.
         # What the simulator holds already (its first sample, the start pose) is published at once.
         self._computed = len(simulator)
@@ -88,9 +91,23 @@ class ComputeAhead:
             return SampleBlock.from_rows(np.empty((0, len(COLUMNS))))
         return SampleBlock.from_rows(pieces[0] if len(pieces) == 1 else np.concatenate(pieces))
 
+    def hold(self) -> None:
+        """Pause: compute nothing more after the chunk being computed until :meth:`go_on`."""
+        self._go_on.clear()
+
+    def go_on(self) -> None:
+        """Resume computing after :meth:`hold`."""
+        self._go_on.set()
+
+    @property
+    def held(self) -> bool:
+        """True between :meth:`hold` and :meth:`go_on`."""
+        return not self._go_on.is_set()
+
     def cancel(self) -> None:
         """Stop after the chunk being computed and wait for the thread (returns at once if it has ended)."""
         self._cancelled.set()
+        self._go_on.set()  # a held worker wakes up to see it is cancelled
         self.join()
 
     def join(self, timeout: float | None = None) -> bool:
@@ -105,6 +122,9 @@ class ComputeAhead:
         error: SimulationError | None = None
         try:
             while not self._cancelled.is_set():
+                self._go_on.wait()
+                if self._cancelled.is_set():
+                    break
                 try:
                     simulator.advance(self.chunk)
                 except SimulationError as raised:  # the run ended with it: its samples so far are kept

@@ -181,12 +181,13 @@ def setup_long_run(window: MainWindow, plot_mode: str) -> None:
         QApplication.processEvents()
 
 
-def long_playback_frame_times(folder: str) -> tuple[list[float], int, int]:
+def long_playback_frame_times(folder: str) -> tuple[list[float], int, int, tuple[float, float]]:
     """Work per frame (ms: the tick that hands the samples on, then the repaint) while the 1e6-sample run plays at 1x.
 
     The clock moves 1/60 s per frame and frames run back to back, so the figure is the work
     a frame costs, not the 16 ms timer; the run is computed ahead on its worker thread meanwhile,
-    as in the window on the real clock. Returns the frame times, the samples and the trace's points.
+    as in the window on the real clock. Returns the frame times, the samples, the trace's points and
+    :func:`trace_paint_times`.
     """
     clock = DrivenClock()
     window = new_window(folder, clock, compute_in_thread=True)
@@ -202,8 +203,29 @@ def long_playback_frame_times(folder: str) -> tuple[list[float], int, int]:
         times.append((time.perf_counter() - started) * 1e3)
     points = len(window.canvas.trace.getData()[0])
     samples = len(window.model.runs[0].result)
+    trace_paints = trace_paint_times(window)
     close(window)
-    return times, samples, points
+    return times, samples, points, trace_paints
+
+
+def trace_paint_times(window: MainWindow, repeats: int = 15) -> tuple[float, float]:
+    """Median ms of a canvas repaint with the finished run's trace as drawn now and as drawn before issue 11
+    (every n-th sample, 30,000 points), alternating on the same canvas."""
+    canvas = window.canvas
+    result = window.model.runs[0].result
+    thinned = canvas.trace.getData()
+    stride = int(math.ceil(len(result) / 30_000))
+    strided = (result.x[::stride], result.y[::stride])
+    times: dict[str, list[float]] = {"thinned": [], "strided": []}
+    for _ in range(repeats):
+        for name, data in (("thinned", thinned), ("strided", strided)):
+            canvas.trace.setData(*data)
+            QApplication.processEvents()
+            started = time.perf_counter()
+            canvas.viewport().repaint()
+            times[name].append((time.perf_counter() - started) * 1e3)
+    canvas.trace.setData(*thinned)
+    return statistics.median(times["thinned"]), statistics.median(times["strided"])
 
 
 def no_plot_in_window(folder: str) -> float:
@@ -379,7 +401,7 @@ class Table:
 
 
 def measure_long_run(folder: str, table: Table) -> None:
-    times, samples, points = long_playback_frame_times(folder)
+    times, samples, points, (thinned_paint, strided_paint) = long_playback_frame_times(folder)
     median, p95 = statistics.median(times), percentile(times, 0.95)
     table.add(
         f"1x playback, {samples:,} samples, trace + links + plots: frame work p50",
@@ -392,6 +414,10 @@ def measure_long_run(folder: str, table: Table) -> None:
         f"{p95:.1f} ms ({1000 / p95:.0f} fps)",
         f"<= {TARGET_FRAME_MS:.1f} ms",
         p95 <= TARGET_FRAME_MS,
+    )
+    table.add(
+        f"  canvas repaint, finished run's trace thinned ({points:,} points) / every n-th (30,000, before)",
+        f"{thinned_paint:.1f} / {strided_paint:.1f} ms (x{thinned_paint / strided_paint:.2f})",
     )
     window_times, core_times = [], []
     for _ in range(WINDOW_REPEATS):  # interleaved, so both see the same machine

@@ -174,3 +174,29 @@ def test_the_worker_hands_out_rows_in_order_and_cancel_ends_it():
     assert busy.done and 1 <= busy.computed < len(long)
     with pytest.raises(ValueError, match="chunk must be at least 1"):
         ComputeAhead(Simulator(Arm(1.0, 0.8), reference, 1.0), chunk=0)
+
+
+def test_pause_holds_the_worker_and_resume_lets_it_go_on(window, qtbot):
+    reference = set_circle(window, 2000.0)
+    window.commands.run.trigger()
+    job = window.runner.job
+    qtbot.waitUntil(lambda: job.computed > 1, timeout=WAIT_MS)
+    window.commands.pause.trigger()
+    assert window.model.running.paused
+    readings = [job.computed]
+
+    def settled() -> bool:
+        qtbot.wait(300)  # longer than a chunk: a worker still computing moves on meanwhile
+        readings.append(job.computed)
+        return readings[-1] == readings[-2]
+
+    qtbot.waitUntil(settled, timeout=WAIT_MS)
+    held_at = readings[-1]
+    qtbot.wait(300)
+    assert job.computed == held_at < len(reference)
+    window.commands.pause.trigger()
+    qtbot.waitUntil(lambda: job.computed > held_at, timeout=WAIT_MS)
+    window.commands.stop.trigger()
+    result = window.model.runs[0].result
+    assert result.status == "stopped" and len(result) > held_at
+    assert_same_samples(result, first_samples(reference, len(result), "euler"))
