@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import time
 
 from PySide6.QtCore import QByteArray, QSettings, Qt
@@ -249,8 +250,12 @@ class MainWindow(QMainWindow):
             self.runner.start(active.job, compute_budget=NO_PLOT_COMPUTE_BUDGET)
         else:
             self.runner.start(active.job)
-        if self.compute_in_thread and isinstance(active.job, PlaybackJob):
-            active.job.compute_ahead()
+        job = active.job
+        # A run played as fast as possible is computed ahead of what is shown: on the worker thread. One played
+        # at a speed needs a few samples a frame, which the frame loop computes; a worker would hold the GIL
+        # for milliseconds at a time while frames wait for it (p95 frame work 100+ ms against 40 ms, measured).
+        if self.compute_in_thread and isinstance(job, PlaybackJob) and math.isinf(job.speed):
+            job.compute_ahead()
             if active.plot_mode is PlotMode.NONE:
                 # Nothing to draw: progress a few times a second leaves the CPU (and the GIL) to the worker.
                 self.runner.timer.setInterval(PROGRESS_INTERVAL_MS)

@@ -185,9 +185,8 @@ def long_playback_frame_times(folder: str) -> tuple[list[float], int, int, tuple
     """Work per frame (ms: the tick that hands the samples on, then the repaint) while the 1e6-sample run plays at 1x.
 
     The clock moves 1/60 s per frame and frames run back to back, so the figure is the work
-    a frame costs, not the 16 ms timer; the run is computed ahead on its worker thread meanwhile,
-    as in the window on the real clock. Returns the frame times, the samples, the trace's points and
-    :func:`trace_paint_times`.
+    a frame costs (computing its 1,667 samples, drawing, painting), not the 16 ms timer. Returns the
+    frame times, the samples, the trace's points and :func:`trace_paint_times`.
     """
     clock = DrivenClock()
     window = new_window(folder, clock, compute_in_thread=True)

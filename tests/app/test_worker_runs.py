@@ -12,9 +12,10 @@ import pytest
 
 import core
 from app.jobs import PlaybackJob
+from app.runner import Runner
 from app.worker import ComputeAhead
 from core import COLUMNS, Arm, Reference, Simulator, simulate
-from tests.app.helpers import choose
+from tests.app.helpers import DrivenClock, choose
 
 WAIT_MS = 60_000
 
@@ -103,29 +104,45 @@ def first_samples(reference: Reference, count: int, solver: str) -> core.RunResu
     return simulator.result()
 
 
-def test_playback_at_1x_plays_what_the_worker_computed_ahead_and_stop_keeps_what_was_played(window, qtbot):
-    reference = set_circle(window, 30.0, solver="rk4", plot="PLOT_WITH_LINKS")
+def test_playback_at_a_speed_is_computed_in_the_frame_loop(window, qtbot):
+    set_circle(window, 3.0, solver="rk4", plot="PLOT_WITH_LINKS")
     choose(window.controls.speed_combo, 1.0)
     window.commands.run.trigger()
-    job = window.runner.job
-    assert job.threaded
-    # The worker is far ahead of the clock (30,001 samples take well under 30 s); playback follows the clock.
-    qtbot.waitUntil(lambda: job.computed == len(reference), timeout=WAIT_MS)
-    qtbot.waitUntil(lambda: job.simulated_time > 0.2, timeout=WAIT_MS)
-    window.commands.pause.trigger()
-    paused_at = job.simulated_time
-    qtbot.wait(100)
-    assert job.simulated_time == paused_at and window.runner.is_running
-    window.commands.pause.trigger()
-    qtbot.waitUntil(lambda: job.simulated_time > paused_at + 0.1, timeout=WAIT_MS)
+    assert not window.runner.job.threaded and not worker_threads()
     window.commands.stop.trigger()
-    assert not window.runner.is_running
-    result = window.model.runs[0].result
-    assert result.status == "stopped" and 0.3 < result.duration < 29.0
-    # The canvas drew exactly the samples kept: what was played, not what was computed ahead.
-    trace_x, _ = window.canvas.trace.getData()
-    assert trace_x[-1] == result.x[-1]
-    assert_same_samples(result, first_samples(reference, len(result), "rk4"))
+    assert window.model.runs[0].result.status == "stopped"
+
+
+def test_a_job_computed_ahead_plays_at_its_speed_and_stop_keeps_what_was_played(qtbot):
+    clock = DrivenClock()
+    runner = Runner(clock)
+    reference = Reference.from_expression("0.6*cos(t)", "0.6*sin(t)", 0.0, 30.0, 0.001)
+    job = PlaybackJob(Simulator(Arm(1.0, 0.8), reference, vmax=1.0), speed=2.0)
+    frames = []
+    runner.frame_ready.connect(frames.append)
+    runner.start(job)
+    job.compute_ahead(chunk=997)
+    assert job.threaded
+    qtbot.waitUntil(lambda: job.computed == len(reference), timeout=WAIT_MS)  # far ahead of the clock
+    runner.tick()
+    assert job.simulated_time == 0.0 and sum(len(f) for f in frames) == 1
+    clock.advance(0.25)
+    runner.tick()
+    assert job.simulated_time == pytest.approx(0.5, abs=1e-9)  # 2x speed, as without a worker
+    runner.pause()
+    clock.advance(5.0)
+    runner.resume()
+    clock.advance(0.25)
+    runner.tick()
+    assert job.simulated_time == pytest.approx(1.0, abs=1e-9) and not job.fell_behind
+    with qtbot.waitSignal(runner.run_ended) as ended:
+        runner.stop()
+    result, error = ended.args
+    assert error is None and result.status == "stopped" and len(result) == 1001
+    handed = np.concatenate([np.column_stack([getattr(f, name) for name in COLUMNS]) for f in frames])
+    np.testing.assert_array_equal(handed, result.columns())
+    assert_same_samples(result, first_samples(reference, 1001, "rk4"))
+    assert not worker_threads()
 
 
 def test_a_run_that_leaves_the_ring_reports_its_error_with_the_same_partial_run(window, qtbot):
