@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import time
 
 from PySide6.QtCore import QByteArray, QSettings, Qt
@@ -15,7 +16,7 @@ from app.controls import ControlsPanel
 from app.display import RunDisplay
 from app.file_commands import FileCommands
 from app.help import GuideDock
-from app.jobs import Clock
+from app.jobs import Clock, PlaybackJob
 from app.law_overlay import LawToggle
 from app.messages import ErrorBanner, MessageCenter
 from app.model import ActiveRun, WindowModel, ui_state
@@ -23,7 +24,7 @@ from app.plot_choice import PlotChoice
 from app.plots import TimePlots
 from app.progress import LongWork
 from app.readouts import CheckNote, ReadoutPanel
-from app.runner import NO_PLOT_COMPUTE_BUDGET, Runner
+from app.runner import NO_PLOT_COMPUTE_BUDGET, PROGRESS_INTERVAL_MS, Runner
 from app.runs_table import RunsTable
 from app.scrubber import ScrubBar
 from app.undo import UndoHistory
@@ -63,12 +64,16 @@ class MainWindow(QMainWindow):
         settings: QSettings | None = None,
         clock: Clock = time.perf_counter,
         parent: QWidget | None = None,
+        compute_in_thread: bool | None = None,
     ) -> None:
         super().__init__(parent)
         self.setObjectName("mainWindow")
         self.setWindowTitle(WINDOW_TITLE)
         self.settings = settings if settings is not None else QSettings()
         self.clock = clock
+        # Offline runs are computed on a worker thread on the real clock. A test's own clock cannot see a
+        # thread's progress, so a window driven by one computes in its frame loop, deterministically.
+        self.compute_in_thread = clock is time.perf_counter if compute_in_thread is None else compute_in_thread
         self._showing_parameters = False
         self.model = WindowModel()
         self._build_widgets()
@@ -263,6 +268,15 @@ class MainWindow(QMainWindow):
             self.runner.start(active.job, compute_budget=NO_PLOT_COMPUTE_BUDGET)
         else:
             self.runner.start(active.job)
+        job = active.job
+        # A run played as fast as possible is computed ahead of what is shown: on the worker thread. One played
+        # at a speed needs a few samples a frame, which the frame loop computes; a worker would hold the GIL
+        # for milliseconds at a time while frames wait for it (p95 frame work 100+ ms against 40 ms, measured).
+        if self.compute_in_thread and isinstance(job, PlaybackJob) and math.isinf(job.speed):
+            job.compute_ahead()
+            if active.plot_mode is PlotMode.NONE:
+                # Nothing to draw: progress a few times a second leaves the CPU (and the GIL) to the worker.
+                self.runner.timer.setInterval(PROGRESS_INTERVAL_MS)
 
     def _run_ended(self, result: RunResult, error: SimulationError | None) -> None:
         active = self.model.running
