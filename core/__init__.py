@@ -1,6 +1,7 @@
 """The simulation core of twolink: kinematics, references, the resolved-rate simulator and results. No Qt."""
 
 from core.arm import Arm
+from core.batch import simulate_batch
 from core.errors import (
     ERROR_CLASSES,
     ArgError,
@@ -43,6 +44,7 @@ __all__ = [
     "Simulator",
     "LiveSimulator",
     "simulate",
+    "simulate_batch",
     "StartPose",
     "DEFAULT_GAIN",
     "Mode",

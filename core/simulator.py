@@ -440,7 +440,6 @@ class Simulator:
             self._stop = self.violation.index + 1
         if self._stop > 0:
             self._place()
-        self._x_ref, self._y_ref, self._vx, self._vy = reference.as_lists
 
     def _place(self) -> None:
         """The first sample: the arm at its start pose (an unusable start raises its error with the partial run)."""
@@ -496,15 +495,12 @@ class Simulator:
     def _integrate_to(self, end: int) -> bool:
         """Samples up to ``end`` by the control law (fewer at a singular pose); True when it stopped singular."""
         start, n = self._count, len(self.reference)
+        # Read here, not when the run is made: a run of a batch (core.batch) never needs the lists.
+        x_ref, y_ref, vx, vy = self.reference.as_lists
         if start == 1 and end == n:  # the whole run at once: no need to copy the lists
-            lists = self._x_ref, self._y_ref, self._vx, self._vy
+            lists = x_ref, y_ref, vx, vy
         else:
-            lists = (
-                self._x_ref[start - 1 : end],
-                self._y_ref[start - 1 : end],
-                self._vx[start - 1 : end - 1],
-                self._vy[start - 1 : end - 1],
-            )
+            lists = (x_ref[start - 1 : end], y_ref[start - 1 : end], vx[start - 1 : end - 1], vy[start - 1 : end - 1])
         q1_new, q2_new, singular = integrate(
             self.solver,
             self.arm,

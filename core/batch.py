@@ -1,0 +1,417 @@
+"""Many runs at once: :func:`simulate_batch` steps B runs of the control law together, vectorised across the batch.
+
+Each run is a :class:`core.simulator.Simulator` for its checks, its errors and its result;
+only the hot loop is shared. The loop does, for B runs at once and in the same order, the
+floating-point operations :func:`core.simulator.integrate` does for one, so each run's
+columns are those of :func:`core.simulate` (Euler bit for bit: numpy's float64 ``sin`` and
+``cos`` give libm's values, which ``tests/core/test_batch.py`` checks on this machine).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from numbers import Real
+from typing import Any
+
+import numpy as np
+
+from core.arm import Arm
+from core.checks import checked_choice
+from core.errors import ArgError, SimulationError
+from core.reference import Reference
+from core.results import RunResult
+from core.simulator import DEFAULT_GAIN, SINGULAR_TOLERANCE, Simulator
+from core.start import Pair
+from core.vocabulary import Elbow, FloatArray, Solver
+
+Block = np.ndarray[Any, np.dtype[np.float64]]
+
+
+class _BatchRun(Simulator):
+    """A run of a batch: a Simulator whose samples the batch loop writes into its columns instead of its own loop.
+
+    ``batch_count`` is how many samples the batch left in the columns (1: none beyond the
+    start), ``batch_singular`` whether the run stopped at a singular or non-finite pose.
+    """
+
+    batch_count = 1
+    batch_singular = False
+
+    def _integrate_to(self, end: int) -> bool:
+        if self.batch_count > self._count:
+            self._count = self._tips = self.batch_count
+        return self.batch_singular
+
+
+def _is_many(value: object) -> bool:
+    """True for a list, a tuple or an array of values (one per run); anything else is one value, checked as ``simulate`` checks it."""
+    return isinstance(value, list | tuple) or (isinstance(value, np.ndarray) and value.ndim >= 1)
+
+
+def _is_pair(value: object) -> bool:
+    """True for two numbers (one start offset for every run), not a sequence of offsets."""
+    if isinstance(value, np.ndarray):
+        return value.ndim == 1
+    return isinstance(value, list | tuple) and len(value) == 2 and all(isinstance(part, Real) for part in value)
+
+
+def _per_run(arguments: dict[str, tuple[object, bool]]) -> tuple[int, dict[str, list[object]]]:
+    """Each argument as one value per run: ``(value, is_one)`` pairs broadcast to the batch size B (ARG_ERROR if they disagree)."""
+    lists = {name: list(value) for name, (value, one) in arguments.items() if not one}  # type: ignore[call-overload]
+    sizes = {name: len(items) for name, items in lists.items()}
+    empty = [name for name, size in sizes.items() if size == 0]
+    if empty:
+        raise ArgError(f"{empty[0]} is an empty sequence: give one value for every run, or one per run.")
+    count = max(sizes.values(), default=1)
+    wrong = {name: size for name, size in sizes.items() if size != count}
+    if wrong:
+        said = ", ".join(f"{size} {name}" for name, size in sizes.items())
+        raise ArgError(
+            f"simulate_batch got sequences of different lengths ({said}): give each one value or one per run."
+        )
+    runs = {name: lists.get(name, [value] * count) for name, (value, _one) in arguments.items()}
+    return count, runs
+
+
+def _made_runs(
+    arms: object, references: object, vmax: object, gain: object, solver: Solver, elbow: object, start_offset: object
+) -> list[_BatchRun | RunResult]:
+    """A :class:`_BatchRun` for each run, or its result when it failed before its first step (as ``simulate``)."""
+    count, runs = _per_run(
+        {
+            "arms": (arms, not _is_many(arms)),
+            "references": (references, not _is_many(references)),
+            "vmax": (vmax, not _is_many(vmax)),
+            "gain": (gain, not _is_many(gain)),
+            "elbow": (elbow, not _is_many(elbow)),
+            "start_offset": (start_offset, start_offset is None or _is_pair(start_offset)),
+        }
+    )
+    made: list[_BatchRun | RunResult] = []
+    for k in range(count):
+        try:
+            made.append(
+                _BatchRun(
+                    runs["arms"][k],  # type: ignore[arg-type]  # Simulator checks each value, naming it
+                    runs["references"][k],  # type: ignore[arg-type]
+                    runs["vmax"][k],  # type: ignore[arg-type]
+                    runs["gain"][k],  # type: ignore[arg-type]
+                    solver,
+                    runs["elbow"][k],  # type: ignore[arg-type]
+                    start_offset=runs["start_offset"][k],  # type: ignore[arg-type]
+                )
+            )
+        except SimulationError as error:
+            if isinstance(error.partial, RunResult):  # the run failed (first point, singular start): its result
+                made.append(error.partial)
+                continue
+            where = f"run {k + 1} of {count}: " if count > 1 else ""
+            raise type(error)(f"{where}{error.message}") from None
+    return made
+
+
+# The batch's table, one (6, B) block per sample: each run's columns are strided views of it, never copied.
+# Rows: q1, q2, x (j10 of J at that pose), y (-j00, negated after the loop), dx, dy; while the loop runs,
+# rows dx, dy hold j11, j01 of the step's pose, then what the guard needs (see _euler and _rk4).
+Q, X, Y, DX, DY = 0, 2, 3, 4, 5
+ROWS = 6
+# A run of the batch is checked pose by pose (|sin q2|, as integrate() does) only when its Jacobian came this close
+# to singular or its angles grew this large; otherwise det J = l1 l2 sin q2 to far better than this margin.
+_GUARD_SHARE, _GUARD_ROUNDING, _GUARD_ANGLE = 1e-6, 1e-13, 1e6
+
+
+class _Batch:
+    """The runs that step, their parameters as ``(B,)`` rows, their references as blocks and the table they fill."""
+
+    def __init__(self, runs: list[_BatchRun]) -> None:
+        self.runs = runs
+        self.size = len(runs)
+        self.stops = np.array([run._stop for run in runs])
+        self.steps = int(self.stops.max()) - 1
+        l1 = np.array([run.arm.l1 for run in runs])
+        l2 = np.array([run.arm.l2 for run in runs])
+        # Multiplies the rows [cos q1, sin q1, cos q12, sin q12] of a block.
+        self.lengths = np.stack((l1, -l1, l2, -l2))
+        gain = np.array([run.gain for run in runs])
+        self.signed_gain = np.stack((-gain, gain))  # -K (j10 - x*) and +K (j00 + y*)
+        self.h = np.array([run.reference.h for run in runs])
+        # As the scalar loop has it: SINGULAR_TOLERANCE * l1 * l2.
+        self.tolerance = np.array([SINGULAR_TOLERANCE * run.arm.l1 * run.arm.l2 for run in runs])
+        self.table = np.empty((self.steps + 1, ROWS, self.size))
+        self.table[0, Q] = [run._columns[0, 0] for run in runs]
+        self.table[0, Q + 1] = [run._columns[1, 0] for run in runs]
+        shared = all(run.reference is runs[0].reference for run in runs)
+        self.references = [runs[0].reference] if shared else [run.reference for run in runs]
+
+    def stacked(self, pairs: list[tuple[FloatArray, FloatArray]]) -> Block:
+        """Two rows of values per reference as a ``(steps + 1, 2, B or 1)`` block; a shorter row holds its last value."""
+        block = np.empty((self.steps + 1, 2, len(pairs)))
+        for column, pair in enumerate(pairs):
+            for row, values in enumerate(pair):
+                size = min(values.size, self.steps + 1)
+                block[:size, row, column] = values[:size]
+                block[size:, row, column] = values[size - 1]
+        return block
+
+    def targets(self) -> tuple[Block, Block]:
+        """``(-x*, y*)`` and ``(vx, vy)`` at each sample (x* negated: ``j10 + (-x*)`` is ``j10 - x*`` to the bit)."""
+        targets = self.stacked([(-ref.x, ref.y) for ref in self.references])
+        speeds = self.stacked([(ref.vx, ref.vy) for ref in self.references])
+        return targets, speeds
+
+    def midpoints(self) -> Block:
+        """``(-xm, ym)``: RK4's x* halfway through each step, ``x0 + (h/2) (x1 - x0) / h`` as the scalar loop has it."""
+        pairs = []
+        for ref in self.references:
+            half = 0.5 * ref.h
+            xm = ref.x[:-1] + half * ((ref.x[1:] - ref.x[:-1]) / ref.h)
+            ym = ref.y[:-1] + half * ((ref.y[1:] - ref.y[:-1]) / ref.h)
+            pairs.append((-xm, ym))
+        return self.stacked(pairs)
+
+
+class _Law:
+    """Preallocated work rows for B runs, and the law's Jacobian and rate computed into them (scalar loop's order)."""
+
+    def __init__(self, batch: _Batch) -> None:
+        width = batch.size
+        self.lengths = batch.lengths
+        self.signed_gain = batch.signed_gain
+        self.angles = np.empty((2, width))  # q1, q1 + q2
+        self.products = np.empty((2, width))
+        self.command = np.empty((2, width))  # ux, uy
+        self.terms = np.empty((2, 2, width))
+        self.numerators = np.empty((2, width))
+
+    def jacobian(self, block: Block, det: FloatArray) -> None:
+        """J at the angles in rows 0-1 of ``block`` into its rows 2-5 (j10, j00, j11, j01); det J into ``det``."""
+        angles = self.angles
+        np.copyto(angles[0], block[0])
+        np.add(block[0], block[1], out=angles[1])
+        np.cos(angles, out=block[2::2])
+        np.sin(angles, out=block[3::2])
+        np.multiply(block[2:6], self.lengths, out=block[2:6])  # l1 c1, -l1 s1, j11 = l2 c12, j01 = -l2 s12
+        np.add(block[2:4], block[4:6], out=block[2:4])  # j10 = l1 c1 + j11, j00 = -l1 s1 + j01
+        np.multiply(block[3::2], block[4:1:-2], out=self.products)  # j00 j11, j01 j10
+        np.subtract(self.products[0], self.products[1], out=det)
+
+    def numerator(self, block: Block, target: Block, speed: Block) -> Block:
+        """``(j11 ux - j01 uy, j00 uy - j10 ux)``, the rate times det J, for x* ``target`` = (-x*, y*) and v* ``speed``."""
+        command, terms = self.command, self.terms
+        np.add(block[2:4], target, out=command)  # j10 - x*, j00 + y*
+        np.multiply(self.signed_gain, command, out=command)
+        np.add(speed, command, out=command)  # ux = vx - K (j10 - x*), uy = vy + K (j00 + y*)
+        np.multiply(block[4:6], command, out=terms[0])  # j11 ux, j01 uy
+        np.multiply(block[3:1:-1], command[::-1], out=terms[1])  # j00 uy, j10 ux
+        np.subtract(terms[:, 0], terms[:, 1], out=self.numerators)
+        return self.numerators
+
+
+def _euler(batch: _Batch, law: _Law) -> Block:
+    """``q += numerator * (h / det J)`` for every run and step; returns each step's ``h / det J``, ``(steps, B)``.
+
+    The step factor is kept in the block's row dx (free once the rate is known): the guard of :func:`_suspects`.
+    """
+    targets, speeds = batch.targets()
+    table, h = batch.table, batch.h
+    det = np.empty(batch.size)
+    for j in range(batch.steps):
+        block = table[j]
+        law.jacobian(block, det)
+        numerators = law.numerator(block, targets[j], speeds[j])
+        step = block[DX]
+        np.divide(h, det, out=step)
+        np.multiply(numerators, step, out=numerators)
+        np.add(block[0:2], numerators, out=table[j + 1, 0:2])
+    return table[:-1, DX]
+
+
+def _rk4(batch: _Batch, law: _Law) -> Block:
+    """Classical RK4 on the continuous law for every run; returns min |det J| over each step's four stages, ``(steps, B)``.
+
+    The minimum is kept in the block's row dx (free once the step is taken): the guard of :func:`_suspects`.
+    """
+    targets, speeds = batch.targets()
+    midpoints = batch.midpoints()
+    width = batch.size
+    table, h = batch.table, batch.h
+    half, sixth = 0.5 * h, h / 6.0
+    k1, k2, k3, k4 = (np.empty((2, width)) for _ in range(4))
+    stage = np.empty((ROWS, width))  # a stage's angles and Jacobian (a step's own pose keeps its block)
+    scaled, det, size, total = np.empty((2, width)), np.empty(width), np.empty(width), np.empty((2, width))
+    worst = np.empty(width)
+
+    def rate(block: Block, target: Block, speed: Block, out: Block, worst: FloatArray) -> None:
+        law.jacobian(block, det)
+        np.abs(det, out=size)
+        np.minimum(worst, size, out=worst)  # NaN (a stage that overflowed) stays NaN: the step is refused
+        np.divide(law.numerator(block, target, speed), det, out=out)
+
+    for j in range(batch.steps):
+        here, speed = table[j], speeds[j]
+        worst.fill(np.inf)
+        rate(here, targets[j], speed, k1, worst)
+        np.multiply(half, k1, out=scaled)
+        np.add(here[0:2], scaled, out=stage[0:2])
+        rate(stage, midpoints[j], speed, k2, worst)
+        np.multiply(half, k2, out=scaled)
+        np.add(here[0:2], scaled, out=stage[0:2])
+        rate(stage, midpoints[j], speed, k3, worst)
+        np.multiply(h, k3, out=scaled)
+        np.add(here[0:2], scaled, out=stage[0:2])
+        rate(stage, targets[j + 1], speed, k4, worst)
+        # h / 6 * (k1 + 2 (k2 + k3) + k4), in the scalar loop's order.
+        np.add(k2, k3, out=total)
+        np.multiply(2.0, total, out=total)
+        np.add(k1, total, out=total)
+        np.add(total, k4, out=total)
+        np.multiply(sixth, total, out=total)
+        np.add(here[0:2], total, out=table[j + 1, 0:2])
+        np.copyto(here[DX], worst)
+    return table[:-1, DX]
+
+
+def _first(mask: np.ndarray[Any, np.dtype[np.bool_]], limit: int) -> int | None:
+    """Index of the first True of ``mask`` before ``limit``, or None."""
+    if limit <= 0:
+        return None
+    hit = int(np.argmax(mask[:limit]))
+    return hit if mask[hit] else None
+
+
+def _suspects(batch: _Batch, guard: Block, solver: Solver) -> dict[int, int | None]:
+    """The runs the guard cannot vouch for (checked sample by sample), with the first step it flagged in each.
+
+    RK4's guard is exact: min |det J| over a step's stages against the loop's tolerance, as
+    integrate() refuses a stage. Euler's loop tests nothing (integrate() checks |sin q2| of
+    every pose afterwards): a run whose ``h / det J`` stayed well inside ``h / margin`` and
+    whose angles stayed moderate cannot have a pose near singular, and skips that check.
+    """
+    runs, width = batch.runs, batch.size
+    columns = np.arange(width)
+    with np.errstate(all="ignore"):
+        if solver is Solver.EULER:
+            l1 = np.array([run.arm.l1 for run in runs])
+            l2 = np.array([run.arm.l2 for run in runs])
+            limit = batch.h / (_GUARD_SHARE * l1 * l2 + _GUARD_ROUNDING * (l1 + l2) ** 2)
+            close = ~(np.abs(guard) < limit)
+            angles = batch.table[:, Q : Q + 2]
+            wide = ~(np.max(angles, axis=(0, 1)) < _GUARD_ANGLE) | ~(np.min(angles, axis=(0, 1)) > -_GUARD_ANGLE)
+        else:
+            close = ~(guard > batch.tolerance)
+            wide = np.zeros(width, dtype=bool)
+        first = np.argmax(close, axis=0)
+    flagged = close[first, columns] & (first < batch.stops - 1)
+    last = batch.table[batch.stops - 1, Q : Q + 2, columns]  # (B, 2): each run's last pose
+    ends = ~np.all(np.isfinite(last), axis=1)
+    if solver is Solver.EULER:
+        with np.errstate(invalid="ignore"):
+            ends |= ~(np.abs(np.sin(last[:, 1])) > SINGULAR_TOLERANCE)
+    suspects = np.flatnonzero(flagged | wide | ends)
+    return {int(k): int(first[k]) if flagged[k] else None for k in suspects}
+
+
+def _finish_tips(batch: _Batch, law: _Law) -> None:
+    """The last sample's tip (no step starts there), y from -j00, and dx, dy, for every run at once."""
+    table = batch.table
+    law.jacobian(table[batch.steps], np.empty(batch.size))
+    np.negative(table[:, Y], out=table[:, Y])
+    targets, _speeds = batch.targets()
+    np.add(table[:, X], targets[:, 0], out=table[:, DX])  # x + (-x*) is x - x* to the bit
+    np.subtract(table[:, Y], targets[:, 1], out=table[:, DY])
+
+
+def _checked_count(batch: _Batch, column: int, refused: int | None, solver: Solver) -> tuple[int, bool]:
+    """Samples a suspect run keeps, and whether it stopped singular, exactly as integrate() and Simulator cut it."""
+    stop = int(batch.stops[column])
+    q1 = batch.table[1:stop, Q, column]
+    q2 = batch.table[1:stop, Q + 1, column]
+    if solver is Solver.EULER:
+        # As integrate(): every reached pose is checked after the loop, cut after the first singular one.
+        with np.errstate(invalid="ignore"):
+            first = _first(~(np.abs(np.sin(q2)) > SINGULAR_TOLERANCE), stop - 1)
+        kept = stop - 1 if first is None else first + 1
+    else:
+        first = refused
+        kept = stop - 1 if first is None else first  # the samples before the refused step
+    singular = first is not None
+    if kept and not singular:
+        singular = not (math.isfinite(q1[kept - 1]) and math.isfinite(q2[kept - 1]))
+    if singular:
+        # As Simulator._integrate_to: keep only finite samples so results never hold NaN or inf.
+        bad = _first(~(np.isfinite(q1) & np.isfinite(q2)), kept)
+        kept = kept if bad is None else bad
+    run = batch.runs[column]
+    # Arm.forward's tips for these samples: the Jacobian's equal them but where an angle sum overflows.
+    rows = batch.table[1 : kept + 1, :, column]
+    rows[:, X], rows[:, Y] = run.arm.forward(rows[:, Q].copy(), rows[:, Q + 1].copy())
+    rows[:, DX] = rows[:, X] - run.reference.x[1 : kept + 1]
+    rows[:, DY] = rows[:, Y] - run.reference.y[1 : kept + 1]
+    return 1 + kept, singular
+
+
+def _step_together(runs: list[_BatchRun], solver: Solver) -> None:
+    """The loop for every run that has steps to take; each gets its samples in its columns (see :class:`_BatchRun`)."""
+    stepping = []
+    for run in runs:
+        if run._stop > 1 and not abs(math.sin(float(run._columns[1, 0]))) > SINGULAR_TOLERANCE:
+            run.batch_singular = True  # a singular first pose: integrate() takes no step
+        elif run._stop > 1:
+            stepping.append(run)
+    if not stepping:
+        return
+    batch = _Batch(stepping)
+    law = _Law(batch)
+    with np.errstate(all="ignore"):  # a run that diverges goes to inf or NaN; it is cut where its own loop stops
+        guard = _rk4(batch, law) if solver is Solver.RK4 else _euler(batch, law)
+        suspects = _suspects(batch, guard, solver)  # before the guard's rows become dx
+        _finish_tips(batch, law)
+    for column, run in enumerate(stepping):
+        run._columns = batch.table[:, 0:6, column].T
+        run.batch_count = int(batch.stops[column])
+        if column in suspects:
+            run.batch_count, run.batch_singular = _checked_count(batch, column, suspects[column], solver)
+
+
+def simulate_batch(
+    arms: Arm | Sequence[Arm],
+    references: Reference | Sequence[Reference],
+    vmax: float | Sequence[float],
+    gain: float | Sequence[float] = DEFAULT_GAIN,
+    solver: Solver | str = Solver.RK4,
+    elbow: Elbow | str | Sequence[Elbow | str] = Elbow.UP,
+    start_offset: Pair | Sequence[Pair | None] | None = None,
+) -> list[RunResult]:
+    """B runs of :func:`core.simulate` at once, vectorised across the batch; one :class:`RunResult` per run, in order.
+
+    Each argument is one value for every run or a sequence of one per run (all sequences of
+    the same length B): ``arms`` an :class:`Arm`, ``references`` a :class:`Reference`,
+    ``vmax`` and ``gain`` numbers, ``elbow`` ``"up"`` or ``"down"``, ``start_offset`` None
+    (on the path) or a pair ``(dx0, dy0)``. ``solver`` is one for the batch. Runs may
+    differ in everything else, the sample count included. Each run's result equals
+    ``simulate``'s for the same inputs (Euler bit for bit, RK4 within 1e-12); a run that
+    fails does not raise: its result carries the error in ``status`` and ``message`` and
+    the samples up to the failure, as ``simulate``'s ``error.partial``. Bad arguments
+    raise the error ``simulate`` would (ARG_ERROR, ...), naming the run.
+
+    Example:
+        >>> ref = Reference.from_expression("0.6*cos(t)", "0.6*sin(t)", 0, 1, 0.001)
+        >>> runs = simulate_batch(Arm(1.0, 0.8), ref, vmax=1.0, gain=[1.0, 10.0, 5000.0], solver="euler")
+        >>> [str(run.status) for run in runs], [len(run) for run in runs]
+        (['ok', 'ok', 'UNSTABLE_INTEGRATION_ERROR'], [1001, 1001, 9])
+    """
+    chosen = checked_choice("solver", solver, Solver)
+    made = _made_runs(arms, references, vmax, gain, chosen, elbow, start_offset)
+    runs = [run for run in made if isinstance(run, _BatchRun)]
+    _step_together(runs, chosen)
+    results: list[RunResult] = []
+    for item in made:
+        if isinstance(item, RunResult):
+            results.append(item)
+            continue
+        try:
+            results.append(item.run())
+        except SimulationError as error:
+            results.append(error.partial)
+    return results
