@@ -64,13 +64,14 @@ def _per_run(arguments: dict[str, tuple[object, bool]]) -> tuple[int, dict[str, 
     if empty:
         raise ArgError(f"{empty[0]} is an empty sequence: give one value for every run, or one per run.")
     count = max(sizes.values(), default=1)
-    wrong = {name: size for name, size in sizes.items() if size != count}
+    wrong = {name: size for name, size in sizes.items() if size not in (1, count)}  # one value: for every run
     if wrong:
         said = ", ".join(f"{size} {name}" for name, size in sizes.items())
         raise ArgError(
-            f"simulate_batch got sequences of different lengths ({said}): give each one value or one per run."
+            f"simulate_batch got sequences of different lengths ({said}): give each one value (or a sequence of one) or one per run."
         )
-    runs = {name: lists.get(name, [value] * count) for name, (value, _one) in arguments.items()}
+    runs = {name: lists[name] * (count // len(lists[name])) if name in lists else [value] * count
+            for name, (value, _one) in arguments.items()}  # fmt: skip
     return count, runs
 
 
