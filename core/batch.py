@@ -23,7 +23,7 @@ from core.reference import Reference
 from core.results import RunResult
 from core.simulator import DEFAULT_GAIN, SINGULAR_TOLERANCE, Simulator
 from core.start import Pair
-from core.vocabulary import Elbow, FloatArray, Solver
+from core.vocabulary import BoolArray, Elbow, FloatArray, Solver
 
 Block = np.ndarray[Any, np.dtype[np.float64]]
 
@@ -113,8 +113,8 @@ def _made_runs(
 
 
 # The batch's table, one (6, B) block per sample: each run's columns are strided views of it, never copied.
-# Rows: q1, q2, x (j10 of J at that pose), y (-j00, negated after the loop), dx, dy; while the loop runs,
-# rows dx, dy hold j11, j01 of the step's pose, then what the guard needs (see _euler and _rk4).
+# Rows: q1, q2, x (j10 of J at that pose), y (-j00 until _Law.finish negates it), dx, dy; until then rows
+# dx, dy hold j11, j01 of the pose.
 Q, X, Y, DX, DY = 0, 2, 3, 4, 5
 ROWS = 6
 # A run of the batch is checked pose by pose (|sin q2|, as integrate() does) only when its Jacobian came this close
@@ -208,30 +208,39 @@ class _Law:
         np.subtract(terms[:, 0], terms[:, 1], out=self.numerators)
         return self.numerators
 
+    def finish(self, block: Block, target: Block) -> None:
+        """Once the rate is known: y = -j00, dx = x - x*, dy = y - y* into the rows of ``block`` (x* as ``target``)."""
+        np.negative(block[Y], out=block[Y])
+        np.add(block[X], target[0], out=block[DX])  # x + (-x*) is x - x* to the bit
+        np.subtract(block[Y], target[1], out=block[DY])
 
-def _euler(batch: _Batch, law: _Law) -> Block:
-    """``q += numerator * (h / det J)`` for every run and step; returns each step's ``h / det J``, ``(steps, B)``.
 
-    The step factor is kept in the block's row dx (free once the rate is known): the guard of :func:`_suspects`.
+def _euler(batch: _Batch, law: _Law) -> FloatArray:
+    """``q += numerator * (h / det J)`` for every run and step; returns each run's largest ``|h / det J|``.
+
+    That largest step factor is the guard of :func:`_suspects`: Euler's loop tests nothing itself.
     """
     targets, speeds = batch.targets()
     table, h = batch.table, batch.h
-    det = np.empty(batch.size)
+    det, step, size = np.empty(batch.size), np.empty(batch.size), np.empty(batch.size)
+    largest = np.zeros(batch.size)
     for j in range(batch.steps):
-        block = table[j]
+        block, target = table[j], targets[j]
         law.jacobian(block, det)
-        numerators = law.numerator(block, targets[j], speeds[j])
-        step = block[DX]
+        numerators = law.numerator(block, target, speeds[j])
         np.divide(h, det, out=step)
         np.multiply(numerators, step, out=numerators)
         np.add(block[0:2], numerators, out=table[j + 1, 0:2])
-    return table[:-1, DX]
+        np.abs(step, out=size)
+        np.maximum(largest, size, out=largest)  # NaN (a pose that overflowed) stays NaN: the run is a suspect
+        law.finish(block, target)
+    return largest
 
 
-def _rk4(batch: _Batch, law: _Law) -> Block:
-    """Classical RK4 on the continuous law for every run; returns min |det J| over each step's four stages, ``(steps, B)``.
+def _rk4(batch: _Batch, law: _Law) -> tuple[FloatArray, Block]:
+    """Classical RK4 on the continuous law for every run; returns each run's and each step's min |det J| over the stages.
 
-    The minimum is kept in the block's row dx (free once the step is taken): the guard of :func:`_suspects`.
+    Those are the guard of :func:`_suspects`: a stage at or below the tolerance refuses its step, as in integrate().
     """
     targets, speeds = batch.targets()
     midpoints = batch.midpoints()
@@ -241,7 +250,8 @@ def _rk4(batch: _Batch, law: _Law) -> Block:
     k1, k2, k3, k4 = (np.empty((2, width)) for _ in range(4))
     stage = np.empty((ROWS, width))  # a stage's angles and Jacobian (a step's own pose keeps its block)
     scaled, det, size, total = np.empty((2, width)), np.empty(width), np.empty(width), np.empty((2, width))
-    worst = np.empty(width)
+    smallest = np.empty((batch.steps, width))
+    least = np.full(width, np.inf)
 
     def rate(block: Block, target: Block, speed: Block, out: Block, worst: FloatArray) -> None:
         law.jacobian(block, det)
@@ -250,9 +260,10 @@ def _rk4(batch: _Batch, law: _Law) -> Block:
         np.divide(law.numerator(block, target, speed), det, out=out)
 
     for j in range(batch.steps):
-        here, speed = table[j], speeds[j]
+        here, target, speed, worst = table[j], targets[j], speeds[j], smallest[j]
         worst.fill(np.inf)
-        rate(here, targets[j], speed, k1, worst)
+        rate(here, target, speed, k1, worst)
+        law.finish(here, target)
         np.multiply(half, k1, out=scaled)
         np.add(here[0:2], scaled, out=stage[0:2])
         rate(stage, midpoints[j], speed, k2, worst)
@@ -269,11 +280,11 @@ def _rk4(batch: _Batch, law: _Law) -> Block:
         np.add(total, k4, out=total)
         np.multiply(sixth, total, out=total)
         np.add(here[0:2], total, out=table[j + 1, 0:2])
-        np.copyto(here[DX], worst)
-    return table[:-1, DX]
+        np.minimum(least, worst, out=least)
+    return least, smallest
 
 
-def _first(mask: np.ndarray[Any, np.dtype[np.bool_]], limit: int) -> int | None:
+def _first(mask: BoolArray, limit: int) -> int | None:
     """Index of the first True of ``mask`` before ``limit``, or None."""
     if limit <= 0:
         return None
@@ -281,61 +292,47 @@ def _first(mask: np.ndarray[Any, np.dtype[np.bool_]], limit: int) -> int | None:
     return hit if mask[hit] else None
 
 
-def _suspects(batch: _Batch, guard: Block, solver: Solver) -> dict[int, int | None]:
-    """The runs the guard cannot vouch for (checked sample by sample), with the first step it flagged in each.
+def _suspects(batch: _Batch, guard: FloatArray, solver: Solver) -> BoolArray:
+    """True for the runs the guard cannot vouch for: :func:`_checked_count` cuts them sample by sample.
 
-    RK4's guard is exact: min |det J| over a step's stages against the loop's tolerance, as
+    RK4's guard is exact: min |det J| over a run's stages against the loop's tolerance, as
     integrate() refuses a stage. Euler's loop tests nothing (integrate() checks |sin q2| of
-    every pose afterwards): a run whose ``h / det J`` stayed well inside ``h / margin`` and
-    whose angles stayed moderate cannot have a pose near singular, and skips that check.
+    every pose afterwards): a run whose ``|h / det J|`` stayed well under ``h / margin`` and
+    whose angles stayed moderate cannot have met a pose near singular, and skips that check.
+    The last pose of each run (no step starts there) is checked as integrate() checks it.
     """
     runs, width = batch.runs, batch.size
-    columns = np.arange(width)
+    suspect: BoolArray
     with np.errstate(all="ignore"):
         if solver is Solver.EULER:
             l1 = np.array([run.arm.l1 for run in runs])
             l2 = np.array([run.arm.l2 for run in runs])
             limit = batch.h / (_GUARD_SHARE * l1 * l2 + _GUARD_ROUNDING * (l1 + l2) ** 2)
-            close = ~(np.abs(guard) < limit)
             angles = batch.table[:, Q : Q + 2]
             wide = ~(np.max(angles, axis=(0, 1)) < _GUARD_ANGLE) | ~(np.min(angles, axis=(0, 1)) > -_GUARD_ANGLE)
+            suspect = ~(guard < limit) | wide
         else:
-            close = ~(guard > batch.tolerance)
-            wide = np.zeros(width, dtype=bool)
-        first = np.argmax(close, axis=0)
-    flagged = close[first, columns] & (first < batch.stops - 1)
-    last = batch.table[batch.stops - 1, Q : Q + 2, columns]  # (B, 2): each run's last pose
-    ends = ~np.all(np.isfinite(last), axis=1)
-    if solver is Solver.EULER:
-        with np.errstate(invalid="ignore"):
-            ends |= ~(np.abs(np.sin(last[:, 1])) > SINGULAR_TOLERANCE)
-    suspects = np.flatnonzero(flagged | wide | ends)
-    return {int(k): int(first[k]) if flagged[k] else None for k in suspects}
+            suspect = ~(guard > batch.tolerance)
+        last = batch.table[batch.stops - 1, Q : Q + 2, np.arange(width)]  # (B, 2): each run's last pose
+        suspect |= ~np.all(np.isfinite(last), axis=1)
+        if solver is Solver.EULER:
+            suspect |= ~(np.abs(np.sin(last[:, 1])) > SINGULAR_TOLERANCE)
+    return suspect
 
 
-def _finish_tips(batch: _Batch, law: _Law) -> None:
-    """The last sample's tip (no step starts there), y from -j00, and dx, dy, for every run at once."""
-    table = batch.table
-    law.jacobian(table[batch.steps], np.empty(batch.size))
-    np.negative(table[:, Y], out=table[:, Y])
-    targets, _speeds = batch.targets()
-    np.add(table[:, X], targets[:, 0], out=table[:, DX])  # x + (-x*) is x - x* to the bit
-    np.subtract(table[:, Y], targets[:, 1], out=table[:, DY])
-
-
-def _checked_count(batch: _Batch, column: int, refused: int | None, solver: Solver) -> tuple[int, bool]:
+def _checked_count(batch: _Batch, column: int, smallest: Block | None, solver: Solver) -> tuple[int, bool]:
     """Samples a suspect run keeps, and whether it stopped singular, exactly as integrate() and Simulator cut it."""
     stop = int(batch.stops[column])
     q1 = batch.table[1:stop, Q, column]
     q2 = batch.table[1:stop, Q + 1, column]
-    if solver is Solver.EULER:
-        # As integrate(): every reached pose is checked after the loop, cut after the first singular one.
-        with np.errstate(invalid="ignore"):
+    with np.errstate(invalid="ignore"):
+        if smallest is None:
+            # Euler, as integrate(): every reached pose is checked after the loop, cut after the first singular one.
             first = _first(~(np.abs(np.sin(q2)) > SINGULAR_TOLERANCE), stop - 1)
-        kept = stop - 1 if first is None else first + 1
-    else:
-        first = refused
-        kept = stop - 1 if first is None else first  # the samples before the refused step
+            kept = stop - 1 if first is None else first + 1
+        else:
+            first = _first(~(smallest[:, column] > batch.tolerance[column]), stop - 1)
+            kept = stop - 1 if first is None else first  # the samples before the refused step
     singular = first is not None
     if kept and not singular:
         singular = not (math.isfinite(q1[kept - 1]) and math.isfinite(q2[kept - 1]))
@@ -364,15 +361,21 @@ def _step_together(runs: list[_BatchRun], solver: Solver) -> None:
         return
     batch = _Batch(stepping)
     law = _Law(batch)
+    smallest = None
     with np.errstate(all="ignore"):  # a run that diverges goes to inf or NaN; it is cut where its own loop stops
-        guard = _rk4(batch, law) if solver is Solver.RK4 else _euler(batch, law)
-        suspects = _suspects(batch, guard, solver)  # before the guard's rows become dx
-        _finish_tips(batch, law)
+        if solver is Solver.RK4:
+            guard, smallest = _rk4(batch, law)
+        else:
+            guard = _euler(batch, law)
+        last = batch.table[batch.steps]  # no step starts at the last sample: its tip is computed here
+        law.jacobian(last, np.empty(batch.size))
+        law.finish(last, batch.targets()[0][batch.steps])
+        suspect = _suspects(batch, guard, solver)
     for column, run in enumerate(stepping):
         run._columns = batch.table[:, 0:6, column].T
         run.batch_count = int(batch.stops[column])
-        if column in suspects:
-            run.batch_count, run.batch_singular = _checked_count(batch, column, suspects[column], solver)
+        if suspect[column]:
+            run.batch_count, run.batch_singular = _checked_count(batch, column, smallest, solver)
 
 
 def simulate_batch(
