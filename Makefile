@@ -31,6 +31,7 @@ format: $(STAMP)
 
 bench: $(STAMP)
 	QT_QPA_PLATFORM=offscreen $(BIN)/python benchmarks/bench_core.py
+	QT_QPA_PLATFORM=offscreen $(BIN)/python benchmarks/bench_batch.py
 	@if [ -f benchmarks/bench_gui.py ]; then QT_QPA_PLATFORM=offscreen $(BIN)/python benchmarks/bench_gui.py; fi
 
 clean:
