@@ -1,4 +1,4 @@
-"""The headless command line: `twolink simulate` and `twolink replay`. Imports no Qt, so it starts fast and runs anywhere."""
+"""The headless command line: `twolink simulate`, `replay` and `sweep`. Imports no Qt, so it starts fast and runs anywhere."""
 
 from __future__ import annotations
 
@@ -7,6 +7,7 @@ import sys
 import time
 from collections.abc import Sequence
 
+from app.cli_sweep import add_sweep_parser, run_sweep
 from core import DEFAULT_GAIN, Arm, Elbow, Reference, RunResult, SimulationError, Solver, simulate, write_csv
 
 EXIT_OK = 0
@@ -62,6 +63,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     replay.add_argument("session", metavar="SESSION.json", help="a session saved by the app")
     replay.add_argument("--out", metavar="CSV", help="write every replayed run here (run,t,q1,q2,x,y,dx,dy)")
+    add_sweep_parser(commands)
     return parser
 
 
@@ -199,10 +201,12 @@ def _joined_negative_numbers(arguments: Sequence[str]) -> list[str]:
 
 
 def _is_negative_number(text: str) -> bool:
+    """``-1e-3``, and values of `twolink sweep` that start with one (``-0.1:0.1:5``, ``-1,2``)."""
     if not text.startswith("-"):
         return False
     try:
-        float(text)
+        for part in text.replace(":", ",").split(","):
+            float(part)
     except ValueError:
         return False
     return True
@@ -220,6 +224,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             return _run_simulate(args, parser)
         if args.command == "replay":
             return _run_replay(args)
+        if args.command == "sweep":
+            return run_sweep(args, parser)
     except SystemExit as exit_request:  # parser.error() on a bad combination of options
         return int(exit_request.code or 0)
     except SimulationError as error:

@@ -1,0 +1,251 @@
+"""`twolink sweep`: one parameter over a list or a range of values, the rest as `twolink simulate`; a summary CSV.
+
+The runs go through :func:`core.simulate_batch` (in slices, so memory stays bounded) and
+each is summarised by :func:`core.summary.summarize`. Imports no Qt.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import TextIO
+
+import numpy as np
+
+from core import DEFAULT_GAIN, Arm, CsvWriter, Elbow, Reference, RunResult, SimulationError, Solver, simulate_batch
+from core.atomic import AtomicTextFile
+from core.summary import SUMMARY_COLUMNS, RunSummary, summarize
+
+#: The parameters a sweep can vary, as their options name them.
+SWEPT = ("gain", "vmax", "h", "l1", "l2", "elbow", "dx0", "dy0")
+#: A slice of the sweep holds at most this many bytes of samples (48 B a sample: q1, q2, x, y, dx, dy).
+SLICE_BYTES = 256_000_000
+# On a terminal the progress line moves at least every twentieth of the runs.
+PROGRESS_SLICES = 20
+_VALUES_HELP = "start:stop:count (count values evenly spaced from start to stop, e.g. 1:100:50) or a list 1,2,5"
+
+
+def values_of(text: str) -> list[float]:
+    """The values an option of `twolink sweep` gives: ``1:100:50`` (50 values from 1 to 100, linear), ``1,2,5`` or ``3``.
+
+    Example:
+        >>> values_of("1:2:3"), values_of("0.5,2"), values_of("7")
+        ([1.0, 1.5, 2.0], [0.5, 2.0], [7.0])
+    """
+    parts = text.strip().split(":")
+    try:
+        if len(parts) == 3:
+            start, stop, count = float(parts[0]), float(parts[1]), float(parts[2])
+            if not (count.is_integer() and 1 <= count <= 1_000_000):
+                raise argparse.ArgumentTypeError(
+                    f"{text!r}: the count {parts[2].strip()!r} must be a whole number from 1 to 1,000,000 "
+                    f"(start:stop:count, e.g. 1:100:50)"
+                )
+            return [float(value) for value in np.linspace(start, stop, int(count))]
+        if len(parts) == 1:
+            return [float(part) for part in text.split(",")]
+    except ValueError:
+        pass
+    raise argparse.ArgumentTypeError(f"{text!r} is not a list of values: write {_VALUES_HELP}")
+
+
+def elbows_of(text: str) -> list[str]:
+    """``up``, ``down`` or both, comma-separated."""
+    choices = [part.strip() for part in text.split(",")]
+    bad = [part for part in choices if part not in {elbow.value for elbow in Elbow}]
+    if bad or not choices:
+        raise argparse.ArgumentTypeError(f"{text!r}: the elbow is up or down (or up,down to sweep both)")
+    return choices
+
+
+def add_sweep_parser(commands: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    """The `sweep` subcommand's options: those of `simulate`, where the sweepable ones take several values."""
+    sweep = commands.add_parser(
+        "sweep",
+        help="simulate one parameter over a list or range of values and write a summary CSV",
+        description=(
+            "Simulate the same reference for each value of one parameter (--gain, --vmax, --h, --l1, --l2, "
+            f"--elbow, --dx0 or --dy0), all at once. VALUES is {_VALUES_HELP}; the other options as in "
+            "`twolink simulate`. Writes one line per run: the value, status, samples, stop time, max and RMS "
+            "|d|, and settling time (the time after which |d| stays below 2%% of |d0|, and below 1e-6 m at "
+            "least; nan if it never does or the run failed)."
+        ),
+    )
+    source = sweep.add_argument_group("reference (expressions or a file)")
+    source.add_argument("--x", metavar="EXPR", help="x(t) as a formula in t, e.g. '0.6*cos(t)'")
+    source.add_argument("--y", metavar="EXPR", help="y(t) as a formula in t, e.g. '0.6*sin(t)'")
+    source.add_argument("--tmin", type=float, default=0.0, help="start time in s (default 0)")
+    source.add_argument("--tmax", type=float, help="end time in s (needed with --x/--y)")
+    source.add_argument("--h", type=values_of, metavar="VALUES", help="time step(s) in s (default 0.001)")
+    source.add_argument("--reference", metavar="CSV", help="reference file with header t,x,y")
+    arm = sweep.add_argument_group("arm and controller (VALUES: one value, or the values swept)")
+    arm.add_argument("--l1", type=values_of, default=[1.0], metavar="VALUES", help="length of link 1 in m (1)")
+    arm.add_argument("--l2", type=values_of, default=[0.8], metavar="VALUES", help="length of link 2 in m (0.8)")
+    arm.add_argument("--vmax", type=values_of, default=[100.0], metavar="VALUES", help="speed limit in m/s (100)")
+    arm.add_argument(
+        "--gain", type=values_of, default=[DEFAULT_GAIN], metavar="VALUES", help=f"gain K in 1/s ({DEFAULT_GAIN:g})"
+    )
+    arm.add_argument("--solver", choices=[solver.value for solver in Solver], default=Solver.RK4.value)
+    arm.add_argument("--elbow", type=elbows_of, default=[Elbow.UP.value], metavar="up|down|up,down")
+    arm.add_argument("--dx0", type=values_of, metavar="VALUES", help="start offset along x in m (default 0)")
+    arm.add_argument("--dy0", type=values_of, metavar="VALUES", help="start offset along y in m (default 0)")
+    sweep.add_argument("--out", metavar="CSV", required=True, help="write the summary here, one line per run")
+    sweep.add_argument("--runs", metavar="CSV", help="also write every run's samples here (run,t,q1,q2,x,y,dx,dy)")
+
+
+@dataclass(frozen=True)
+class _Plan:
+    """The runs of a sweep: the swept parameter (or None), its values, and per run what simulate_batch takes."""
+
+    parameter: str | None
+    values: list[object]
+    arms: list[Arm]
+    references: list[Reference]
+    vmax: list[float]
+    gains: list[float]
+    elbows: list[str]
+    offsets: list[tuple[float, float]] | None
+
+
+def _plan(args: argparse.Namespace, parser: argparse.ArgumentParser) -> _Plan:
+    """What to run; usage mistakes end in ``parser.error`` (exit 2), bad values raise their SimulationError."""
+    if args.reference and (args.x or args.y):
+        parser.error("give either --reference or --x/--y, not both")
+    if not args.reference and not (args.x and args.y and args.tmax is not None):
+        parser.error("give --x, --y and --tmax (or --reference FILE)")
+    if args.reference and args.h is not None:
+        parser.error("--h comes from the reference file: sweep h with --x/--y/--tmax")
+    given = {name: getattr(args, name) for name in SWEPT if getattr(args, name) is not None}
+    given.setdefault("h", [0.001])
+    swept = [name for name, values in given.items() if len(values) > 1]
+    if len(swept) > 1:
+        parser.error(
+            f"sweep one parameter at a time: {' and '.join('--' + name for name in swept)} have several values"
+        )
+    parameter = swept[0] if swept else None
+    count = len(given[parameter]) if parameter else 1
+
+    def each(name: str) -> list[object]:
+        values: list[object] = given[name]
+        return values * count if len(values) == 1 else values
+
+    if args.reference:
+        references = [Reference.from_csv(args.reference)] * count
+    else:
+        made = {h: Reference.from_expression(args.x, args.y, args.tmin, args.tmax, float(h)) for h in set(each("h"))}  # type: ignore[arg-type]
+        references = [made[h] for h in each("h")]
+    offsets = None
+    if "dx0" in given or "dy0" in given:
+        given.setdefault("dx0", [0.0])
+        given.setdefault("dy0", [0.0])
+        offsets = list(zip(each("dx0"), each("dy0"), strict=True))
+    return _Plan(
+        parameter,
+        given[parameter] if parameter else [],
+        [Arm(l1, l2) for l1, l2 in zip(each("l1"), each("l2"), strict=True)],  # type: ignore[arg-type]
+        references,
+        each("vmax"),  # type: ignore[arg-type]
+        each("gain"),  # type: ignore[arg-type]
+        each("elbow"),  # type: ignore[arg-type]
+        offsets,  # type: ignore[arg-type]
+    )
+
+
+def _slices(plan: _Plan, on_terminal: bool) -> list[range]:
+    """Runs in slices of at most :data:`SLICE_BYTES` of samples (and twentieths of the runs on a terminal)."""
+    count = len(plan.references)
+    longest = max(len(reference) for reference in plan.references)
+    size = max(1, SLICE_BYTES // (48 * longest))
+    if on_terminal:
+        size = min(size, max(1, math.ceil(count / PROGRESS_SLICES)))
+    return [range(start, min(count, start + size)) for start in range(0, count, size)]
+
+
+def _run_slices(plan: _Plan, solver: str, runs_csv: CsvWriter | None, progress: TextIO | None) -> list[RunSummary]:
+    """Every run of the plan, slice by slice: their summaries (and their samples to ``runs_csv``)."""
+    summaries: list[RunSummary] = []
+    count = len(plan.references)
+    for part in _slices(plan, progress is not None):
+        offsets = None if plan.offsets is None else [plan.offsets[k] for k in part]
+        results: list[RunResult] = simulate_batch(
+            [plan.arms[k] for k in part],
+            [plan.references[k] for k in part],
+            [plan.vmax[k] for k in part],
+            [plan.gains[k] for k in part],
+            solver,
+            [plan.elbows[k] for k in part],
+            offsets,
+        )
+        for k, result in zip(part, results, strict=True):
+            summaries.append(summarize(result))
+            if runs_csv is not None:
+                runs_csv.write_rows(k + 1, result.columns())
+        if progress is not None:
+            progress.write(f"\rtwolink sweep: {len(summaries):,} of {count:,} runs")
+            progress.flush()
+    if progress is not None:
+        progress.write("\n")
+    return summaries
+
+
+def _write_summary(path: str, plan: _Plan, summaries: Sequence[RunSummary]) -> None:
+    """The summary CSV, atomically: ``run``, the swept parameter, then :data:`SUMMARY_COLUMNS`."""
+    header = ["run", *([plan.parameter] if plan.parameter else []), *SUMMARY_COLUMNS]
+    target = AtomicTextFile(path, "summary CSV")
+    try:
+        target.write(",".join(header) + "\n")
+        for k, summary in enumerate(summaries):
+            value = [str(plan.values[k]) if plan.parameter == "elbow" else repr(plan.values[k])] if plan.values else []
+            target.write(",".join([str(k + 1), *value, *summary.row()]) + "\n")
+        target.commit()
+    except BaseException:
+        target.abort()
+        raise
+
+
+def run_sweep(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
+    """`twolink sweep`: 0 when every run ends ok, 3 when one failed or a value is refused (as `simulate`)."""
+    started = time.perf_counter()
+    try:
+        plan = _plan(args, parser)
+        runs_csv = CsvWriter(args.runs) if args.runs else None
+        try:
+            progress = sys.stderr if sys.stderr.isatty() else None
+            summaries = _run_slices(plan, args.solver, runs_csv, progress)
+            _write_summary(args.out, plan, summaries)
+            if runs_csv is not None:
+                runs_csv.commit()
+        finally:
+            if runs_csv is not None and runs_csv.open:
+                runs_csv.abort()
+    except SimulationError as error:
+        print(f"twolink: {error.code}: {error.message}", file=sys.stderr)
+        return 3
+    return _report(plan, summaries, time.perf_counter() - started)
+
+
+def _report(plan: _Plan, summaries: Sequence[RunSummary], elapsed: float) -> int:
+    """The lines a sweep prints: a count of statuses and the range of max |d|; the first failure on stderr."""
+    statuses: dict[str, int] = {}
+    for summary in summaries:
+        statuses[str(summary.status)] = statuses.get(str(summary.status), 0) + 1
+    said = ", ".join(f"{number} {status}" for status, number in statuses.items())
+    errors = [summary.max_error for summary in summaries if summary.samples]
+    spread = f"; max |d| {min(errors):.3g} to {max(errors):.3g} m" if errors else ""
+    what = f" of {plan.parameter}" if plan.parameter else ""
+    print(f"{len(summaries)} runs{what}: {said}{spread}; {elapsed * 1e3:.1f} ms")
+    failed = [k for k, summary in enumerate(summaries) if summary.status.failed]
+    if not failed:
+        return 0
+    first = failed[0]
+    value = f" ({plan.parameter} = {plan.values[first]})" if plan.parameter else ""
+    print(
+        f"twolink: {len(failed)} of {len(summaries)} runs failed, the first run {first + 1}{value} with "
+        f"{summaries[first].status} (the status column of the summary says which).",
+        file=sys.stderr,
+    )
+    return 3
