@@ -113,8 +113,9 @@ def _made_runs(
 
 
 # The batch's table, one (6, B) block per sample: each run's columns are strided views of it, never copied.
-# Rows: q1, q2, x (j10 of J at that pose), y (-j00 until _Law.finish negates it), dx, dy; until then rows
-# dx, dy hold j11, j01 of the pose.
+# Rows: q1, q2, x, y, dx, dy. The Jacobian is kept as J = [[-y, -b], [x, j11]] with b = l2 sin q12: its
+# first column is the tip, and while a step runs rows dx, dy hold j11 and b. Every product and sum below
+# is the scalar loop's to the bit, up to signs (IEEE negation is exact and rounding symmetric).
 Q, X, Y, DX, DY = 0, 2, 3, 4, 5
 ROWS = 6
 # A run of the batch is checked pose by pose (|sin q2|, as integrate() does) only when its Jacobian came this close
@@ -133,10 +134,10 @@ class _Batch:
         l1 = np.array([run.arm.l1 for run in runs])
         l2 = np.array([run.arm.l2 for run in runs])
         # Multiplies the rows [cos q1, sin q1, cos q12, sin q12] of a block.
-        self.lengths = np.stack((l1, -l1, l2, -l2))
-        gain = np.array([run.gain for run in runs])
-        self.signed_gain = np.stack((-gain, gain))  # -K (j10 - x*) and +K (j00 + y*)
+        self.lengths = np.stack((l1, l1, l2, l2))
+        self.minus_gain = -np.array([run.gain for run in runs])
         self.h = np.array([run.reference.h for run in runs])
+        self.signed_h = np.stack((self.h, -self.h))  # q2's rate is -(x ux + y uy) / det: the sign goes with h
         # As the scalar loop has it: SINGULAR_TOLERANCE * l1 * l2.
         self.tolerance = np.array([SINGULAR_TOLERANCE * run.arm.l1 * run.arm.l2 for run in runs])
         self.table = np.empty((self.steps + 1, ROWS, self.size))
@@ -156,19 +157,19 @@ class _Batch:
         return block
 
     def targets(self) -> tuple[Block, Block]:
-        """``(-x*, y*)`` and ``(vx, vy)`` at each sample (x* negated: ``j10 + (-x*)`` is ``j10 - x*`` to the bit)."""
-        targets = self.stacked([(-ref.x, ref.y) for ref in self.references])
+        """``(-x*, -y*)`` and ``(vx, vy)`` at each sample (negated: ``x + (-x*)`` is ``x - x*`` to the bit)."""
+        targets = self.stacked([(-ref.x, -ref.y) for ref in self.references])
         speeds = self.stacked([(ref.vx, ref.vy) for ref in self.references])
         return targets, speeds
 
     def midpoints(self) -> Block:
-        """``(-xm, ym)``: RK4's x* halfway through each step, ``x0 + (h/2) (x1 - x0) / h`` as the scalar loop has it."""
+        """``(-xm, -ym)``: RK4's x* halfway through each step, ``x0 + (h/2) (x1 - x0) / h`` as the scalar loop has it."""
         pairs = []
         for ref in self.references:
             half = 0.5 * ref.h
             xm = ref.x[:-1] + half * ((ref.x[1:] - ref.x[:-1]) / ref.h)
             ym = ref.y[:-1] + half * ((ref.y[1:] - ref.y[:-1]) / ref.h)
-            pairs.append((-xm, ym))
+            pairs.append((-xm, -ym))
         return self.stacked(pairs)
 
 
@@ -178,41 +179,39 @@ class _Law:
     def __init__(self, batch: _Batch) -> None:
         width = batch.size
         self.lengths = batch.lengths
-        self.signed_gain = batch.signed_gain
+        self.minus_gain = batch.minus_gain
         self.angles = np.empty((2, width))  # q1, q1 + q2
         self.products = np.empty((2, width))
+        self.error = np.empty((2, width))  # dx, dy
         self.command = np.empty((2, width))  # ux, uy
         self.terms = np.empty((2, 2, width))
         self.numerators = np.empty((2, width))
 
     def jacobian(self, block: Block, det: FloatArray) -> None:
-        """J at the angles in rows 0-1 of ``block`` into its rows 2-5 (j10, j00, j11, j01); det J into ``det``."""
+        """The tip (x, y) at the angles in rows 0-1 of ``block`` into rows 2-3, j11 and b into rows 4-5; det J into ``det``."""
         angles = self.angles
-        np.copyto(angles[0], block[0])
-        np.add(block[0], block[1], out=angles[1])
+        np.copyto(angles[0], block[Q])
+        np.add(block[Q], block[Q + 1], out=angles[1])
         np.cos(angles, out=block[2::2])
         np.sin(angles, out=block[3::2])
-        np.multiply(block[2:6], self.lengths, out=block[2:6])  # l1 c1, -l1 s1, j11 = l2 c12, j01 = -l2 s12
-        np.add(block[2:4], block[4:6], out=block[2:4])  # j10 = l1 c1 + j11, j00 = -l1 s1 + j01
-        np.multiply(block[3::2], block[4:1:-2], out=self.products)  # j00 j11, j01 j10
-        np.subtract(self.products[0], self.products[1], out=det)
+        np.multiply(block[2:6], self.lengths, out=block[2:6])  # l1 c1, l1 s1, j11 = l2 c12, b = l2 s12
+        np.add(block[2:4], block[4:6], out=block[2:4])  # x = l1 c1 + j11 (j10), y = l1 s1 + b (-j00)
+        np.multiply(block[5:2:-2], block[2::2], out=self.products)  # b x, y j11
+        np.subtract(self.products[0], self.products[1], out=det)  # j00 j11 - j01 j10
 
     def numerator(self, block: Block, target: Block, speed: Block) -> Block:
-        """``(j11 ux - j01 uy, j00 uy - j10 ux)``, the rate times det J, for x* ``target`` = (-x*, y*) and v* ``speed``."""
-        command, terms = self.command, self.terms
-        np.add(block[2:4], target, out=command)  # j10 - x*, j00 + y*
-        np.multiply(self.signed_gain, command, out=command)
-        np.add(speed, command, out=command)  # ux = vx - K (j10 - x*), uy = vy + K (j00 + y*)
-        np.multiply(block[4:6], command, out=terms[0])  # j11 ux, j01 uy
-        np.multiply(block[3:1:-1], command[::-1], out=terms[1])  # j00 uy, j10 ux
-        np.subtract(terms[:, 0], terms[:, 1], out=self.numerators)
-        return self.numerators
+        """``(j11 ux + b uy, x ux + y uy)``: the rate times ``(det J, -det J)``, for ``target`` = (-x*, -y*), v* ``speed``.
 
-    def finish(self, block: Block, target: Block) -> None:
-        """Once the rate is known: y = -j00, dx = x - x*, dy = y - y* into the rows of ``block`` (x* as ``target``)."""
-        np.negative(block[Y], out=block[Y])
-        np.add(block[X], target[0], out=block[DX])  # x + (-x*) is x - x* to the bit
-        np.subtract(block[Y], target[1], out=block[DY])
+        The tracking error (dx, dy) is left in :attr:`error`.
+        """
+        command, terms = self.command, self.terms
+        np.add(block[X : Y + 1], target, out=self.error)  # dx = x - x*, dy = y - y* (= -(j00 + y*))
+        np.multiply(self.minus_gain, self.error, out=command)
+        np.add(speed, command, out=command)  # ux = vx - K dx, uy = vy - K dy
+        np.multiply(block[4:1:-2], command[0], out=terms[0])  # j11 ux, x ux
+        np.multiply(block[5:2:-2], command[1], out=terms[1])  # b uy, y uy
+        np.add(terms[0], terms[1], out=self.numerators)
+        return self.numerators
 
 
 def _euler(batch: _Batch, law: _Law) -> FloatArray:
@@ -221,19 +220,20 @@ def _euler(batch: _Batch, law: _Law) -> FloatArray:
     That largest step factor is the guard of :func:`_suspects`: Euler's loop tests nothing itself.
     """
     targets, speeds = batch.targets()
-    table, h = batch.table, batch.h
-    det, step, size = np.empty(batch.size), np.empty(batch.size), np.empty(batch.size)
+    table, signed_h = batch.table, batch.signed_h
+    det, size = np.empty(batch.size), np.empty(batch.size)
+    step = np.empty((2, batch.size))  # h / det, -h / det
     largest = np.zeros(batch.size)
     for j in range(batch.steps):
-        block, target = table[j], targets[j]
+        block = table[j]
         law.jacobian(block, det)
-        numerators = law.numerator(block, target, speeds[j])
-        np.divide(h, det, out=step)
+        numerators = law.numerator(block, targets[j], speeds[j])
+        np.divide(signed_h, det, out=step)
         np.multiply(numerators, step, out=numerators)
         np.add(block[0:2], numerators, out=table[j + 1, 0:2])
-        np.abs(step, out=size)
+        np.copyto(block[DX : DY + 1], law.error)
+        np.abs(step[0], out=size)
         np.maximum(largest, size, out=largest)  # NaN (a pose that overflowed) stays NaN: the run is a suspect
-        law.finish(block, target)
     return largest
 
 
@@ -249,21 +249,23 @@ def _rk4(batch: _Batch, law: _Law) -> tuple[FloatArray, Block]:
     half, sixth = 0.5 * h, h / 6.0
     k1, k2, k3, k4 = (np.empty((2, width)) for _ in range(4))
     stage = np.empty((ROWS, width))  # a stage's angles and Jacobian (a step's own pose keeps its block)
-    scaled, det, size, total = np.empty((2, width)), np.empty(width), np.empty(width), np.empty((2, width))
+    scaled, size, total = np.empty((2, width)), np.empty(width), np.empty((2, width))
+    dets = np.empty((2, width))  # det J, -det J
     smallest = np.empty((batch.steps, width))
     least = np.full(width, np.inf)
 
     def rate(block: Block, target: Block, speed: Block, out: Block, worst: FloatArray) -> None:
-        law.jacobian(block, det)
-        np.abs(det, out=size)
+        law.jacobian(block, dets[0])
+        np.negative(dets[0], out=dets[1])
+        np.abs(dets[0], out=size)
         np.minimum(worst, size, out=worst)  # NaN (a stage that overflowed) stays NaN: the step is refused
-        np.divide(law.numerator(block, target, speed), det, out=out)
+        np.divide(law.numerator(block, target, speed), dets, out=out)
 
     for j in range(batch.steps):
         here, target, speed, worst = table[j], targets[j], speeds[j], smallest[j]
         worst.fill(np.inf)
         rate(here, target, speed, k1, worst)
-        law.finish(here, target)
+        np.copyto(here[DX : DY + 1], law.error)
         np.multiply(half, k1, out=scaled)
         np.add(here[0:2], scaled, out=stage[0:2])
         rate(stage, midpoints[j], speed, k2, worst)
@@ -369,7 +371,7 @@ def _step_together(runs: list[_BatchRun], solver: Solver) -> None:
             guard = _euler(batch, law)
         last = batch.table[batch.steps]  # no step starts at the last sample: its tip is computed here
         law.jacobian(last, np.empty(batch.size))
-        law.finish(last, batch.targets()[0][batch.steps])
+        np.add(last[X : Y + 1], batch.targets()[0][batch.steps], out=last[DX : DY + 1])
         suspect = _suspects(batch, guard, solver)
     for column, run in enumerate(stepping):
         run._columns = batch.table[:, 0:6, column].T
