@@ -137,7 +137,6 @@ class _Batch:
         self.lengths = np.stack((l1, l1, l2, l2))
         self.minus_gain = -np.array([run.gain for run in runs])
         self.h = np.array([run.reference.h for run in runs])
-        self.signed_h = np.stack((self.h, -self.h))  # q2's rate is -(x ux + y uy) / det: the sign goes with h
         # As the scalar loop has it: SINGULAR_TOLERANCE * l1 * l2.
         self.tolerance = np.array([SINGULAR_TOLERANCE * run.arm.l1 * run.arm.l2 for run in runs])
         self.table = np.empty((self.steps + 1, ROWS, self.size))
@@ -182,35 +181,41 @@ class _Law:
         self.minus_gain = batch.minus_gain
         self.angles = np.empty((2, width))  # q1, q1 + q2
         self.products = np.empty((2, width))
+        self.dets = np.empty((2, width))  # det J, -det J
         self.error = np.empty((2, width))  # dx, dy
         self.command = np.empty((2, width))  # ux, uy
         self.terms = np.empty((2, 2, width))
         self.numerators = np.empty((2, width))
+        # Views made once: the loop would otherwise make them anew at every step.
+        self.q1_angle, self.sum_angle = self.angles
+        self.swapped_products = self.products[::-1]
+        self.ux, self.uy = self.command
+        self.x_terms, self.y_terms = self.terms
 
-    def jacobian(self, block: Block, det: FloatArray) -> None:
-        """The tip (x, y) at the angles in rows 0-1 of ``block`` into rows 2-3, j11 and b into rows 4-5; det J into ``det``."""
+    def jacobian(self, block: Block) -> None:
+        """The tip (x, y) at the angles in rows 0-1 of ``block`` into rows 2-3, j11 and b into rows 4-5; det J into :attr:`dets`."""
         angles = self.angles
-        np.copyto(angles[0], block[Q])
-        np.add(block[Q], block[Q + 1], out=angles[1])
+        np.copyto(self.q1_angle, block[Q])
+        np.add(block[Q], block[Q + 1], out=self.sum_angle)
         np.cos(angles, out=block[2::2])
         np.sin(angles, out=block[3::2])
         np.multiply(block[2:6], self.lengths, out=block[2:6])  # l1 c1, l1 s1, j11 = l2 c12, b = l2 s12
         np.add(block[2:4], block[4:6], out=block[2:4])  # x = l1 c1 + j11 (j10), y = l1 s1 + b (-j00)
         np.multiply(block[5:2:-2], block[2::2], out=self.products)  # b x, y j11
-        np.subtract(self.products[0], self.products[1], out=det)  # j00 j11 - j01 j10
+        np.subtract(self.products, self.swapped_products, out=self.dets)  # det = j00 j11 - j01 j10, and -det
 
     def numerator(self, block: Block, target: Block, speed: Block) -> Block:
         """``(j11 ux + b uy, x ux + y uy)``: the rate times ``(det J, -det J)``, for ``target`` = (-x*, -y*), v* ``speed``.
 
         The tracking error (dx, dy) is left in :attr:`error`.
         """
-        command, terms = self.command, self.terms
+        command = self.command
         np.add(block[X : Y + 1], target, out=self.error)  # dx = x - x*, dy = y - y* (= -(j00 + y*))
         np.multiply(self.minus_gain, self.error, out=command)
         np.add(speed, command, out=command)  # ux = vx - K dx, uy = vy - K dy
-        np.multiply(block[4:1:-2], command[0], out=terms[0])  # j11 ux, x ux
-        np.multiply(block[5:2:-2], command[1], out=terms[1])  # b uy, y uy
-        np.add(terms[0], terms[1], out=self.numerators)
+        np.multiply(block[4:1:-2], self.ux, out=self.x_terms)  # j11 ux, x ux
+        np.multiply(block[5:2:-2], self.uy, out=self.y_terms)  # b uy, y uy
+        np.add(self.x_terms, self.y_terms, out=self.numerators)
         return self.numerators
 
 
@@ -220,19 +225,20 @@ def _euler(batch: _Batch, law: _Law) -> FloatArray:
     That largest step factor is the guard of :func:`_suspects`: Euler's loop tests nothing itself.
     """
     targets, speeds = batch.targets()
-    table, signed_h = batch.table, batch.signed_h
-    det, size = np.empty(batch.size), np.empty(batch.size)
+    table, h = batch.table, batch.h
+    size = np.empty(batch.size)
     step = np.empty((2, batch.size))  # h / det, -h / det
+    first_step = step[0]
     largest = np.zeros(batch.size)
     for j in range(batch.steps):
         block = table[j]
-        law.jacobian(block, det)
+        law.jacobian(block)
         numerators = law.numerator(block, targets[j], speeds[j])
-        np.divide(signed_h, det, out=step)
+        np.divide(h, law.dets, out=step)  # q2's numerator is -(j00 uy - j10 ux): its sign goes with -det
         np.multiply(numerators, step, out=numerators)
         np.add(block[0:2], numerators, out=table[j + 1, 0:2])
         np.copyto(block[DX : DY + 1], law.error)
-        np.abs(step[0], out=size)
+        np.abs(first_step, out=size)
         np.maximum(largest, size, out=largest)  # NaN (a pose that overflowed) stays NaN: the run is a suspect
     return largest
 
@@ -250,16 +256,15 @@ def _rk4(batch: _Batch, law: _Law) -> tuple[FloatArray, Block]:
     k1, k2, k3, k4 = (np.empty((2, width)) for _ in range(4))
     stage = np.empty((ROWS, width))  # a stage's angles and Jacobian (a step's own pose keeps its block)
     scaled, size, total = np.empty((2, width)), np.empty(width), np.empty((2, width))
-    dets = np.empty((2, width))  # det J, -det J
+    det = law.dets[0]
     smallest = np.empty((batch.steps, width))
     least = np.full(width, np.inf)
 
     def rate(block: Block, target: Block, speed: Block, out: Block, worst: FloatArray) -> None:
-        law.jacobian(block, dets[0])
-        np.negative(dets[0], out=dets[1])
-        np.abs(dets[0], out=size)
+        law.jacobian(block)
+        np.abs(det, out=size)
         np.minimum(worst, size, out=worst)  # NaN (a stage that overflowed) stays NaN: the step is refused
-        np.divide(law.numerator(block, target, speed), dets, out=out)
+        np.divide(law.numerator(block, target, speed), law.dets, out=out)
 
     for j in range(batch.steps):
         here, target, speed, worst = table[j], targets[j], speeds[j], smallest[j]
@@ -370,7 +375,7 @@ def _step_together(runs: list[_BatchRun], solver: Solver) -> None:
         else:
             guard = _euler(batch, law)
         last = batch.table[batch.steps]  # no step starts at the last sample: its tip is computed here
-        law.jacobian(last, np.empty(batch.size))
+        law.jacobian(last)
         np.add(last[X : Y + 1], batch.targets()[0][batch.steps], out=last[DX : DY + 1])
         suspect = _suspects(batch, guard, solver)
     for column, run in enumerate(stepping):
