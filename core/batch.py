@@ -10,6 +10,8 @@ columns are those of :func:`core.simulate` (Euler bit for bit: numpy's float64 `
 from __future__ import annotations
 
 import math
+import sys
+import threading
 from collections.abc import Sequence
 from numbers import Real
 from typing import Any
@@ -121,6 +123,50 @@ ROWS = 6
 # A run of the batch is checked pose by pose (|sin q2|, as integrate() does) only when its Jacobian came this close
 # to singular or its angles grew this large; otherwise det J = l1 l2 sin q2 to far better than this margin.
 _GUARD_SHARE, _GUARD_ROUNDING, _GUARD_ANGLE = 1e-6, 1e-13, 1e6
+#: The largest table a batch keeps for the next one once its runs are gone (bytes; see :class:`_SpareTable`).
+SPARE_LIMIT = 512_000_000
+
+
+class _SpareTable:
+    """The memory of the last batch's table, reused by the next batch once none of its runs is referenced any more.
+
+    Fresh memory costs a page fault per page on first touch; on a busy machine that costs more than
+    the stepping itself (a 288 MB table: 1 to 4 s here against 0.8 to 1.3 s reused), while a
+    single run's few hundred kB come back from the allocator's heap. Only an array nothing else
+    refers to is reused (every view of it, the runs' columns included, refers to it), so a run
+    that is kept is never written over. :func:`release_spare_memory` lets it go.
+    """
+
+    def __init__(self) -> None:
+        self._lock = threading.Lock()
+        self._spare: FloatArray | None = None
+
+    def take(self, size: int) -> FloatArray:
+        """``size`` float64s: the spare when it is free and large enough, else new memory."""
+        with self._lock:
+            spare, self._spare = self._spare, None
+        control = np.empty(0)  # referred to as the spare is when nothing else holds it
+        if spare is not None and spare.size >= size and sys.getrefcount(spare) == sys.getrefcount(control):
+            return spare
+        return np.empty(size)
+
+    def keep(self, memory: FloatArray) -> None:
+        """Keep ``memory`` for the next batch (not above :data:`SPARE_LIMIT`)."""
+        if memory.nbytes <= SPARE_LIMIT:
+            with self._lock:
+                self._spare = memory
+
+    def release(self) -> None:
+        with self._lock:
+            self._spare = None
+
+
+_SPARE = _SpareTable()
+
+
+def release_spare_memory() -> None:
+    """Let go of the memory simulate_batch keeps for its next call (at most :data:`SPARE_LIMIT` bytes)."""
+    _SPARE.release()
 
 
 class _Batch:
@@ -139,7 +185,9 @@ class _Batch:
         self.h = np.array([run.reference.h for run in runs])
         # As the scalar loop has it: SINGULAR_TOLERANCE * l1 * l2.
         self.tolerance = np.array([SINGULAR_TOLERANCE * run.arm.l1 * run.arm.l2 for run in runs])
-        self.table = np.empty((self.steps + 1, ROWS, self.size))
+        shape = (self.steps + 1, ROWS, self.size)
+        self.memory = _SPARE.take(shape[0] * shape[1] * shape[2])
+        self.table = self.memory[: shape[0] * shape[1] * shape[2]].reshape(shape)
         self.table[0, Q] = [run._columns[0, 0] for run in runs]
         self.table[0, Q + 1] = [run._columns[1, 0] for run in runs]
         shared = all(run.reference is runs[0].reference for run in runs)
@@ -383,6 +431,7 @@ def _step_together(runs: list[_BatchRun], solver: Solver) -> None:
         run.batch_count = int(batch.stops[column])
         if suspect[column]:
             run.batch_count, run.batch_singular = _checked_count(batch, column, smallest, solver)
+    _SPARE.keep(batch.memory)
 
 
 def simulate_batch(
@@ -425,4 +474,7 @@ def simulate_batch(
             results.append(item.run())
         except SimulationError as error:
             results.append(error.partial)
+            # The error's traceback refers to the run, whose columns are the table's: without it the
+            # table is free as soon as the results are, not only when the garbage collector comes by.
+            error.__traceback__ = None
     return results

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import weakref
 from typing import Any
 
 import numpy as np
@@ -18,6 +19,7 @@ from core import (
     simulate,
     simulate_batch,
 )
+from core.batch import release_spare_memory
 from core.errors import InvalidInputSizeError
 
 ARM = Arm(1.0, 0.8)
@@ -175,3 +177,21 @@ def test_bad_arguments_raise_simulates_errors_naming_the_run(
 def test_a_bad_reference_is_refused_when_it_is_made() -> None:
     with pytest.raises(InvalidInputSizeError):
         simulate_batch(ARM, Reference.from_samples([], [], h=0.1), 1.0)
+
+
+def test_the_next_batch_reuses_the_memory_of_runs_no_longer_referenced_and_never_that_of_kept_runs() -> None:
+    gains = [10.0, 2500.0, 1e308, 20.0]  # failing runs among them: their errors must not hold the table either
+    kept = simulate_batch(ARM, CIRCLE, 100.0, gains, "euler")
+    table = weakref.ref(kept[0].q1.base)
+    other = simulate_batch(ARM, CIRCLE, 100.0, [30.0, 40.0, 50.0, 60.0], "euler")
+    assert other[0].q1.base is not table()  # the first batch's runs are alive: its table is theirs
+    for run, gain in zip(kept, gains, strict=True):
+        assert run.same_as(alone(ARM, CIRCLE, 100.0, gain, "euler", "up", None))
+    del other
+    memory = weakref.ref(simulate_batch(ARM, CIRCLE, 100.0, gains, "euler")[0].q1.base)
+    reused = simulate_batch(ARM, CIRCLE, 100.0, [5.0, 6.0], "euler")
+    assert reused[0].q1.base is memory()  # nothing referred to it any more: written over, not faulted in anew
+    assert reused[1].same_as(alone(ARM, CIRCLE, 100.0, 6.0, "euler", "up", None))
+    release_spare_memory()
+    del reused
+    assert memory() is None  # released: nothing is kept once the runs are gone
