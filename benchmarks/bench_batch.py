@@ -13,6 +13,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from core import Arm, Reference, simulate, simulate_batch  # noqa: E402
+from core.batch import release_spare_memory  # noqa: E402
 
 # The report's benchmark (as bench_core.py), 6,001 samples; the batch sweeps the gain over stable values.
 TMIN, TMAX, H = 0.0, 6.0, 0.001
@@ -39,15 +40,20 @@ def timed(function: Callable[..., object], *arguments: object) -> float:
     return time.perf_counter() - started
 
 
-def medians(solver: str, arm: Arm) -> tuple[float, float]:
-    """Median seconds of one simulate run and of one simulate_batch of BATCH runs, taking turns."""
+def medians(solver: str, arm: Arm) -> tuple[float, float, float]:
+    """Median seconds of one simulate run and of one simulate_batch of BATCH runs, taking turns; and the first batch.
+
+    The first batch of a turn sequence gets fresh memory (released before it); later ones reuse the
+    last batch's table, as a sweep's slices do (see core.batch._SpareTable).
+    """
     singles: list[float] = []
     batches: list[float] = []
+    release_spare_memory()
     for _ in range(TURNS[solver]):
         batches.append(timed(simulate_batch, arm, fresh_reference(), VMAX, GAINS, solver))
         for _ in range(SINGLES):
             singles.append(timed(simulate, arm, fresh_reference(), VMAX, GAIN, solver))
-    return statistics.median(singles), statistics.median(batches)
+    return statistics.median(singles), statistics.median(batches), batches[0]
 
 
 def same_as_simulate(solver: str, arm: Arm) -> bool:
@@ -79,12 +85,13 @@ def main() -> int:
         f"{GAINS[-1]:g}) in one simulate_batch, against one simulate run; medians, taking turns"
     )
     for solver in ("euler", "rk4"):
-        single, batch = medians(solver, arm)
+        single, batch, first = medians(solver, arm)
         single_rate = steps / single
         batch_rate = BATCH * steps / batch
         ratio = batch_rate / single_rate
         report(f"simulate(solver='{solver}'), one run", f"{single * 1e3:.2f} ms", "-")
         report(f"simulate_batch, {BATCH:,} runs", f"{batch * 1e3:.0f} ms", "-")
+        report("  the first, in fresh memory", f"{first * 1e3:.0f} ms", "-")
         report("  single run-steps/s", f"{single_rate / 1e6:.2f} M/s", "-")
         report("  batch run-steps/s", f"{batch_rate / 1e6:.2f} M/s", "-")
         target = TARGETS[solver]
