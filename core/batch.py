@@ -14,7 +14,7 @@ import sys
 import threading
 from collections.abc import Sequence
 from numbers import Real
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -220,6 +220,38 @@ class _Batch:
         return self.stacked(pairs)
 
 
+class _Rows(NamedTuple):
+    """Views of the rows of a block (or of every block of the table at once: then iterate them together).
+
+    Made once: the loop would otherwise slice each block anew at every step and stage.
+    """
+
+    q1: Block
+    q2: Block
+    q: Block
+    cosines: Block  # cos q1, cos q12 -> x, j11
+    sines: Block  # sin q1, sin q12 -> y, b
+    jacobian: Block  # l1 c1, l1 s1, j11, b
+    tip: Block  # x, y
+    ends: Block  # j11, b while the rate is computed, then dx, dy
+    b_y: Block  # b, y
+    j11_x: Block  # j11, x
+
+    @classmethod
+    def of(cls, array: Block) -> _Rows:
+        """The views of ``array``, a ``(ROWS, B)`` block or the ``(samples, ROWS, B)`` table."""
+        rows: list[tuple[Any, ...]] = [
+            (Q,),
+            (Q + 1,),
+            (slice(0, 2),),
+            (slice(2, None, 2),),
+            (slice(3, None, 2),),
+            (slice(2, 6),),
+        ]
+        rows += [(slice(X, Y + 1),), (slice(DX, DY + 1),), (slice(5, 2, -2),), (slice(4, 1, -2),)]
+        return cls(*(array[(..., *row, slice(None))] for row in rows))
+
+
 class _Law:
     """Preallocated work rows for B runs, and the law's Jacobian and rate computed into them (scalar loop's order)."""
 
@@ -240,29 +272,30 @@ class _Law:
         self.ux, self.uy = self.command
         self.x_terms, self.y_terms = self.terms
 
-    def jacobian(self, block: Block) -> None:
-        """The tip (x, y) at the angles in rows 0-1 of ``block`` into rows 2-3, j11 and b into rows 4-5; det J into :attr:`dets`."""
+    def jacobian(self, rows: tuple[Block, ...]) -> None:
+        """The tip (x, y) at the angles q1, q2 of a block's ``rows`` (see :class:`_Rows`) and j11, b; det J into :attr:`dets`."""
+        q1, q2, _q, cosines, sines, jacobian, tip, ends, b_y, _j11_x = rows
         angles = self.angles
-        np.copyto(self.q1_angle, block[Q])
-        np.add(block[Q], block[Q + 1], out=self.sum_angle)
-        np.cos(angles, out=block[2::2])
-        np.sin(angles, out=block[3::2])
-        np.multiply(block[2:6], self.lengths, out=block[2:6])  # l1 c1, l1 s1, j11 = l2 c12, b = l2 s12
-        np.add(block[2:4], block[4:6], out=block[2:4])  # x = l1 c1 + j11 (j10), y = l1 s1 + b (-j00)
-        np.multiply(block[5:2:-2], block[2::2], out=self.products)  # b x, y j11
+        np.copyto(self.q1_angle, q1)
+        np.add(q1, q2, out=self.sum_angle)
+        np.cos(angles, out=cosines)
+        np.sin(angles, out=sines)
+        np.multiply(jacobian, self.lengths, out=jacobian)  # l1 c1, l1 s1, j11 = l2 c12, b = l2 s12
+        np.add(tip, ends, out=tip)  # x = l1 c1 + j11 (j10), y = l1 s1 + b (-j00)
+        np.multiply(b_y, cosines, out=self.products)  # b x, y j11
         np.subtract(self.products, self.swapped_products, out=self.dets)  # det = j00 j11 - j01 j10, and -det
 
-    def numerator(self, block: Block, target: Block, speed: Block) -> Block:
+    def numerator(self, rows: tuple[Block, ...], target: Block, speed: Block) -> Block:
         """``(j11 ux + b uy, x ux + y uy)``: the rate times ``(det J, -det J)``, for ``target`` = (-x*, -y*), v* ``speed``.
 
         The tracking error (dx, dy) is left in :attr:`error`.
         """
-        command = self.command
-        np.add(block[X : Y + 1], target, out=self.error)  # dx = x - x*, dy = y - y* (= -(j00 + y*))
+        command, tip, b_y, j11_x = self.command, rows[6], rows[8], rows[9]
+        np.add(tip, target, out=self.error)  # dx = x - x*, dy = y - y* (= -(j00 + y*))
         np.multiply(self.minus_gain, self.error, out=command)
         np.add(speed, command, out=command)  # ux = vx - K dx, uy = vy - K dy
-        np.multiply(block[4:1:-2], self.ux, out=self.x_terms)  # j11 ux, x ux
-        np.multiply(block[5:2:-2], self.uy, out=self.y_terms)  # b uy, y uy
+        np.multiply(j11_x, self.ux, out=self.x_terms)  # j11 ux, x ux
+        np.multiply(b_y, self.uy, out=self.y_terms)  # b uy, y uy
         np.add(self.x_terms, self.y_terms, out=self.numerators)
         return self.numerators
 
@@ -273,22 +306,20 @@ def _euler(batch: _Batch, law: _Law) -> FloatArray:
     That largest step factor is the guard of :func:`_suspects`: Euler's loop tests nothing itself.
     """
     targets, speeds = batch.targets()
-    table, h = batch.table, batch.h
-    size = np.empty(batch.size)
+    h = batch.h
     step = np.empty((2, batch.size))  # h / det, -h / det
-    first_step = step[0]
-    largest = np.zeros(batch.size)
-    for j in range(batch.steps):
-        block = table[j]
-        law.jacobian(block)
-        numerators = law.numerator(block, targets[j], speeds[j])
+    largest = np.zeros((2, batch.size))  # of h / det and of -h / det: the larger is the largest |h / det|
+    rows = _Rows.of(batch.table)
+    for here, after, target, speed in zip(zip(*rows, strict=True), rows.q[1:], targets, speeds, strict=False):
+        law.jacobian(here)
+        numerators = law.numerator(here, target, speed)
         np.divide(h, law.dets, out=step)  # q2's numerator is -(j00 uy - j10 ux): its sign goes with -det
         np.multiply(numerators, step, out=numerators)
-        np.add(block[0:2], numerators, out=table[j + 1, 0:2])
-        np.copyto(block[DX : DY + 1], law.error)
-        np.abs(first_step, out=size)
-        np.maximum(largest, size, out=largest)  # NaN (a pose that overflowed) stays NaN: the run is a suspect
-    return largest
+        np.add(here[2], numerators, out=after)
+        np.copyto(here[7], law.error)  # dx, dy into the rows j11 and b no longer need
+        np.maximum(largest, step, out=largest)  # NaN (a pose that overflowed) stays NaN: the run is a suspect
+    guard: FloatArray = np.maximum(largest[0], largest[1])
+    return guard
 
 
 def _rk4(batch: _Batch, law: _Law) -> tuple[FloatArray, Block]:
@@ -303,38 +334,40 @@ def _rk4(batch: _Batch, law: _Law) -> tuple[FloatArray, Block]:
     half, sixth = 0.5 * h, h / 6.0
     k1, k2, k3, k4 = (np.empty((2, width)) for _ in range(4))
     stage = np.empty((ROWS, width))  # a stage's angles and Jacobian (a step's own pose keeps its block)
+    stage_rows, stage_q = _Rows.of(stage), stage[0:2]
     scaled, size, total = np.empty((2, width)), np.empty(width), np.empty((2, width))
     det = law.dets[0]
     smallest = np.empty((batch.steps, width))
     least = np.full(width, np.inf)
 
-    def rate(block: Block, target: Block, speed: Block, out: Block, worst: FloatArray) -> None:
-        law.jacobian(block)
+    def rate(rows: tuple[Block, ...], target: Block, speed: Block, out: Block, worst: FloatArray) -> None:
+        law.jacobian(rows)
         np.abs(det, out=size)
         np.minimum(worst, size, out=worst)  # NaN (a stage that overflowed) stays NaN: the step is refused
-        np.divide(law.numerator(block, target, speed), law.dets, out=out)
+        np.divide(law.numerator(rows, target, speed), law.dets, out=out)
 
-    for j in range(batch.steps):
-        here, target, speed, worst = table[j], targets[j], speeds[j], smallest[j]
+    rows = _Rows.of(table)
+    for j, here in zip(range(batch.steps), zip(*rows, strict=True), strict=False):
+        q, target, speed, worst, midpoint = here[2], targets[j], speeds[j], smallest[j], midpoints[j]
         worst.fill(np.inf)
         rate(here, target, speed, k1, worst)
-        np.copyto(here[DX : DY + 1], law.error)
+        np.copyto(here[7], law.error)  # dx, dy into the rows j11 and b no longer need
         np.multiply(half, k1, out=scaled)
-        np.add(here[0:2], scaled, out=stage[0:2])
-        rate(stage, midpoints[j], speed, k2, worst)
+        np.add(q, scaled, out=stage_q)
+        rate(stage_rows, midpoint, speed, k2, worst)
         np.multiply(half, k2, out=scaled)
-        np.add(here[0:2], scaled, out=stage[0:2])
-        rate(stage, midpoints[j], speed, k3, worst)
+        np.add(q, scaled, out=stage_q)
+        rate(stage_rows, midpoint, speed, k3, worst)
         np.multiply(h, k3, out=scaled)
-        np.add(here[0:2], scaled, out=stage[0:2])
-        rate(stage, targets[j + 1], speed, k4, worst)
+        np.add(q, scaled, out=stage_q)
+        rate(stage_rows, targets[j + 1], speed, k4, worst)
         # h / 6 * (k1 + 2 (k2 + k3) + k4), in the scalar loop's order.
         np.add(k2, k3, out=total)
         np.multiply(2.0, total, out=total)
         np.add(k1, total, out=total)
         np.add(total, k4, out=total)
         np.multiply(sixth, total, out=total)
-        np.add(here[0:2], total, out=table[j + 1, 0:2])
+        np.add(q, total, out=table[j + 1, 0:2])
         np.minimum(least, worst, out=least)
     return least, smallest
 
@@ -423,7 +456,7 @@ def _step_together(runs: list[_BatchRun], solver: Solver) -> None:
         else:
             guard = _euler(batch, law)
         last = batch.table[batch.steps]  # no step starts at the last sample: its tip is computed here
-        law.jacobian(last)
+        law.jacobian(_Rows.of(last))
         np.add(last[X : Y + 1], batch.targets()[0][batch.steps], out=last[DX : DY + 1])
         suspect = _suspects(batch, guard, solver)
     for column, run in enumerate(stepping):
