@@ -27,6 +27,7 @@ from core.results import COLUMNS, RunResult, SampleBlock
 from core.results_csv import CsvWriter, read_csv, read_numbered_csv, write_csv
 from core.simulator import DEFAULT_GAIN, LiveSimulator, Simulator, simulate
 from core.start import StartPose
+from core.summary import RunSummary, summarize
 from core.version import __version__
 from core.vocabulary import EdgePolicy, Elbow, Mode, PlotMode, RunStatus, Solver
 
@@ -45,6 +46,8 @@ __all__ = [
     "LiveSimulator",
     "simulate",
     "simulate_batch",
+    "RunSummary",
+    "summarize",
     "StartPose",
     "DEFAULT_GAIN",
     "Mode",
