@@ -235,7 +235,7 @@ class _Rows(NamedTuple):
     tip: Block  # x, y
     ends: Block  # j11, b while the rate is computed, then dx, dy
     b_y: Block  # b, y
-    j11_x: Block  # j11, x
+    factors: Block  # [[j11, x], [b, y]]: what ux and uy multiply
 
     @classmethod
     def of(cls, array: Block) -> _Rows:
@@ -248,8 +248,11 @@ class _Rows(NamedTuple):
             (slice(3, None, 2),),
             (slice(2, 6),),
         ]
-        rows += [(slice(X, Y + 1),), (slice(DX, DY + 1),), (slice(5, 2, -2),), (slice(4, 1, -2),)]
-        return cls(*(array[(..., *row, slice(None))] for row in rows))
+        rows += [(slice(X, Y + 1),), (slice(DX, DY + 1),), (slice(5, 2, -2),)]
+        jacobian = array[..., 2:6, :]  # rows [[2, 3], [4, 5]] -> [[2, 4], [3, 5]] -> [[4, 2], [5, 3]], as views
+        pairs = jacobian.reshape(*jacobian.shape[:-2], 2, 2, jacobian.shape[-1]).swapaxes(-3, -2)[..., ::-1, :]
+        q1, q2, q, cosines, sines, jacobian_rows, tip, ends, b_y = (array[(..., *row, slice(None))] for row in rows)
+        return cls(q1, q2, q, cosines, sines, jacobian_rows, tip, ends, b_y, pairs)
 
 
 class _Law:
@@ -269,12 +272,12 @@ class _Law:
         # Views made once: the loop would otherwise make them anew at every step.
         self.q1_angle, self.sum_angle = self.angles
         self.swapped_products = self.products[::-1]
-        self.ux, self.uy = self.command
+        self.command_column = self.command[:, None, :]
         self.x_terms, self.y_terms = self.terms
 
     def jacobian(self, rows: tuple[Block, ...]) -> None:
         """The tip (x, y) at the angles q1, q2 of a block's ``rows`` (see :class:`_Rows`) and j11, b; det J into :attr:`dets`."""
-        q1, q2, _q, cosines, sines, jacobian, tip, ends, b_y, _j11_x = rows
+        q1, q2, _q, cosines, sines, jacobian, tip, ends, b_y, _factors = rows
         angles = self.angles
         np.copyto(self.q1_angle, q1)
         np.add(q1, q2, out=self.sum_angle)
@@ -290,12 +293,11 @@ class _Law:
 
         The tracking error (dx, dy) is left in :attr:`error`.
         """
-        command, tip, b_y, j11_x = self.command, rows[6], rows[8], rows[9]
-        np.add(tip, target, out=self.error)  # dx = x - x*, dy = y - y* (= -(j00 + y*))
+        command = self.command
+        np.add(rows[6], target, out=self.error)  # dx = x - x*, dy = y - y* (= -(j00 + y*))
         np.multiply(self.minus_gain, self.error, out=command)
         np.add(speed, command, out=command)  # ux = vx - K dx, uy = vy - K dy
-        np.multiply(j11_x, self.ux, out=self.x_terms)  # j11 ux, x ux
-        np.multiply(b_y, self.uy, out=self.y_terms)  # b uy, y uy
+        np.multiply(rows[9], self.command_column, out=self.terms)  # [[j11 ux, x ux], [b uy, y uy]]
         np.add(self.x_terms, self.y_terms, out=self.numerators)
         return self.numerators
 
