@@ -71,8 +71,8 @@ def add_sweep_parser(commands: argparse._SubParsersAction[argparse.ArgumentParse
             "Simulate the same reference for each value of one parameter (--gain, --vmax, --h, --l1, --l2, "
             f"--elbow, --dx0 or --dy0), all at once. VALUES is {_VALUES_HELP}; the other options as in "
             "`twolink simulate`. Writes one line per run: the value, status, samples, stop time, max and RMS "
-            "|d|, and settling time (the time after which |d| stays below 2%% of |d0|, and below 1e-6 m at "
-            "least; nan if it never does or the run failed)."
+            "|d|, and settling time (from the start to the first sample after which |d| stays below "
+            "max(2% of |d0|, 1e-6 m); nan if it ends above it or the run failed)."
         ),
     )
     source = sweep.add_argument_group("reference (expressions or a file)")
