@@ -115,6 +115,7 @@ def _made_runs(
 
 
 # The batch's table, one (6, B) block per sample: each run's columns are strided views of it, never copied.
+# The batch's table, one (6, B) block per sample: each run's columns are strided views of it, never copied.
 # Rows: q1, q2, x, y, dx, dy. The Jacobian is kept as J = [[-y, -b], [x, j11]] with b = l2 sin q12: its
 # first column is the tip, and while a step runs rows dx, dy hold j11 and b. Every product and sum below
 # is the scalar loop's to the bit, up to signs (IEEE negation is exact and rounding symmetric).
@@ -131,8 +132,9 @@ class _SpareTable:
     """The memory of the last batch's table, reused by the next batch once none of its runs is referenced any more.
 
     Fresh memory costs a page fault per page on first touch; on a busy machine that costs more than
-    the stepping itself (a 288 MB table: 1 to 4 s here against 0.8 to 1.3 s reused), while a
-    single run's few hundred kB come back from the allocator's heap. Only an array nothing else
+    the stepping itself (1,000 Euler runs of 6,001 samples, a 288 MB table, stepped in 1.6 to 5.5 s
+    in fresh memory against 0.8 to 1.3 s in reused memory here), while a single run's few hundred
+    kB come back from the allocator's heap. Only an array nothing else
     refers to is reused (every view of it, the runs' columns included, refers to it), so a run
     that is kept is never written over. :func:`release_spare_memory` lets it go.
     """
