@@ -1,6 +1,7 @@
 """The simulation core of twolink: kinematics, references, the resolved-rate simulator and results. No Qt."""
 
 from core.arm import Arm
+from core.batch import simulate_batch
 from core.errors import (
     ERROR_CLASSES,
     ArgError,
@@ -26,6 +27,7 @@ from core.results import COLUMNS, RunResult, SampleBlock
 from core.results_csv import CsvWriter, read_csv, read_numbered_csv, write_csv
 from core.simulator import DEFAULT_GAIN, LiveSimulator, Simulator, simulate
 from core.start import StartPose
+from core.summary import RunSummary, summarize
 from core.version import __version__
 from core.vocabulary import EdgePolicy, Elbow, Mode, PlotMode, RunStatus, Solver
 
@@ -43,6 +45,9 @@ __all__ = [
     "Simulator",
     "LiveSimulator",
     "simulate",
+    "simulate_batch",
+    "RunSummary",
+    "summarize",
     "StartPose",
     "DEFAULT_GAIN",
     "Mode",
