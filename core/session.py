@@ -23,11 +23,15 @@ from core.reference import Reference
 from core.results import RunResult
 from core.simulator import DEFAULT_GAIN, LiveSimulator, Simulator
 from core.start import StartPose
+from core.summary import RunSummary as StudyLine
 from core.version import __version__
 from core.vocabulary import EdgePolicy, Elbow, FloatArray, Mode, PlotMode, RunStatus, Solver
 
 FORMAT_NAME = "twolink-session"
 FORMAT_VERSION = 2
+#: The version of a file that holds studies; a session without studies is written as :data:`FORMAT_VERSION`,
+#: so twolink versions from before studies still open it.
+STUDIES_VERSION = 3
 #: What changed since each older version, for a replay that comes out different.
 #: Version 1 (twolink 0.1) sampled formulas at tmin + k*h rather than on MATLAB's colon, and
 #: could start q1 2π off; its files still open, and their runs are replayed by today's rules.
@@ -37,7 +41,7 @@ CHANGES_SINCE: Mapping[int, str] = MappingProxyType(
         "colon) and could start q1 2π off: today's replay follows today's rules",
     }
 )
-READABLE_VERSIONS = (1, FORMAT_VERSION)
+READABLE_VERSIONS = (1, FORMAT_VERSION, STUDIES_VERSION)
 
 #: The window's parameters a session stores, with the value used when the GUI leaves one out.
 #: ``speed`` is the playback speed factor, ``math.inf`` meaning "as fast as possible" (``None``
@@ -594,6 +598,151 @@ def replay_session(session: Session) -> list[RunResult]:
     return [replay_run(record) for record in session.runs]
 
 
+# --------------------------------------------------------------------------- studies
+#: The parameters a study can vary (dx0, dy0: the components of the start offset).
+STUDIED = ("gain", "vmax", "h", "l1", "l2", "dx0", "dy0")
+#: A study has at most this many runs.
+MAX_STUDY_RUNS = 10_000
+_STUDY_FLOATS = ("stop_time", "max_error", "rms_error", "settling_time")
+_MODE_NAMES = {Mode.GIVEN: "Given signal", Mode.DRAWN: "Draw, then simulate", Mode.LIVE: "Live follow"}
+
+
+def same_summary(first: StudyLine, second: StudyLine) -> bool:
+    """True when two summaries hold the same values, NaN (not settled, no samples) equal to NaN."""
+    for entry in fields(StudyLine):
+        a, b = getattr(first, entry.name), getattr(second, entry.name)
+        if a != b and not (isinstance(a, float) and isinstance(b, float) and math.isnan(a) and math.isnan(b)):
+            return False
+    return True
+
+
+@dataclass(frozen=True, eq=False)
+class Study:
+    """``base`` run again for each of ``values`` of ``parameter`` (one of :data:`STUDIED`).
+
+    ``base`` is a Given-signal record (formulas or a loaded CSV); every value is checked by
+    building its run's record, so a bad one raises ARG_ERROR naming it (``values[3]``).
+    """
+
+    base: RunRecord
+    parameter: str
+    values: tuple[float, ...]
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.base, RunRecord) or self.base.mode is not Mode.GIVEN:
+            found = (
+                f"a {self.base.mode} ({_MODE_NAMES[self.base.mode]}) run"
+                if isinstance(self.base, RunRecord)
+                else shown(self.base)
+            )
+            raise InvalidField("base", f"must be a Given-signal run record, found {found}: switch to Given signal.")
+        if self.parameter not in STUDIED:
+            raise InvalidField("parameter", f"must be one of {', '.join(STUDIED)}; found {shown(self.parameter)}.")
+        start = self.base.parameters.start
+        if self.parameter in ("dx0", "dy0") and start is not None and start.q is not None:
+            raise InvalidField(
+                "parameter",
+                f"{self.parameter} is a component of the start offset, but this run starts from joint angles "
+                "(q1, q2): choose the start 'offset by (dx0, dy0)' or 'on the path' to study it.",
+            )
+        if self.parameter == "h" and isinstance(self.base.input, SamplesInput):
+            raise InvalidField(
+                "parameter",
+                "h of a loaded reference CSV is the file's own time step: study h with a formula (a preset or Custom).",
+            )
+        if isinstance(self.values, str | bytes) or not isinstance(self.values, Sequence | np.ndarray):
+            raise InvalidField("values", f"must be a list of numbers, found {shown(self.values)}.")
+        values = tuple(self.values)
+        if not 1 <= len(values) <= MAX_STUDY_RUNS:
+            raise InvalidField("values", f"must hold 1 to {MAX_STUDY_RUNS:,} numbers, found {len(values):,}.")
+        for index, value in enumerate(values):
+            if isinstance(value, bool) or not isinstance(value, int | float | np.floating | np.integer):
+                raise InvalidField(f"values[{index}]", f"must be a number, found {shown(value)}.")
+            if not math.isfinite(value):
+                raise InvalidField(f"values[{index}]", f"must be finite, found {value!r}.")
+        object.__setattr__(self, "values", tuple(float(value) for value in values))
+        for index in range(len(values)):
+            try:
+                self.record(index)
+            except SimulationError as error:
+                raise InvalidField(
+                    f"values[{index}]", f"({self.values[index]!r}) is not a valid {self.parameter}: {error.message}"
+                ) from None
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, Study):
+            return NotImplemented
+        return (self.base, self.parameter, self.values) == (other.base, other.parameter, other.values)
+
+    __hash__ = None  # type: ignore[assignment]
+
+    def __len__(self) -> int:
+        return len(self.values)
+
+    def record(self, index: int) -> RunRecord:
+        """The record of run ``index``: the base with ``values[index]`` for the parameter (no summary, no number)."""
+        value = self.values[index]
+        parameters = self.base.parameters
+        if self.parameter in ("dx0", "dy0"):
+            offset = (
+                (0.0, 0.0) if parameters.start is None or parameters.start.offset is None else parameters.start.offset
+            )
+            pair = (value, offset[1]) if self.parameter == "dx0" else (offset[0], value)
+            changed = replace(parameters, start=StartPose(offset=pair))
+        elif self.parameter == "vmax" and parameters.retime_vmax is not None:
+            # "Retime to vmax": the reference is retimed to the speed limit being studied.
+            changed = replace(parameters, vmax=value, retime_vmax=value)
+        else:
+            changed = replace(parameters, **{self.parameter: value})  # type: ignore[arg-type]  # a float field
+        return replace(self.base, parameters=changed, summary=None, stopped_after=None, number=None)
+
+    def describe(self) -> str:
+        """The study in a few words, e.g. ``50 runs of gain from 1 to 100``."""
+        values = self.values
+        runs = f"{len(values)} run{'s' if len(values) != 1 else ''}"
+        return f"{runs} of {self.parameter} from {min(values):g} to {max(values):g}"
+
+
+@dataclass(frozen=True, eq=False)
+class StudyRecord:
+    """A study as a session keeps it: the :class:`Study` and the summaries of its first runs, in order.
+
+    ``summaries`` may be fewer than the study's values (a cancelled study keeps the runs done).
+    """
+
+    study: Study
+    summaries: tuple[StudyLine, ...] = ()
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.study, Study):
+            raise InvalidField("study", f"must be a Study, found {shown(self.study)}.")
+        object.__setattr__(self, "summaries", tuple(self.summaries))
+        if len(self.summaries) > len(self.study):
+            raise InvalidField(
+                "summaries",
+                f"holds {len(self.summaries)} runs, more than the study's {len(self.study)} values.",
+            )
+        for index, summary in enumerate(self.summaries):
+            if not isinstance(summary, StudyLine):
+                raise InvalidField(f"summaries[{index}]", f"must be a core.summary.RunSummary, found {shown(summary)}.")
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, StudyRecord):
+            return NotImplemented
+        return (
+            self.study == other.study
+            and len(self.summaries) == len(other.summaries)
+            and all(same_summary(a, b) for a, b in zip(self.summaries, other.summaries, strict=True))
+        )
+
+    __hash__ = None  # type: ignore[assignment]
+
+    @property
+    def complete(self) -> bool:
+        """True when every value of the study has its summary (it was not cancelled)."""
+        return len(self.summaries) == len(self.study)
+
+
 # --------------------------------------------------------------------------- the session
 @dataclass(frozen=True, eq=False)
 class Session:
@@ -608,10 +757,18 @@ class Session:
     loaded_reference: SamplesInput | None = None
     pending_strokes: tuple[Stroke, ...] = ()
     version: int = FORMAT_VERSION
+    #: The studies of the window (Simulation → Study…), each with the summaries of its runs.
+    studies: tuple[StudyRecord, ...] = ()
 
     def __post_init__(self) -> None:
         if self.version not in READABLE_VERSIONS:
-            raise InvalidField("version", f"must be {FORMAT_VERSION}, found {shown(self.version)}.")
+            raise InvalidField(
+                "version", f"must be one of {', '.join(map(str, READABLE_VERSIONS))}, found {shown(self.version)}."
+            )
+        object.__setattr__(self, "studies", tuple(self.studies))
+        for index, study in enumerate(self.studies):
+            if not isinstance(study, StudyRecord):
+                raise InvalidField(f"studies[{index}]", f"must be a StudyRecord, found {shown(study)}.")
         with within("parameters"):
             object.__setattr__(self, "parameters", MappingProxyType(validate_parameters(self.parameters)))
         object.__setattr__(self, "runs", tuple(self.runs))
@@ -643,6 +800,7 @@ class Session:
             and self.loaded_reference == other.loaded_reference
             and self.pending_strokes == other.pending_strokes
             and self.version == other.version
+            and self.studies == other.studies
         )
 
     __hash__ = None  # type: ignore[assignment]
@@ -721,12 +879,36 @@ def _run_document(record: RunRecord) -> dict[str, Any]:
     return document
 
 
+def _summary_number(value: float) -> float | str | None:
+    """A float of a study's summary for JSON, which has no NaN or infinity: NaN as null, infinities as text."""
+    if math.isnan(value):
+        return None
+    return value if math.isfinite(value) else ("inf" if value > 0 else "-inf")
+
+
+def _study_document(record: StudyRecord) -> dict[str, Any]:
+    study = record.study
+    # One list per column (not an object per run): a study of 10,000 runs stays a short, readable file.
+    columns: dict[str, list[Any]] = {entry.name: [] for entry in fields(StudyLine)}
+    for summary in record.summaries:
+        columns["status"].append(str(summary.status))
+        columns["samples"].append(summary.samples)
+        for name in _STUDY_FLOATS:
+            columns[name].append(_summary_number(getattr(summary, name)))
+    return {
+        "parameter": study.parameter,
+        "values": list(study.values),
+        "base": _run_document(study.base),
+        "summaries": columns,
+    }
+
+
 def session_document(session: Session) -> dict[str, Any]:
     """The session as plain JSON-ready data (dicts, lists, str, float, int, bool, None)."""
-    return {
+    document = {
         "format": FORMAT_NAME,
-        # Written in today's format, whatever the version it was read from.
-        "version": FORMAT_VERSION,
+        # Written in today's format, whatever the version it was read from; studies need version 3.
+        "version": STUDIES_VERSION if session.studies else FORMAT_VERSION,
         "generator": f"twolink {__version__}",
         "parameters": {
             key: None if key == "speed" and value == math.inf else value for key, value in session.parameters.items()
@@ -735,6 +917,9 @@ def session_document(session: Session) -> dict[str, Any]:
         "pending_strokes": [_arrays_document(stroke) for stroke in session.pending_strokes],
         "runs": [_run_document(record) for record in session.runs],
     }
+    if session.studies:
+        document["studies"] = [_study_document(record) for record in session.studies]
+    return document
 
 
 def _pretty(value: Any, indent: int = 0) -> str:
@@ -838,25 +1023,71 @@ def _list(document: object, name: str) -> list[Any]:
     return document
 
 
+def _summary_float(value: object, name: str) -> float:
+    """A float of a study's summary as :func:`_summary_number` writes it (null: NaN)."""
+    if value is None:
+        return math.nan
+    if value in ("inf", "-inf"):
+        return float(value)  # one of the two texts
+    return check.number(value, name)
+
+
+def _study_lines(document: object, name: str) -> tuple[StudyLine, ...]:
+    """The summaries of a study from their columns, every column as long as the first."""
+    names = [entry.name for entry in fields(StudyLine)]
+    columns = {key: _list(value, f"{name}.{key}") for key, value in _keys(document, name, names).items()}
+    size = len(columns["status"])
+    for key, column in columns.items():
+        if len(column) != size:
+            raise InvalidField(f"{name}.{key}", f"holds {len(column)} values, but status holds {size}.")
+    lines = []
+    for index in range(size):
+        status = check.choice(columns["status"][index], f"{name}.status[{index}]", RunStatus)
+        samples = check.count(columns["samples"][index], f"{name}.samples[{index}]")
+        numbers = [_summary_float(columns[key][index], f"{name}.{key}[{index}]") for key in _STUDY_FLOATS]
+        lines.append(StudyLine(status, samples, *numbers))
+    return tuple(lines)
+
+
+def _study_from_document(document: object, name: str) -> StudyRecord:
+    data = _keys(document, name, ["parameter", "values", "base", "summaries"])
+    base = _run_from_document(data["base"], f"{name}.base")
+    values = _list(data["values"], f"{name}.values")
+    summaries = _study_lines(data["summaries"], f"{name}.summaries")
+    with within(name):
+        return StudyRecord(Study(base, data["parameter"], tuple(values)), summaries)
+
+
 def session_from_document(document: object) -> Session:
     """A session from parsed JSON data; raises ARG_ERROR naming the first bad field."""
     data = _keys(
-        document, "", ["format", "version", "parameters", "loaded_reference", "pending_strokes", "runs"], ["generator"]
+        document,
+        "",
+        ["format", "version", "parameters", "loaded_reference", "pending_strokes", "runs"],
+        ["generator", "studies"],
     )
     if data["format"] != FORMAT_NAME:
         raise InvalidField("format", f"must be {FORMAT_NAME!r}, found {shown(data['format'])}: not a twolink session.")
     version = data["version"]
     if not isinstance(version, int) or isinstance(version, bool):
         raise InvalidField("version", f"must be a whole number, found {shown(version)}.")
-    if version > FORMAT_VERSION:
+    if version > STUDIES_VERSION:
         raise InvalidField(
             "version",
-            f"is {shown(version)}: the file was written by a newer twolink; this one reads version {FORMAT_VERSION}. "
-            "Update twolink to open it.",
+            f"is {shown(version)}: the file was written by a newer twolink; this one reads versions up to "
+            f"{STUDIES_VERSION}. Update twolink to open it.",
         )
     if version not in READABLE_VERSIONS:
         raise InvalidField(
-            "version", f"is {shown(version)}, which no twolink ever wrote (this one reads version {FORMAT_VERSION})."
+            "version",
+            f"is {shown(version)}, which no twolink ever wrote (this one reads versions "
+            f"{', '.join(map(str, READABLE_VERSIONS))}).",
+        )
+    if "studies" in data and version < STUDIES_VERSION:
+        raise InvalidField(
+            "studies",
+            f"appear in version {STUDIES_VERSION} files only, but this file says version {version}: "
+            "was its version or its studies edited by hand?",
         )
     parameters = _keys(data["parameters"], "parameters", list(DEFAULT_PARAMETERS))
     with within("parameters"):
@@ -869,7 +1100,18 @@ def session_from_document(document: object) -> Session:
         for index, stroke in enumerate(_list(data["pending_strokes"], "pending_strokes"))
     )
     runs = tuple(_run_from_document(run, f"runs[{index}]") for index, run in enumerate(_list(data["runs"], "runs")))
-    return Session(parameters=parameters, runs=runs, loaded_reference=loaded, pending_strokes=strokes, version=version)
+    studies = tuple(
+        _study_from_document(study, f"studies[{index}]")
+        for index, study in enumerate(_list(data.get("studies", []), "studies"))
+    )
+    return Session(
+        parameters=parameters,
+        runs=runs,
+        loaded_reference=loaded,
+        pending_strokes=strokes,
+        version=version,
+        studies=studies,
+    )
 
 
 def session_from_json(text: str, source: str = "<session>") -> Session:

@@ -2,6 +2,8 @@
 
 A :class:`Study` is a base :class:`core.session.RunRecord` (a Given-signal run), the name
 of the parameter it varies and the values; :meth:`Study.record` is the record of one run.
+``Study`` and :class:`StudyRecord` (a study with its summaries) live in :mod:`core.session`,
+whose files hold them, and are named here too.
 :class:`StudyRun` runs them through :func:`core.simulate_batch` a slice at a time and keeps
 only each run's :class:`core.summary.RunSummary`, never its samples, so a study of
 thousands of runs needs the memory of one slice.
@@ -10,29 +12,24 @@ thousands of runs needs the memory of one slice.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
-from dataclasses import dataclass, fields, replace
 
 import numpy as np
 
 from core.batch import simulate_batch
 from core.checks import shown
 from core.errors import ArgError, SimulationError
-from core.fields import InvalidField
 from core.inputs import ExpressionInput, SamplesInput
 from core.reference import Reference
 from core.results import RunResult
+from core.session import MAX_STUDY_RUNS as MAX_STUDY_RUNS
+from core.session import STUDIED as STUDIED
 from core.session import RunRecord
+from core.session import Study as Study
+from core.session import StudyRecord as StudyRecord
+from core.session import same_summary as same_summary
 from core.simulator import simulate
-from core.start import StartPose
 from core.summary import RunSummary, summarize
-from core.vocabulary import Mode, RunStatus
-
-#: The parameters a study can vary (dx0, dy0: the components of the start offset).
-STUDIED = ("gain", "vmax", "h", "l1", "l2", "dx0", "dy0")
-#: A study has at most this many runs.
-MAX_STUDY_RUNS = 10_000
-_MODE_NAMES = {Mode.GIVEN: "Given signal", Mode.DRAWN: "Draw, then simulate", Mode.LIVE: "Live follow"}
+from core.vocabulary import RunStatus
 
 
 def linear_values(start: float, stop: float, count: int) -> tuple[float, ...]:
@@ -50,105 +47,9 @@ def linear_values(start: float, stop: float, count: int) -> tuple[float, ...]:
     return tuple(float(value) for value in np.linspace(float(start), float(stop), count))
 
 
-def same_summary(first: RunSummary, second: RunSummary) -> bool:
-    """True when two summaries hold the same values, NaN (not settled, no samples) equal to NaN."""
-    for entry in fields(RunSummary):
-        a, b = getattr(first, entry.name), getattr(second, entry.name)
-        if a != b and not (isinstance(a, float) and isinstance(b, float) and math.isnan(a) and math.isnan(b)):
-            return False
-    return True
-
-
 def failed_summary(status: RunStatus) -> RunSummary:
     """The summary of a run that failed before its first sample (its reference could not be built)."""
     return RunSummary(status, 0, math.nan, math.nan, math.nan, math.nan)
-
-
-@dataclass(frozen=True, eq=False)
-class Study:
-    """``base`` run again for each of ``values`` of ``parameter`` (one of :data:`STUDIED`).
-
-    ``base`` is a Given-signal record (formulas or a loaded CSV); every value is checked by
-    building its run's record, so a bad one raises ARG_ERROR naming it (``values[3]``).
-    """
-
-    base: RunRecord
-    parameter: str
-    values: tuple[float, ...]
-
-    def __post_init__(self) -> None:
-        if not isinstance(self.base, RunRecord) or self.base.mode is not Mode.GIVEN:
-            found = (
-                f"a {self.base.mode} ({_MODE_NAMES[self.base.mode]}) run"
-                if isinstance(self.base, RunRecord)
-                else shown(self.base)
-            )
-            raise InvalidField("base", f"must be a Given-signal run record, found {found}: switch to Given signal.")
-        if self.parameter not in STUDIED:
-            raise InvalidField("parameter", f"must be one of {', '.join(STUDIED)}; found {shown(self.parameter)}.")
-        start = self.base.parameters.start
-        if self.parameter in ("dx0", "dy0") and start is not None and start.q is not None:
-            raise InvalidField(
-                "parameter",
-                f"{self.parameter} is a component of the start offset, but this run starts from joint angles "
-                "(q1, q2): choose the start 'offset by (dx0, dy0)' or 'on the path' to study it.",
-            )
-        if self.parameter == "h" and isinstance(self.base.input, SamplesInput):
-            raise InvalidField(
-                "parameter",
-                "h of a loaded reference CSV is the file's own time step: study h with a formula (a preset or Custom).",
-            )
-        if isinstance(self.values, str | bytes) or not isinstance(self.values, Sequence | np.ndarray):
-            raise InvalidField("values", f"must be a list of numbers, found {shown(self.values)}.")
-        values = tuple(self.values)
-        if not 1 <= len(values) <= MAX_STUDY_RUNS:
-            raise InvalidField("values", f"must hold 1 to {MAX_STUDY_RUNS:,} numbers, found {len(values):,}.")
-        for index, value in enumerate(values):
-            if isinstance(value, bool) or not isinstance(value, int | float | np.floating | np.integer):
-                raise InvalidField(f"values[{index}]", f"must be a number, found {shown(value)}.")
-            if not math.isfinite(value):
-                raise InvalidField(f"values[{index}]", f"must be finite, found {value!r}.")
-        object.__setattr__(self, "values", tuple(float(value) for value in values))
-        for index in range(len(values)):
-            try:
-                self.record(index)
-            except SimulationError as error:
-                raise InvalidField(
-                    f"values[{index}]", f"({values[index]!r}) is not a valid {self.parameter}: {error.message}"
-                ) from None
-
-    def __eq__(self, other: object) -> bool:
-        if not isinstance(other, Study):
-            return NotImplemented
-        return (self.base, self.parameter, self.values) == (other.base, other.parameter, other.values)
-
-    __hash__ = None  # type: ignore[assignment]
-
-    def __len__(self) -> int:
-        return len(self.values)
-
-    def record(self, index: int) -> RunRecord:
-        """The record of run ``index``: the base with ``values[index]`` for the parameter (no summary, no number)."""
-        value = self.values[index]
-        parameters = self.base.parameters
-        if self.parameter in ("dx0", "dy0"):
-            offset = (
-                (0.0, 0.0) if parameters.start is None or parameters.start.offset is None else parameters.start.offset
-            )
-            pair = (value, offset[1]) if self.parameter == "dx0" else (offset[0], value)
-            changed = replace(parameters, start=StartPose(offset=pair))
-        elif self.parameter == "vmax" and parameters.retime_vmax is not None:
-            # "Retime to vmax": the reference is retimed to the speed limit being studied.
-            changed = replace(parameters, vmax=value, retime_vmax=value)
-        else:
-            changed = replace(parameters, **{self.parameter: value})  # type: ignore[arg-type]  # a float field
-        return replace(self.base, parameters=changed, summary=None, stopped_after=None, number=None)
-
-    def describe(self) -> str:
-        """The study in a few words, e.g. ``50 runs of gain from 1 to 100``."""
-        values = self.values
-        runs = f"{len(values)} run{'s' if len(values) != 1 else ''}"
-        return f"{runs} of {self.parameter} from {min(values):g} to {max(values):g}"
 
 
 class StudyRun:
@@ -160,22 +61,26 @@ class StudyRun:
     one by one. A run whose reference cannot be built gets a summary with its error's code.
     """
 
-    def __init__(self, study: Study) -> None:
+    def __init__(self, study: Study, runs: int | None = None) -> None:
         if not isinstance(study, Study):
             raise ArgError(f"StudyRun needs a Study, got {shown(study)}.")
+        if runs is not None and (isinstance(runs, bool) or not isinstance(runs, int) or not 0 <= runs <= len(study)):
+            raise ArgError(f"StudyRun runs the first 0 to {len(study)} runs of this study, not {shown(runs)}.")
         self.study = study
+        #: How many runs (the first ones) this runs: all, or as many as a cancelled study had done.
+        self.total = len(study) if runs is None else runs
         self.summaries: list[RunSummary] = []
         self._references: dict[tuple[float, float | None], Reference | SimulationError] = {}
 
     @property
     def done(self) -> bool:
         """True once every run has its summary."""
-        return len(self.summaries) >= len(self.study)
+        return len(self.summaries) >= self.total
 
     @property
     def fraction(self) -> float:
         """Share of the runs done (0..1)."""
-        return len(self.summaries) / len(self.study)
+        return 1.0 if not self.total else len(self.summaries) / self.total
 
     def samples_per_run(self) -> int:
         """About how many samples each run computes (the base's), for sizing slices."""
@@ -191,7 +96,7 @@ class StudyRun:
         if isinstance(runs, bool) or not isinstance(runs, int) or runs < 1:
             raise ArgError(f"StudyRun.step needs a whole number of runs of at least 1, got {shown(runs)}.")
         first = len(self.summaries)
-        indices = range(first, min(len(self.study), first + runs))
+        indices = range(first, min(self.total, first + runs))
         records = [self.study.record(index) for index in indices]
         references = [self._reference(record) for record in records]
         summaries: list[RunSummary | None] = [
@@ -205,6 +110,18 @@ class StudyRun:
             summaries[k] = summarize(result)
         self.summaries.extend(summary for summary in summaries if summary is not None)
         return self.done
+
+    def record(self) -> StudyRecord:
+        """The study with the summaries of the runs done so far."""
+        return StudyRecord(self.study, tuple(self.summaries))
+
+    def differing(self, recorded: StudyRecord) -> list[int]:
+        """The indices of the runs done whose summary is not ``recorded``'s (a replay that came out different)."""
+        return [
+            index
+            for index, (mine, theirs) in enumerate(zip(self.summaries, recorded.summaries, strict=False))
+            if not same_summary(mine, theirs)
+        ]
 
     def _reference(self, record: RunRecord) -> Reference | SimulationError:
         parameters = record.parameters
@@ -268,3 +185,23 @@ def _simulated(record: RunRecord, reference: Reference) -> RunResult:
             status=error.code,
             message=error.message,
         )
+
+
+def replay_study(recorded: StudyRecord, runs_per_slice: int = 100) -> tuple[StudyRecord, list[int]]:
+    """Run ``recorded``'s study again (as many runs as it has summaries): the new record and the runs that differ.
+
+    Example:
+        >>> from core.session import RunRecord
+        >>> base = RunRecord.given("0.6*cos(t)", "0.6*sin(t)", 0, 0.5, l1=1, l2=0.8, vmax=1, h=0.01)
+        >>> run = StudyRun(Study(base, "gain", (1.0, 10.0)))
+        >>> run.step(2)
+        True
+        >>> replay_study(run.record())[1]
+        []
+    """
+    if not isinstance(recorded, StudyRecord):
+        raise ArgError(f"replay_study needs a StudyRecord, got {shown(recorded)}.")
+    run = StudyRun(recorded.study, len(recorded.summaries))
+    while not run.done:
+        run.step(runs_per_slice)
+    return run.record(), run.differing(recorded)
