@@ -72,6 +72,11 @@ class WindowActions:
             "Re-run all runs",
             "Run every run again from its recorded inputs and check that it reproduces bit for bit",
         )
+        self.study = make(
+            "studyAction",
+            "Study…",
+            "Run the Given signal once for each of many values of one parameter and plot max |δ| against it",
+        )
         self.delete_runs = QAction("Delete selected runs", window)
         self.delete_runs.setObjectName("deleteRunsAction")
         self.delete_runs.setShortcut(QKeySequence(QKeySequence.StandardKey.Delete))
@@ -157,6 +162,7 @@ class WindowActions:
             simulation_menu.addAction(action)
         simulation_menu.addSeparator()
         simulation_menu.addAction(self.rerun_all)
+        simulation_menu.addAction(self.study)
         simulation_menu.addAction(self.delete_runs)
         self.view_menu = menu_bar.addMenu("&View")
         help_menu = menu_bar.addMenu("&Help")

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 from PySide6.QtCore import QSettings
@@ -15,13 +15,16 @@ from app.jobs import Clock
 from app.messages import MessageCenter
 from app.model import WindowModel
 from app.model import session_mapping as mapping
+from app.model.studies import StudyShelf
 from app.parameters import Parameters
 from app.picture_export import PICTURE_FILTERS, choice_for, export_picture
 from app.plots import TimePlots
 from app.progress import LongWork
 from app.session_work import RerunCheck, SessionReplay
+from app.study_work import StudiesReplay
 from core import Reference, SimulationError
 from core.session import CHANGES_SINCE, Session, load_session, save_session
+from core.study import StudyRecord
 
 
 @dataclass(frozen=True)
@@ -70,6 +73,8 @@ class FileCommands:
         # Quitting asked to export first and the export goes on from the event loop: close once it is written.
         self.close_after_export = False
         self.animation = AnimationCommand(parent, model, settings, long_work, messages, clock)
+        #: The window's studies (Simulation → Study…): saved with the session, replayed when one opens.
+        self.shelf = StudyShelf()
 
     # ------------------------------------------------------------ folders
     def last_folder(self, kind: str) -> Path:
@@ -210,14 +215,19 @@ class FileCommands:
         if not Path(path).suffix:
             path += ".json"
         try:
-            written = save_session(path, self.model.session())
+            written = save_session(path, replace(self.model.session(), studies=tuple(self.shelf.studies)))
         except SimulationError as error:
             self.messages.error(error)
             return False
         self.remember_folder("session", Path(path).parent)
         # A saved session replays every run bit for bit: quitting need not ask about them.
         self.model.runs.mark_exported()
-        self.messages.info(f"Saved the session ({plural(len(self.model.runs), 'run')}) to {written}")
+        studies = (
+            f", {len(self.shelf.studies)} {'study' if len(self.shelf.studies) == 1 else 'studies'}"
+            if self.shelf.studies
+            else ""
+        )
+        self.messages.info(f"Saved the session ({plural(len(self.model.runs), 'run')}{studies}) to {written}")
         return True
 
     def open_session(self) -> bool:
@@ -284,7 +294,37 @@ class FileCommands:
         skipped = len(session.runs) - len(restored)
         note += f"; {plural(skipped, 'run')} replayed to nothing and left out" if skipped else ""
         self.messages.info(f"Opened {Path(opened.path).name}: {plural(len(restored), 'run')}{note}")
+        self.shelf.replace_all(())
+        if session.studies:
+            self._replay_studies(session.studies, Path(opened.path).name)
         return True
+
+    def _replay_studies(self, recorded: tuple[StudyRecord, ...], name: str) -> None:
+        """Run an opened session's studies again, in slices, and say whether each reproduced its saved summaries."""
+
+        def replayed(outcome: tuple[list[StudyRecord], list[list[int]]] | None, _: SimulationError | None) -> None:
+            if outcome is None:
+                # The saved summaries are still the study's; only the check was cut short.
+                self.shelf.replace_all(recorded)
+                self.messages.info(f"Replaying the studies of {name} cancelled: their saved summaries are shown.")
+                return
+            studies, differing = outcome
+            self.shelf.replace_all(studies)
+            changed = [
+                f"study {number} run {', '.join(str(index + 1) for index in indices)}"
+                for number, indices in enumerate(differing, start=1)
+                if indices
+            ]
+            found = (
+                f"{'; '.join(changed)} replayed differently from the saved summary"
+                if changed
+                else "each reproduced its saved summaries"
+            )
+            self.messages.info(
+                f"Replayed {len(studies)} {'study' if len(studies) == 1 else 'studies'} of {name}: {found}"
+            )
+
+        self.long_work.start_sliced(StudiesReplay(recorded, self.clock, self.long_work), replayed, "Replaying studies")
 
     def rerun_all(self) -> None:
         """Simulation → Re-run all runs: replay each run from its record and say whether it is identical.

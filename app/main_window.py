@@ -25,6 +25,7 @@ from app.readouts import CheckNote, ReadoutPanel
 from app.runner import NO_PLOT_COMPUTE_BUDGET, Runner
 from app.runs_table import RunsTable
 from app.scrubber import ScrubBar
+from app.study_commands import StudyCommands
 from app.undo import UndoHistory
 from core import PlotMode, RunResult, SimulationError, Stroke
 
@@ -105,6 +106,7 @@ class MainWindow(QMainWindow):
         self.files = FileCommands(
             self, model, self.settings, self.long_work, self.messages, self.canvas, self.time_plots, self.clock
         )
+        self.studies = StudyCommands(self, model, self.long_work, self.messages, self.clock, self.files.shelf)
         self.commands = WindowActions(self)
         self.history = UndoHistory(model, self.commands.undo, self.commands.redo, self.messages, self)
 
@@ -172,6 +174,7 @@ class MainWindow(QMainWindow):
             (actions.save_session, self.files.save_session),
             (actions.open_session, self.files.open_session),
             (actions.rerun_all, self.files.rerun_all),
+            (actions.study, self.studies.open_dialog),
             (actions.quit, self.close),
             (actions.run, model.run),
             (actions.pause, self._pause_toggled),
