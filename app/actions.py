@@ -16,6 +16,8 @@ CLEAR_TIP = (
     "Forget the strokes drawn and not yet run, and clear the canvas and the time plots "
     "(the runs stay in the table); Ctrl+Z brings them back"
 )
+#: What Simulation → Study… does.
+STUDY_TIP = "Run the Given signal once for each of many values of one parameter and plot max |δ| against it"
 #: Redo's first keys on every platform (Windows' own are Ctrl+Y first); the platform's own follow.
 REDO_KEYS = "Ctrl+Shift+Z"
 COMMAND_NAME = "commandName"
@@ -72,11 +74,7 @@ class WindowActions:
             "Re-run all runs",
             "Run every run again from its recorded inputs and check that it reproduces bit for bit",
         )
-        self.study = make(
-            "studyAction",
-            "Study…",
-            "Run the Given signal once for each of many values of one parameter and plot max |δ| against it",
-        )
+        self.study = make("studyAction", "Study…", STUDY_TIP)
         self.delete_runs = QAction("Delete selected runs", window)
         self.delete_runs.setObjectName("deleteRunsAction")
         self.delete_runs.setShortcut(QKeySequence(QKeySequence.StandardKey.Delete))
