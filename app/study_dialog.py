@@ -37,14 +37,19 @@ class StudyPlot(pg.PlotWidget):
     point_clicked = Signal(int)
 
     def __init__(self, parent: QWidget | None = None) -> None:
-        super().__init__(parent)
+        super().__init__(parent, background="w")
         self.setObjectName("studyPlot")
+        for name in ("left", "bottom"):
+            axis = self.getAxis(name)
+            axis.setPen(pg.mkPen("k"))
+            axis.setTextPen(pg.mkPen("k"))
         self.setMinimumSize(520, 300)
         self.showGrid(x=True, y=True, alpha=0.25)
         # The points are given as log10(max |δ|); the axis labels them as powers of ten.
         self.getAxis("left").setLogMode(True)
+        self.getAxis("left").enableAutoSIPrefix(False)  # powers of ten already: no "(x0.001)" on the label
         self.setLabel("left", "max |δ| (m)")
-        self.legend = self.addLegend(offset=(-10, 10))
+        self.legend = self.addLegend(offset=(-10, -10), labelTextColor="k", brush=pg.mkBrush(255, 255, 255, 220))
         self._items: dict[RunStatus, pg.ScatterPlotItem] = {}
         self.record: StudyRecord | None = None
 
