@@ -33,8 +33,10 @@ STUDY_CHOICES: tuple[tuple[str, str], ...] = (
     ("dy0", "start offset δy0 (m)"),
 )
 LABELS = dict(STUDY_CHOICES)
-#: Each slice of a study computes about this many samples over its runs (some 20 ms), then checks its budget.
-SAMPLES_PER_STEP = 50_000
+#: Each step of a study computes about this many samples over its runs, then the slice checks its budget. A batch
+#: costs some 25-50 µs a sample whatever its width (numpy's per-call overhead), so narrow steps waste it: at 1,101
+#: samples a run, 45 runs a step made 1,000 runs take 1.35 s, 363 runs a step 0.44 s (about 150 ms a step).
+SAMPLES_PER_STEP = 400_000
 #: A zero max |δ| (a run that never left its path) is drawn this far below the smallest non-zero one (a decade).
 FLOOR_DECADES = 1.0
 #: With no non-zero max |δ| at all, the axis floor.
