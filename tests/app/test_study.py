@@ -171,7 +171,7 @@ def test_the_dialog_says_to_switch_to_given_signal_or_which_field_is_wrong(make_
     assert "Count: 'many' must be a whole number of runs from 1 to 10,000" in dialog.note.text()
     type_into(qtbot, dialog.count_edit, "3")
     type_into(qtbot, dialog.from_edit, "-5")
-    qtbot.mouseClick(dialog.run_button, Qt.MouseButton.LeftButton)
+    qtbot.keyClick(dialog.from_edit, Qt.Key.Key_Return)  # Enter runs the study too
     assert "values[0] (-5.0) is not a valid gain: gain must be greater than 0" in dialog.note.text()
     assert window.files.shelf.latest is None
 
