@@ -81,4 +81,4 @@ def test_the_shelf_keeps_every_study_and_says_when_they_change() -> None:
 
 
 def test_steps_hold_about_the_same_samples() -> None:
-    assert runs_per_step(1_101) == 363 and runs_per_step(10_000_000) == 1 and runs_per_step(0) >= 1
+    assert runs_per_step(1_101) == 181 and runs_per_step(10_000_000) == 1 and runs_per_step(0) >= 1
