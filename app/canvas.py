@@ -15,6 +15,7 @@ import pyqtgraph as pg
 from app.decimation import DecimatedSeries, GrowingColumns
 from app.model import Run
 from app.model.texts import wrap_tip
+from app.run_overlays import RunDrawing, RunOverlays, link_points
 from core import Arm, SampleBlock, Stroke
 
 # The original draws references in red and the arm in blue; the ring in black.
@@ -113,6 +114,7 @@ class ArmCanvas(pg.PlotWidget):
         self._set_up_axes()
         self._add_ring_items()
         self._add_curves()
+        self.overlays = RunOverlays(self.getPlotItem(), self.trace, self.links)
         self.set_arm(self._arm)
         self.getPlotItem().getViewBox().sigResized.connect(self._fit)
 
@@ -392,27 +394,32 @@ class ArmCanvas(pg.PlotWidget):
             )
 
     def show_runs(self, runs: Sequence[Run], show_links: bool = True) -> None:
-        """Finished runs: references in red, traces in blue, each run's arm (its own, not the panel's) at its end.
+        """Finished runs: references in red; each run's trace, and its arm (its own, not the panel's) at its end,
+        in the run's colour, with a legend by run number when there are several.
 
         Each run's whole reference is drawn, so a run that stopped early still shows the
         curve it did not finish. A run ended by an error is marked where it stopped.
         """
         self._trace_buffer.clear()
         self.run_references.setData(*_joined([run.path for run in runs]), connect="finite")
-        self.trace.setData(
-            *_joined([(run.result.x, run.result.y) for run in runs if len(run.result)]), connect="finite"
-        )
         self.target.setData([], [])
         stops = [run.result for run in runs if len(run.result) and run.result.failed]
         self.stop_markers.setData(
             [float(result.x[-1] - result.dx[-1]) for result in stops],
             [float(result.y[-1] - result.dy[-1]) for result in stops],
         )
-        last = next((run for run in reversed(runs) if len(run.result)), None)
-        if last is not None and last.arm is not None and show_links:
-            self.show_pose(last.arm, float(last.result.q1[-1]), float(last.result.q2[-1]))
-        else:
-            self.hide_pose()
+        drawings = []
+        for run in runs:
+            result = run.result
+            links = None
+            if show_links and run.arm is not None and len(result):
+                links = link_points(run.arm, float(result.q1[-1]), float(result.q2[-1]))
+            drawings.append(RunDrawing(run.number, _joined([(result.x, result.y)] if len(result) else []), links))
+        self.overlays.show(drawings)
+
+    def colour_run(self, number: int) -> None:
+        """Draw the run about to go (number ``number``) in its colour; the other runs' drawings go."""
+        self.overlays.colour_running(number)
 
     def begin_run(self, show_links: bool) -> None:
         """Clear the previous run's drawing before a new run's samples arrive."""
@@ -436,9 +443,7 @@ class ArmCanvas(pg.PlotWidget):
 
     def show_pose(self, arm: Arm, q1: float, q2: float) -> None:
         """Draw both links of ``arm`` (the run's own) as one three-point curve: base, elbow, tip."""
-        elbow_x, elbow_y = arm.elbow_position(q1)
-        tip_x, tip_y = arm.forward(q1, q2)
-        self.links.setData([0.0, elbow_x, tip_x], [0.0, elbow_y, tip_y])
+        self.links.setData(*link_points(arm, q1, q2))
         self.links.show()
 
     def hide_pose(self) -> None:
@@ -452,3 +457,4 @@ class ArmCanvas(pg.PlotWidget):
         self.mark_violation(None)
         self.show_check_segments()
         self.begin_run(self._show_links)
+        self.overlays.clear()

@@ -105,6 +105,7 @@ class RunDisplay:
     def begin_run(self, active: ActiveRun) -> None:
         """Clear the previous drawing for a new run."""
         show_links = active.plot_mode is PlotMode.TRACE_AND_LINKS
+        self.canvas.colour_run(active.number)
         self.canvas.begin_run(show_links=show_links)
         if isinstance(active.job, LiveJob) and show_links:
             # The arm is at the pressed point from the press on, before the first frame.

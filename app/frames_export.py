@@ -141,6 +141,7 @@ class FramesExport(SlicedExport):
         """A hidden canvas the size of the window's, showing the run's arm and its whole reference."""
         canvas = ArmCanvas(self._clock)
         canvas.resize(self.size)
+        canvas.colour_run(self.run.number)
         if self.run.arm is not None:
             # The run's own arm: the panel's lengths may have changed since it ran.
             canvas.set_arm(self.run.arm)

@@ -192,6 +192,7 @@ class MainWindow(QMainWindow):
     # ============================================================== settings
     def _restore_settings(self) -> None:
         self.controls.restore(self.settings)
+        self.runs_table.restore(self.settings)
         geometry = self.settings.value("window/geometry")
         if isinstance(geometry, QByteArray) and not geometry.isEmpty():
             self.restoreGeometry(geometry)
@@ -205,6 +206,7 @@ class MainWindow(QMainWindow):
     def save_settings(self) -> None:
         """Store the parameters and the window layout for the next launch."""
         self.controls.save(self.settings)
+        self.runs_table.save(self.settings)
         self.settings.setValue("window/geometry", self.saveGeometry())
         self.settings.setValue("window/state", self.saveState())
         self.settings.setValue("window/splitter", self.splitter.saveState())

@@ -1,4 +1,5 @@
-"""The runs table: a Qt view of the window model's runs, its rows selecting runs in the model."""
+"""The runs table: a Qt view of the window model's runs, its rows selecting runs in the model, each run's colour in
+its row, and parameter columns chosen from the header's context menu."""
 
 from __future__ import annotations
 
@@ -11,11 +12,17 @@ from PySide6.QtCore import (
     QModelIndex,
     QObject,
     QPersistentModelIndex,
+    QPoint,
+    QSettings,
+    QSize,
     Qt,
 )
-from PySide6.QtWidgets import QAbstractItemView, QHeaderView, QTableView, QWidget
+from PySide6.QtGui import QAction, QColor
+from PySide6.QtWidgets import QAbstractItemView, QHeaderView, QMenu, QTableView, QWidget
 
 from app.model import Run, WindowModel
+from app.model.colours import run_colour, run_colour_name
+from app.model.run_columns import PARAMETER_COLUMNS, ShownColumns, parameter_cell
 from app.model.runs import RunList
 from app.model.texts import STATUS_LABELS, status_label, wrap_tip
 from core import Mode
@@ -33,6 +40,12 @@ HEADER_TIPS = (
 # The widest text each column shows (a run has at most 10,000,000 samples), for its width.
 WIDEST = ("999", "Drawn", "10,000,000", "0.0001234", "1.23e-05", max(STATUS_LABELS.values(), key=len))
 STATUS_COLUMN = 5
+#: The side of the colour swatch in the Run column, in pixels.
+SWATCH_SIZE = 12
+#: Pixels between the swatch and the run's number.
+SWATCH_GAP = 6
+#: Where the shown parameter columns are kept between launches (their keys, comma-separated).
+COLUMNS_SETTING = "runsTable/parameterColumns"
 # Pixels each side of a cell's text, for the style's margins and the sort indicator's room.
 CELL_PADDING = 6
 NO_PARENT = QModelIndex()
@@ -47,10 +60,15 @@ class RunsTableModel(QAbstractTableModel):
     views always see the rows announced by ``beginInsertRows`` and the like.
     """
 
-    def __init__(self, runs: RunList, parent: QObject | None = None) -> None:
+    def __init__(self, runs: RunList, columns: ShownColumns, parent: QObject | None = None) -> None:
         super().__init__(parent)
         self._runs = runs
         self._rows = len(runs)
+        # The parameter columns as views were last told of them (the list changes before they hear of it).
+        self._columns = columns
+        self._extra = columns.columns
+        columns.inserted.connect(self._column_inserted)
+        columns.removed.connect(self._column_removed)
         runs.added.connect(self._run_added)
         # Before the list lets go of them: while Qt removes the rows one by one (and moves the
         # current row, which the view reports), every row it may read is still the run it shows.
@@ -61,30 +79,38 @@ class RunsTableModel(QAbstractTableModel):
         return 0 if parent.isValid() else self._rows
 
     def columnCount(self, parent: Index = NO_PARENT) -> int:
-        return 0 if parent.isValid() else len(HEADERS)
+        return 0 if parent.isValid() else len(HEADERS) + len(self._extra)
 
     def headerData(self, section: int, orientation: Qt.Orientation, role: int = Qt.ItemDataRole.DisplayRole) -> Any:
-        if orientation == Qt.Orientation.Horizontal and 0 <= section < len(HEADERS):
-            if role == Qt.ItemDataRole.DisplayRole:
-                return HEADERS[section]
-            if role == Qt.ItemDataRole.ToolTipRole:
-                return wrap_tip(HEADER_TIPS[section])
+        if orientation != Qt.Orientation.Horizontal or not 0 <= section < self.columnCount():
+            return None
+        extra = section - len(HEADERS)
+        if role == Qt.ItemDataRole.DisplayRole:
+            return HEADERS[section] if extra < 0 else self._extra[extra].header
+        if role == Qt.ItemDataRole.ToolTipRole:
+            tip = HEADER_TIPS[section] if extra < 0 else self._extra[extra].tip
+            return wrap_tip(f"{tip} (right-click to choose the parameter columns)")
         return None
 
     def data(self, index: Index, role: int = Qt.ItemDataRole.DisplayRole) -> Any:
         if not index.isValid() or not 0 <= index.row() < self._rows:
             return None
         run = self._runs[index.row()]
+        column = index.column()
         if role == Qt.ItemDataRole.DisplayRole:
-            return _cell(run, index.column())
+            extra = column - len(HEADERS)
+            return _cell(run, column) if extra < 0 else parameter_cell(run, self._extra[extra])
+        if role == Qt.ItemDataRole.DecorationRole and column == 0:
+            return QColor(*run_colour(run.number))
         if role == Qt.ItemDataRole.ToolTipRole:
-            result = run.result
-            if result.message:
-                return wrap_tip(f"{result.status}: {result.message}")
-            return wrap_tip(f"Run {run.number}: {result.solver}, h = {result.h:g} s, vmax = {result.vmax:g} m/s")
-        if role == Qt.ItemDataRole.TextAlignmentRole and index.column() in (0, 2, 3, 4):
+            return wrap_tip(_tooltip(run, column))
+        if role == Qt.ItemDataRole.TextAlignmentRole and self._is_numeric(column):
             return int(Qt.AlignmentFlag.AlignRight | Qt.AlignmentFlag.AlignVCenter)
         return None
+
+    def _is_numeric(self, column: int) -> bool:
+        extra = column - len(HEADERS)
+        return column in (0, 2, 3, 4) if extra < 0 else self._extra[extra].numeric
 
     def run(self, row: int) -> Run:
         """The run shown in ``row``."""
@@ -105,6 +131,27 @@ class RunsTableModel(QAbstractTableModel):
         self.beginResetModel()
         self._rows = len(self._runs)
         self.endResetModel()
+
+    def _column_inserted(self, position: int) -> None:
+        column = len(HEADERS) + position
+        self.beginInsertColumns(NO_PARENT, column, column)
+        self._extra = self._columns.columns
+        self.endInsertColumns()
+
+    def _column_removed(self, position: int) -> None:
+        column = len(HEADERS) + position
+        self.beginRemoveColumns(NO_PARENT, column, column)
+        self._extra = self._columns.columns
+        self.endRemoveColumns()
+
+
+def _tooltip(run: Run, column: int) -> str:
+    result = run.result
+    if column == 0:
+        return f"Run {run.number} is drawn in {run_colour_name(run.number)}"
+    if result.message:
+        return f"{result.status}: {result.message}"
+    return f"Run {run.number}: {result.solver}, h = {result.h:g} s, vmax = {result.vmax:g} m/s"
 
 
 def _cell(run: Run, column: int) -> str | None:
@@ -131,34 +178,93 @@ class RunsTable(QTableView):
         super().__init__(parent)
         self.setObjectName("runsTable")
         self.window_model = model
-        self.table_model = RunsTableModel(model.runs, self)
+        self.shown_columns = ShownColumns()
+        self.table_model = RunsTableModel(model.runs, self.shown_columns, self)
         self.setModel(self.table_model)
         self.setSelectionBehavior(QAbstractItemView.SelectionBehavior.SelectRows)
         self.setSelectionMode(QAbstractItemView.SelectionMode.ExtendedSelection)
         self.setEditTriggers(QAbstractItemView.EditTrigger.NoEditTriggers)
+        self.setIconSize(QSize(SWATCH_SIZE, SWATCH_SIZE))
         self.verticalHeader().hide()
         header = self.horizontalHeader()
         header.setSectionResizeMode(QHeaderView.ResizeMode.Interactive)
         header.setStretchLastSection(True)
-        # Widths from the longest text a column shows: sizing to contents elides short words on some styles.
-        header_metrics, cell_metrics = header.fontMetrics(), self.fontMetrics()
-        widths = [
-            max(cell_metrics.horizontalAdvance(widest), header_metrics.horizontalAdvance(HEADERS[column]))
-            + 2 * CELL_PADDING
-            for column, widest in enumerate(WIDEST)
-        ]
+        widths = [self._column_width(HEADERS[column], widest) for column, widest in enumerate(WIDEST)]
+        widths[0] += SWATCH_SIZE + SWATCH_GAP
         for column, width in enumerate(widths):
             header.resizeSection(column, width)
-        # Never narrower than its columns: the dock cannot be squeezed (nor restored) to hide Status,
-        # and the table never scrolls sideways.
+        # Never narrower than its default columns: the dock cannot be squeezed (nor restored) to hide Status,
+        # and the table scrolls sideways only once the user adds parameter columns.
         self.setMinimumWidth(sum(widths) + 2 * self.frameWidth() + self.verticalScrollBar().sizeHint().width())
         self.setContextMenuPolicy(Qt.ContextMenuPolicy.ActionsContextMenu)
         self.setToolTip(wrap_tip("Runs: select one or more to show them; Ctrl+E exports the selection (or all)"))
+        self.columns_menu = self._make_columns_menu()
+        header.setContextMenuPolicy(Qt.ContextMenuPolicy.CustomContextMenu)
+        header.customContextMenuRequested.connect(self._header_menu_requested)
+        self.table_model.columnsInserted.connect(self._columns_inserted)
         self._showing = False
         self.selectionModel().selectionChanged.connect(self._user_selected)
         self.selectionModel().currentChanged.connect(self._user_selected)
         model.selection_changed.connect(self.show_selection)
 
+    def _column_width(self, header_text: str, widest: str) -> int:
+        """Pixels for a column from the longest text it shows: sizing to contents elides short words on some styles."""
+        cells = self.fontMetrics().horizontalAdvance(widest)
+        return max(cells, self.horizontalHeader().fontMetrics().horizontalAdvance(header_text)) + 2 * CELL_PADDING
+
+    # ------------------------------------------------------------ parameter columns
+    def _make_columns_menu(self) -> QMenu:
+        """The header's context menu, made once: a checkable action per parameter column."""
+        menu = QMenu(self)
+        menu.setObjectName("runsColumnsMenu")
+        menu.setToolTipsVisible(True)
+        menu.addSection("Parameter columns")
+        for column in PARAMETER_COLUMNS:
+            action = QAction(column.header, menu)
+            action.setObjectName(f"showColumn_{column.key}")
+            action.setCheckable(True)
+            action.setToolTip(wrap_tip(column.tip))
+            action.toggled.connect(lambda shown, key=column.key: self.shown_columns.set_shown(key, shown))
+            menu.addAction(action)
+        return menu
+
+    def column_action(self, key: str) -> QAction:
+        """The menu action that shows or hides the parameter column ``key``."""
+        action = self.columns_menu.findChild(QAction, f"showColumn_{key}")
+        assert action is not None, key
+        return action
+
+    def _header_menu_requested(self, position: QPoint) -> None:
+        for column in PARAMETER_COLUMNS:
+            self.column_action(column.key).setChecked(self.shown_columns.is_shown(column.key))
+        # popup, not exec: the window goes on while the menu is open, and tests can click in it.
+        self.columns_menu.popup(self.horizontalHeader().mapToGlobal(position))
+
+    def _columns_inserted(self, _parent: QModelIndex, first: int, last: int) -> None:
+        header = self.horizontalHeader()
+        for section in range(first, last + 1):
+            column = self.shown_columns.columns[section - len(HEADERS)]
+            header.resizeSection(section, self._column_width(column.header, column.widest))
+        # The selected rows do not grow into a new column by themselves: select them whole again.
+        rows = QItemSelection()
+        for index in self.selectionModel().selectedIndexes():
+            rows.select(index, index)
+        self._showing = True
+        try:
+            flags = QItemSelectionModel.SelectionFlag.Select | QItemSelectionModel.SelectionFlag.Rows
+            self.selectionModel().select(rows, flags)
+        finally:
+            self._showing = False
+
+    def restore(self, settings: QSettings) -> None:
+        """Show the parameter columns chosen at the last launch."""
+        self.shown_columns.show_only(ShownColumns.keys_in_setting(settings.value(COLUMNS_SETTING, "")))
+
+    def save(self, settings: QSettings) -> None:
+        """Remember the shown parameter columns for the next launch."""
+        settings.setValue(COLUMNS_SETTING, self.shown_columns.to_setting())
+
+    # ------------------------------------------------------------ selection
     def selected_numbers(self) -> list[int]:
         """The numbers of the runs whose rows are selected, in table order."""
         rows = sorted({index.row() for index in self.selectionModel().selectedRows()})

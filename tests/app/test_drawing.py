@@ -108,8 +108,10 @@ def test_draw_then_simulate_two_strokes_gives_two_runs(make_window, qtbot):
     assert window.model.pending.strokes == ()
     # Both runs are selected and drawn.
     assert sorted(index.row() for index in window.runs_table.selectionModel().selectedRows()) == [0, 1]
-    trace_x, _ = window.canvas.trace.getData()
-    assert np.isnan(trace_x).sum() == 1
+    drawn = window.canvas.overlays.drawn()
+    assert [number for number, _, _ in drawn] == [1, 2]
+    for row, (_, trace, _) in enumerate(drawn):
+        np.testing.assert_array_equal(trace.getData()[0], model.run(row).result.x)
 
 
 def test_a_stroke_leaving_the_ring_runs_until_there_and_keeps_its_partial_data(make_window, qtbot):

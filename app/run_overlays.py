@@ -1,0 +1,182 @@
+"""Runs drawn over each other on the canvas: each run's trace and links in its own colour, and a legend by run number."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+from PySide6.QtCore import QRectF, Qt
+from PySide6.QtGui import QPainter
+
+import numpy as np
+import pyqtgraph as pg
+from pyqtgraph.graphicsItems.LegendItem import ItemSample
+
+from app.model.colours import link_colour, run_colour
+from core import Arm
+
+#: The legend lists at most this many rows; beyond, its last row says how many more runs are drawn.
+LEGEND_ROWS = 10
+#: Pixels between the legend and the canvas's bottom-right corner (the check note floats at the top).
+LEGEND_OFFSET = (-10, -10)
+TRACE_WIDTH = 1
+LINK_WIDTH = 3
+JOINT_SIZE = 9
+
+Curve = tuple[np.ndarray, np.ndarray]
+
+
+def link_points(arm: Arm, q1: float, q2: float) -> tuple[list[float], list[float]]:
+    """Both links of ``arm`` at ``(q1, q2)`` as one three-point curve: base, elbow, tip."""
+    elbow_x, elbow_y = arm.elbow_position(q1)
+    tip_x, tip_y = arm.forward(q1, q2)
+    return [0.0, elbow_x, tip_x], [0.0, elbow_y, tip_y]
+
+
+@dataclass(frozen=True)
+class RunDrawing:
+    """What the canvas draws of one finished run: its number (hence colour), its trace, and its links or ``None``."""
+
+    number: int
+    trace: Curve
+    links: tuple[list[float], list[float]] | None
+
+
+class RunSample(ItemSample):
+    """A legend sample: a thick bar in the run's colour (a width-1 trace would be too thin to tell apart).
+
+    Unlike pyqtgraph's sample, a click does not hide the run: what is drawn is what is selected.
+    """
+
+    def paint(self, painter: QPainter, *args: object) -> None:
+        pen = self.item.opts.get("pen")
+        if pen is None:
+            return
+        painter.setPen(Qt.PenStyle.NoPen)
+        painter.setBrush(pg.mkPen(pen).color())
+        painter.drawRoundedRect(QRectF(1, 8, 20, 6), 2, 2)
+
+    def mouseClickEvent(self, event: object) -> None:
+        event.ignore()  # type: ignore[attr-defined]
+
+
+class _Slot:
+    """A trace and a links item drawing one run, reused from selection to selection."""
+
+    def __init__(self, trace: pg.PlotDataItem, links: pg.PlotDataItem) -> None:
+        self.trace = trace
+        self.links = links
+        self.number: int | None = None
+
+    def colour(self, number: int) -> None:
+        """Draw in run ``number``'s colour (the pens change only when the colour does)."""
+        if self.number is None or run_colour(number) != run_colour(self.number):
+            self.trace.setPen(pg.mkPen(run_colour(number), width=TRACE_WIDTH))
+            lighter = link_colour(number)
+            self.links.setPen(pg.mkPen(lighter, width=LINK_WIDTH))
+            self.links.setSymbolBrush(pg.mkBrush(lighter))
+        self.number = number
+
+    def hide(self) -> None:
+        self.trace.setData([], [])
+        self.links.hide()
+
+
+class RunOverlays:
+    """The finished runs on the canvas, one pool slot each; the first slot is the canvas's own trace and links,
+    which the running run draws into. More slots are made when more runs are selected than ever before, and
+    kept: a smaller selection empties the slots it does not use."""
+
+    def __init__(self, plot: pg.PlotItem, trace: pg.PlotDataItem, links: pg.PlotDataItem) -> None:
+        self._plot = plot
+        self._slots = [_Slot(trace, links)]
+        self.legend = pg.LegendItem(offset=LEGEND_OFFSET, sampleType=RunSample, labelTextColor="k")
+        self.legend.setObjectName("runsLegend")
+        self.legend.setBrush(pg.mkBrush(255, 255, 255, 225))
+        self.legend.setPen(pg.mkPen(190, 190, 190))
+        self.legend.setParentItem(plot.getViewBox())
+        self.legend.setZValue(1000)
+        # The "+ N more" row's sample: an item never drawn, with no pen, so the row has no bar.
+        self._more = pg.PlotDataItem(pen=None)
+        self._legend_slots = 0
+        self._legend_more = False
+        self._used = 0
+        self.legend.hide()
+
+    def drawn(self) -> list[tuple[int, pg.PlotDataItem, pg.PlotDataItem]]:
+        """The runs drawn now: each one's number, trace item and links item, in table order."""
+        return [(slot.number, slot.trace, slot.links) for slot in self._slots[: self._used] if slot.number is not None]
+
+    def legend_texts(self) -> list[str]:
+        """The legend's rows as text ("Run 3", ...), empty when it is hidden."""
+        if not self.legend.isVisible():
+            return []
+        return [label.text for _, label in self.legend.items]
+
+    def show(self, drawings: Sequence[RunDrawing]) -> None:
+        """Draw these runs, each in its colour, with a legend when there are two or more; nothing else."""
+        while len(self._slots) < len(drawings):
+            self._slots.append(self._new_slot())
+        for slot, drawing in zip(self._slots, drawings, strict=False):
+            slot.colour(drawing.number)
+            slot.trace.setData(*drawing.trace, connect="finite")
+            if drawing.links is None:
+                slot.links.hide()
+            else:
+                slot.links.setData(*drawing.links)
+                slot.links.show()
+        for slot in self._slots[len(drawings) :]:
+            slot.hide()
+        self._used = len(drawings)
+        self._show_legend([drawing.number for drawing in drawings] if len(drawings) > 1 else [])
+
+    def colour_running(self, number: int) -> None:
+        """The run about to go draws into the first slot, in its colour; the other runs' drawings go."""
+        self._slots[0].colour(number)
+        for slot in self._slots[1:]:
+            slot.hide()
+        self._used = 1
+        self._show_legend([])
+
+    def clear(self) -> None:
+        """No run drawn, no legend."""
+        self.show([])
+
+    def _new_slot(self) -> _Slot:
+        first = self._slots[0]
+        trace = pg.PlotDataItem(connect="finite")
+        trace.setSkipFiniteCheck(True)
+        links = pg.PlotDataItem(symbol="o", symbolSize=JOINT_SIZE, symbolPen=None)
+        # Every trace under every arm, as the first slot's are.
+        trace.setZValue(first.trace.zValue())
+        links.setZValue(first.links.zValue())
+        self._plot.addItem(trace)
+        self._plot.addItem(links)
+        return _Slot(trace, links)
+
+    def _show_legend(self, numbers: list[int]) -> None:
+        """One row per run in slot order (the first LEGEND_ROWS - 1 of them when there are more, and a count)."""
+        shown = numbers if len(numbers) <= LEGEND_ROWS else numbers[: LEGEND_ROWS - 1]
+        more = len(numbers) - len(shown)
+        legend = self.legend
+        if self._legend_more:
+            legend.removeItem(self._more)
+            self._legend_more = False
+        while self._legend_slots > len(shown):
+            self._legend_slots -= 1
+            legend.removeItem(self._slots[self._legend_slots].trace)
+        while self._legend_slots < len(shown):
+            legend.addItem(self._slots[self._legend_slots].trace, f"Run {shown[self._legend_slots]}")
+            self._legend_slots += 1
+        renamed = False
+        for slot, number in zip(self._slots, shown, strict=False):
+            label = legend.getLabel(slot.trace)
+            if label.text != f"Run {number}":
+                label.setText(f"Run {number}")
+                renamed = True
+        if renamed:
+            legend.updateSize()
+        if more:
+            legend.addItem(self._more, f"+ {more} more runs")
+            self._legend_more = True
+        legend.setVisible(bool(numbers))
