@@ -174,7 +174,9 @@ class ArmCanvas(pg.PlotWidget):
         dashed = pg.mkPen(RETIMED_COLOR, width=4, style=Qt.PenStyle.DashLine)
         self.retimed_segments = pg.PlotDataItem(pen=dashed, connect="finite")
         self.unreachable_segments = pg.PlotDataItem(pen=pg.mkPen(UNREACHABLE_COLOR, width=4), connect="finite")
-        self.run_references = pg.PlotDataItem(pen=reference_pen, connect="finite")
+        # As thin as a run's trace, which covers it where the arm tracks it: a compared run's colour shows whole
+        # there, and the red only where the arm is off its path.
+        self.run_references = pg.PlotDataItem(pen=pg.mkPen(REFERENCE_COLOR, width=1), connect="finite")
         self.stroke_curve = pg.PlotDataItem(pen=reference_pen)
         self.trace = pg.PlotDataItem(pen=pg.mkPen(TRACE_COLOR, width=1), connect="finite")
         self.links = pg.PlotDataItem(

@@ -3,6 +3,7 @@ its row, and parameter columns chosen from the header's context menu."""
 
 from __future__ import annotations
 
+from functools import cache
 from typing import Any
 
 from PySide6.QtCore import (
@@ -17,7 +18,7 @@ from PySide6.QtCore import (
     QSize,
     Qt,
 )
-from PySide6.QtGui import QAction, QColor
+from PySide6.QtGui import QAction, QColor, QIcon, QPainter, QPixmap
 from PySide6.QtWidgets import QAbstractItemView, QHeaderView, QMenu, QTableView, QWidget
 
 from app.model import Run, WindowModel
@@ -101,7 +102,7 @@ class RunsTableModel(QAbstractTableModel):
             extra = column - len(HEADERS)
             return _cell(run, column) if extra < 0 else parameter_cell(run, self._extra[extra])
         if role == Qt.ItemDataRole.DecorationRole and column == 0:
-            return QColor(*run_colour(run.number))
+            return _swatch(run_colour(run.number))
         if role == Qt.ItemDataRole.ToolTipRole:
             return wrap_tip(_tooltip(run, column))
         if role == Qt.ItemDataRole.TextAlignmentRole and self._is_numeric(column):
@@ -143,6 +144,21 @@ class RunsTableModel(QAbstractTableModel):
         self.beginRemoveColumns(NO_PARENT, column, column)
         self._extra = self._columns.columns
         self.endRemoveColumns()
+
+
+@cache
+def _swatch(colour: tuple[int, int, int]) -> QIcon:
+    """A square of ``colour`` with a grey edge, the same in a selected row (Qt would tint it with the highlight)."""
+    pixmap = QPixmap(SWATCH_SIZE, SWATCH_SIZE)
+    pixmap.fill(QColor(*colour))
+    painter = QPainter(pixmap)
+    painter.setPen(QColor(90, 90, 90))
+    painter.drawRect(0, 0, SWATCH_SIZE - 1, SWATCH_SIZE - 1)
+    painter.end()
+    icon = QIcon()
+    for mode in (QIcon.Mode.Normal, QIcon.Mode.Selected, QIcon.Mode.Active):
+        icon.addPixmap(pixmap, mode)
+    return icon
 
 
 def _tooltip(run: Run, column: int) -> str:
@@ -237,8 +253,8 @@ class RunsTable(QTableView):
     def _header_menu_requested(self, position: QPoint) -> None:
         for column in PARAMETER_COLUMNS:
             self.column_action(column.key).setChecked(self.shown_columns.is_shown(column.key))
-        # popup, not exec: the window goes on while the menu is open, and tests can click in it.
-        self.columns_menu.popup(self.horizontalHeader().mapToGlobal(position))
+        # A scroll area's menu position is in its viewport. popup, not exec: the window goes on while it is open.
+        self.columns_menu.popup(self.horizontalHeader().viewport().mapToGlobal(position))
 
     def _columns_inserted(self, _parent: QModelIndex, first: int, last: int) -> None:
         header = self.horizontalHeader()
