@@ -118,6 +118,11 @@ EDITING = (
     "the time plots; the runs stay in the table. Run in Draw then simulate takes the strokes, so drawing and "
     "clearing them can no longer be undone (deletions still can); opening a session empties the undo history."
 )
+COMPARING = (
+    "Every run has a colour from its number, shown in its row of the runs table. Select several runs "
+    "(Ctrl-click, Shift-click, Ctrl+A) to overlay them on the canvas, each in its colour, with a legend by number. "
+    "Right-click the table's header to add columns with each run's solver, gain, h, vmax, l1, l2 and start."
+)
 READOUTS = (
     "The strip above the canvas shows t, q1, q2, |δ| and |sin q2| of the running run (or the last sample of the "
     "selected one), and x, y and r = √(x² + y²) of the pointer while it is over the canvas, in metres."
@@ -170,6 +175,8 @@ def guide_html(shortcuts: Sequence[tuple[str, str]]) -> str:
         f"<p>{inline(EDITING)}</p>",
         "<h3>Readouts</h3>",
         f"<p>{inline(READOUTS)}</p>",
+        "<h3>Comparing runs</h3>",
+        f"<p>{inline(COMPARING)}</p>",
         "<h3>Error codes</h3>",
         "<p>Every problem is shown as one of these codes, with a sentence saying what is wrong. "
         "A run that fails keeps what it computed, with the code as its status in the runs table.</p>",
