@@ -56,13 +56,11 @@ def result(window, number: int):
 
 def colour_pixels(image: QImage, rect: QRectF, rgb: tuple[int, int, int]) -> int:
     """How many pixels of ``image`` inside ``rect`` are exactly ``rgb``."""
-    wanted = QColor(*rgb).rgb()
-    box = rect.toAlignedRect()
-    return sum(
-        image.pixel(x, y) == wanted
-        for x in range(max(0, box.left()), min(image.width(), box.right() + 1))
-        for y in range(max(0, box.top()), min(image.height(), box.bottom() + 1))
-    )
+    image = image.convertToFormat(QImage.Format.Format_RGB32)
+    rows = np.frombuffer(image.constBits(), dtype=np.uint32).reshape(image.height(), image.bytesPerLine() // 4)
+    box = rect.toAlignedRect().intersected(image.rect())
+    inside = rows[box.top() : box.bottom() + 1, box.left() : box.right() + 1]
+    return int(np.count_nonzero(inside == QColor(*rgb).rgb()))
 
 
 # ------------------------------------------------------------------ colours in the table
@@ -192,6 +190,21 @@ def test_a_large_selection_lists_the_first_runs_and_counts_the_others(make_windo
     texts = window.canvas.overlays.legend_texts()
     assert texts == [f"Run {n}" for n in range(1, LEGEND_ROWS)] + ["+ 4 more runs"]
     assert len(window.canvas.overlays.drawn()) == LEGEND_ROWS + 3
+
+
+def test_exported_animation_frames_draw_the_run_in_its_colour(make_window, qtbot, tmp_path, monkeypatch):
+    window = make_window()
+    three_runs(window, qtbot)
+    click_row(qtbot, window, 1)
+    monkeypatch.setattr(QFileDialog, "getExistingDirectory", staticmethod(lambda *a, **k: str(tmp_path)))
+    assert window.files.export_frames()
+    qtbot.waitUntil(lambda: not window.long_work.busy, timeout=10_000)
+    image = QImage(str(tmp_path / "run2_frames" / "run2_frame_0001.png"))
+    everywhere = QRectF(0, 0, image.width(), image.height())
+    # The joints are filled discs in the run's link colour; neither run 1's colour nor the old dark blue is drawn.
+    assert colour_pixels(image, everywhere, link_colour(2)) >= 20
+    assert colour_pixels(image, everywhere, link_colour(1)) == 0
+    assert colour_pixels(image, everywhere, (0, 0, 170)) == 0
 
 
 # ------------------------------------------------------------------ parameter columns
