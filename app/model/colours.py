@@ -1,45 +1,43 @@
-"""Each run's colour, fixed by its number for its whole life, wherever it is drawn (no Qt)."""
+"""The colour of each run, fixed by its number: the same in the runs table, on the canvas and in the time plots."""
 
 from __future__ import annotations
 
-Rgb = tuple[int, int, int]
+RGB = tuple[int, int, int]
 
-#: Okabe and Ito's colour-blind-safe palette, without its yellow (too pale to read on white), blue first
-#: as the window drew a run before runs had colours. Vermillion comes late: it is near the references' red.
-RUN_PALETTE: tuple[tuple[str, Rgb], ...] = (
-    ("blue", (0, 114, 178)),
-    ("orange", (230, 159, 0)),
-    ("bluish green", (0, 158, 115)),
-    ("reddish purple", (204, 121, 167)),
-    ("sky blue", (86, 180, 233)),
-    ("black", (0, 0, 0)),
-    ("vermillion", (213, 94, 0)),
+#: Okabe and Ito's colour-blind-safe palette without its yellow (unreadable on white) and black (the
+#: ring and the axes). Red stays free for references.
+RUN_PALETTE: tuple[RGB, ...] = (
+    (0, 114, 178),  # blue
+    (230, 159, 0),  # orange
+    (0, 158, 115),  # bluish green
+    (204, 121, 167),  # reddish purple
+    (86, 180, 233),  # sky blue
+    (213, 94, 0),  # vermillion
+    (120, 120, 120),  # grey
 )
-#: How far toward white a run's links are drawn, so its trace stays visible under them.
-LINK_LIGHTENING = 0.45
+COLOUR_NAMES: tuple[str, ...] = ("blue", "orange", "green", "purple", "sky blue", "vermillion", "grey")
 
 
-def _entry(number: int) -> tuple[str, Rgb]:
-    # Numbers start at 1; run 1 takes the first colour and run 8 takes it again.
+def run_colour(number: int) -> RGB:
+    """The colour of run ``number`` (1, 2, …), cycling through :data:`RUN_PALETTE`.
+
+    Example:
+        >>> run_colour(1), run_colour(8)
+        ((0, 114, 178), (0, 114, 178))
+    """
     return RUN_PALETTE[(number - 1) % len(RUN_PALETTE)]
 
 
-def run_colour(number: int) -> Rgb:
-    """The colour of run ``number`` as (red, green, blue), 0 to 255.
-
-    Example:
-        >>> run_colour(1), run_colour(2), run_colour(1 + len(RUN_PALETTE))
-        ((0, 114, 178), (230, 159, 0), (0, 114, 178))
-    """
-    return _entry(number)[1]
-
-
 def run_colour_name(number: int) -> str:
-    """The name of run ``number``'s colour, for tooltips: ``"orange"``."""
-    return _entry(number)[0]
+    """The colour of run ``number`` in words, for tooltips."""
+    return COLOUR_NAMES[(number - 1) % len(COLOUR_NAMES)]
 
 
-def lighter(colour: Rgb, amount: float = LINK_LIGHTENING) -> Rgb:
+#: How far toward white a run's links are drawn on the canvas, so its trace stays visible under them.
+LINK_LIGHTENING = 0.45
+
+
+def lighter(colour: RGB, amount: float = LINK_LIGHTENING) -> RGB:
     """``colour`` moved ``amount`` (0 to 1) of the way toward white.
 
     Example:
@@ -53,6 +51,6 @@ def lighter(colour: Rgb, amount: float = LINK_LIGHTENING) -> Rgb:
     )
 
 
-def link_colour(number: int) -> Rgb:
-    """The colour of run ``number``'s links: its own colour, lighter."""
+def link_colour(number: int) -> RGB:
+    """The colour of run ``number``'s links on the canvas: its own colour, lighter."""
     return lighter(run_colour(number))

@@ -7,7 +7,7 @@ import itertools
 import pytest
 
 import core
-from app.model.colours import RUN_PALETTE, lighter, link_colour, run_colour, run_colour_name
+from app.model.colours import COLOUR_NAMES, RUN_PALETTE, lighter, link_colour, run_colour, run_colour_name
 from app.model.run_columns import COLUMN_KEYS, PARAMETER_COLUMNS, UNKNOWN, ShownColumns, parameter_cell, start_text
 from app.model.runs import RunList
 from core.session import RunRecord, replay_run
@@ -24,7 +24,8 @@ def relative_luminance(rgb: tuple[int, int, int]) -> float:
 def test_a_runs_colour_is_fixed_by_its_number_and_cycles_through_the_palette():
     size = len(RUN_PALETTE)
     assert 6 <= size <= 10
-    assert [run_colour(n) for n in range(1, size + 1)] == [rgb for _, rgb in RUN_PALETTE]
+    assert [run_colour(n) for n in range(1, size + 1)] == list(RUN_PALETTE)
+    assert [run_colour_name(n) for n in range(1, size + 1)] == list(COLOUR_NAMES)
     for number in range(1, 40):
         assert run_colour(number) == run_colour(number + size)
         assert run_colour_name(number) == run_colour_name(number + size)
@@ -34,17 +35,17 @@ def test_a_runs_colour_is_fixed_by_its_number_and_cycles_through_the_palette():
 
 def test_the_palette_is_readable_on_white_and_apart_from_the_references_red():
     white = relative_luminance((255, 255, 255))
-    for name, rgb in RUN_PALETTE:
+    for name, rgb in zip(COLOUR_NAMES, RUN_PALETTE, strict=True):
         # Every colour stands out from the white canvas at least as much as a mid grey line does (WCAG 3:1 is text).
         assert (white + 0.05) / (relative_luminance(rgb) + 0.05) >= 1.9, name
     # No two nearly alike (the closest, orange and vermillion, differ by 82 in red + green + blue), and the
     # first five far from the references' red.
-    for (name_a, a), (name_b, b) in itertools.combinations(RUN_PALETTE, 2):
+    for (name_a, a), (name_b, b) in itertools.combinations(zip(COLOUR_NAMES, RUN_PALETTE, strict=True), 2):
         assert sum(abs(x - y) for x, y in zip(a, b, strict=True)) >= 80, (name_a, name_b)
     red = (220, 20, 20)
     for number in range(1, 6):
         assert sum(abs(x - y) for x, y in zip(run_colour(number), red, strict=True)) >= 150, number
-    assert len({name for name, _ in RUN_PALETTE}) == len(RUN_PALETTE)
+    assert len(set(COLOUR_NAMES)) == len(RUN_PALETTE)
 
 
 def test_links_are_the_runs_colour_made_lighter():
