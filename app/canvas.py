@@ -395,12 +395,13 @@ class ArmCanvas(pg.PlotWidget):
                 np.concatenate(xs) if xs else np.empty(0), np.concatenate(ys) if ys else np.empty(0), connect="finite"
             )
 
-    def show_runs(self, runs: Sequence[Run], show_links: bool = True) -> None:
+    def show_runs(self, runs: Sequence[Run], show_links: bool = True, focus: int | None = None) -> None:
         """Finished runs: references in red; each run's trace, and its arm (its own, not the panel's) at its end,
         in the run's colour, with a legend by run number when there are several.
 
         Each run's whole reference is drawn, so a run that stopped early still shows the
-        curve it did not finish. A run ended by an error is marked where it stopped.
+        curve it did not finish. A run ended by an error is marked where it stopped. The run numbered
+        ``focus`` is drawn with the canvas's own trace and links, which :meth:`show_pose` moves.
         """
         self._trace_buffer.clear()
         self.run_references.setData(*_joined([run.path for run in runs]), connect="finite")
@@ -417,7 +418,7 @@ class ArmCanvas(pg.PlotWidget):
             if show_links and run.arm is not None and len(result):
                 links = link_points(run.arm, float(result.q1[-1]), float(result.q2[-1]))
             drawings.append(RunDrawing(run.number, _joined([(result.x, result.y)] if len(result) else []), links))
-        self.overlays.show(drawings)
+        self.overlays.show(drawings, focus)
 
     def colour_run(self, number: int) -> None:
         """Draw the run about to go (number ``number``) in its colour; the other runs' drawings go."""
@@ -455,6 +456,7 @@ class ArmCanvas(pg.PlotWidget):
         mode = QGraphicsItem.CacheMode.DeviceCoordinateCache if still else QGraphicsItem.CacheMode.NoCache
         for item in (self.trace, self.run_references):
             item.curve.setCacheMode(mode)  # the PlotCurveItem inside paints the line
+        self.overlays.set_still(still)
 
     def show_target(self, x: float, y: float) -> None:
         """Mark the reference point ``(x*, y*)`` the tip is following now."""

@@ -145,7 +145,7 @@ class RunDisplay:
         model = self.model
         if model.is_running:
             return
-        self.canvas.show_runs(model.selected_runs, show_links=self._links_at_end)
+        self.canvas.show_runs(model.selected_runs, show_links=self._links_at_end, focus=model.selection.focus)
         self.canvas.cache_still_items(True)
         self.time_plots.show_runs([(run.number, run.result) for run in model.selected_runs])
         self.show_playhead()

@@ -7,6 +7,7 @@ from dataclasses import dataclass
 
 from PySide6.QtCore import QRectF, Qt
 from PySide6.QtGui import QPainter
+from PySide6.QtWidgets import QGraphicsItem
 
 import numpy as np
 import pyqtgraph as pg
@@ -20,6 +21,8 @@ LEGEND_ROWS = 10
 #: Pixels between the legend and the canvas's bottom-right corner (the check note floats at the top).
 LEGEND_OFFSET = (-10, -10)
 TRACE_WIDTH = 1
+#: At most this many slots keep their trace as a pixmap while still (each pixmap is up to the canvas's size).
+CACHED_SLOTS = 8
 LINK_WIDTH = 3
 JOINT_SIZE = 9
 
@@ -83,9 +86,9 @@ class _Slot:
 
 
 class RunOverlays:
-    """The finished runs on the canvas, one pool slot each; the first slot is the canvas's own trace and links,
-    which the running run draws into. More slots are made when more runs are selected than ever before, and
-    kept: a smaller selection empties the slots it does not use."""
+    """The finished runs on the canvas, one pool slot each. The first slot is the canvas's own trace and links: the
+    running run draws into it, and so does the run in focus, whose arm the playhead moves. More slots are made
+    when more runs are selected than ever before, and kept: a smaller selection empties the slots it does not use."""
 
     def __init__(self, plot: pg.PlotItem, trace: pg.PlotDataItem, links: pg.PlotDataItem) -> None:
         self._plot = plot
@@ -98,14 +101,16 @@ class RunOverlays:
         self.legend.setZValue(1000)
         # The "+ N more" row's sample: an item never drawn, with no pen, so the row has no bar.
         self._more = pg.PlotDataItem(pen=None)
-        self._legend_slots = 0
-        self._legend_more = False
-        self._used = 0
+        self._legend_rows: tuple[tuple[int, int], ...] = ()
+        # The drawn runs' numbers in table order, and the slot each is drawn in.
+        self._order: list[int] = []
+        self._slot_of: dict[int, _Slot] = {}
+        self._cache_mode = QGraphicsItem.CacheMode.NoCache
         self.legend.hide()
 
     def drawn(self) -> list[tuple[int, pg.PlotDataItem, pg.PlotDataItem]]:
-        """The runs drawn now: each one's number, trace item and links item, in table order."""
-        return [(slot.number, slot.trace, slot.links) for slot in self._slots[: self._used] if slot.number is not None]
+        """The runs drawn now, in table order: each one's number, trace item and links item."""
+        return [(number, self._slot_of[number].trace, self._slot_of[number].links) for number in self._order]
 
     def legend_texts(self) -> list[str]:
         """The legend's rows as text ("Run 3", ...), empty when it is hidden."""
@@ -113,11 +118,15 @@ class RunOverlays:
             return []
         return [label.text for _, label in self.legend.items]
 
-    def show(self, drawings: Sequence[RunDrawing]) -> None:
-        """Draw these runs, each in its colour, with a legend when there are two or more; nothing else."""
+    def show(self, drawings: Sequence[RunDrawing], focus: int | None = None) -> None:
+        """Draw these runs (in table order), each in its colour, the one numbered ``focus`` in the first slot,
+        with a legend when there are two or more; nothing else."""
         while len(self._slots) < len(drawings):
             self._slots.append(self._new_slot())
-        for slot, drawing in zip(self._slots, drawings, strict=False):
+        # Focus first: the playhead moves the first slot's arm.
+        ordered = sorted(drawings, key=lambda drawing: drawing.number != focus)
+        self._slot_of = {}
+        for slot, drawing in zip(self._slots, ordered, strict=False):
             slot.colour(drawing.number)
             slot.trace.setData(*drawing.trace, connect="finite")
             if drawing.links is None:
@@ -125,27 +134,39 @@ class RunOverlays:
             else:
                 slot.links.setData(*drawing.links)
                 slot.links.show()
+            self._slot_of[drawing.number] = slot
         for slot in self._slots[len(drawings) :]:
             slot.hide()
-        self._used = len(drawings)
-        self._show_legend([drawing.number for drawing in drawings] if len(drawings) > 1 else [])
+        self._order = [drawing.number for drawing in drawings]
+        self._show_legend(self._order if len(drawings) > 1 else [])
 
     def colour_running(self, number: int) -> None:
         """The run about to go draws into the first slot, in its colour; the other runs' drawings go."""
-        self._slots[0].colour(number)
+        first = self._slots[0]
+        first.colour(number)
         for slot in self._slots[1:]:
             slot.hide()
-        self._used = 1
+        self._order = [number]
+        self._slot_of = {number: first}
         self._show_legend([])
 
     def clear(self) -> None:
         """No run drawn, no legend."""
         self.show([])
 
+    def set_still(self, still: bool) -> None:
+        """Keep the other slots' traces as pixmaps while nothing but the arm moves (the first slot's is the
+        canvas's to cache), so scrubbing a compared run repaints only the arm."""
+        self._cache_mode = QGraphicsItem.CacheMode.DeviceCoordinateCache if still else QGraphicsItem.CacheMode.NoCache
+        for slot in self._slots[1:CACHED_SLOTS]:
+            slot.trace.curve.setCacheMode(self._cache_mode)
+
     def _new_slot(self) -> _Slot:
         first = self._slots[0]
         trace = pg.PlotDataItem(connect="finite")
         trace.setSkipFiniteCheck(True)
+        if len(self._slots) < CACHED_SLOTS:
+            trace.curve.setCacheMode(self._cache_mode)
         links = pg.PlotDataItem(symbol="o", symbolSize=JOINT_SIZE, symbolPen=None)
         # Every trace under every arm, as the first slot's are.
         trace.setZValue(first.trace.zValue())
@@ -155,28 +176,19 @@ class RunOverlays:
         return _Slot(trace, links)
 
     def _show_legend(self, numbers: list[int]) -> None:
-        """One row per run in slot order (the first LEGEND_ROWS - 1 of them when there are more, and a count)."""
+        """One row per run in table order (the first LEGEND_ROWS - 1 of them when there are more, and a count).
+
+        Rebuilt only when the runs listed or their slots change: a row's bar takes its slot's colour.
+        """
         shown = numbers if len(numbers) <= LEGEND_ROWS else numbers[: LEGEND_ROWS - 1]
         more = len(numbers) - len(shown)
-        legend = self.legend
-        if self._legend_more:
-            legend.removeItem(self._more)
-            self._legend_more = False
-        while self._legend_slots > len(shown):
-            self._legend_slots -= 1
-            legend.removeItem(self._slots[self._legend_slots].trace)
-        while self._legend_slots < len(shown):
-            legend.addItem(self._slots[self._legend_slots].trace, f"Run {shown[self._legend_slots]}")
-            self._legend_slots += 1
-        renamed = False
-        for slot, number in zip(self._slots, shown, strict=False):
-            label = legend.getLabel(slot.trace)
-            if label.text != f"Run {number}":
-                label.setText(f"Run {number}")
-                renamed = True
-        if renamed:
-            legend.updateSize()
-        if more:
-            legend.addItem(self._more, f"+ {more} more runs")
-            self._legend_more = True
-        legend.setVisible(bool(numbers))
+        rows = tuple((number, id(self._slot_of[number])) for number in shown) + ((more, 0),)
+        if rows != self._legend_rows:
+            self._legend_rows = rows
+            legend = self.legend
+            legend.clear()
+            for number in shown:
+                legend.addItem(self._slot_of[number].trace, f"Run {number}")
+            if more:
+                legend.addItem(self._more, f"+ {more} more runs")
+        self.legend.setVisible(bool(numbers))

@@ -131,20 +131,51 @@ def test_the_overlay_items_are_made_once_and_reused(make_window, qtbot):
     three_runs(window, qtbot)
     canvas = window.canvas
     plot = canvas.getPlotItem()
-    table = window.runs_table
-    table.selectAll()
-    first = [(trace, links) for _, trace, links in canvas.overlays.drawn()]
+    click_row(qtbot, window, 0)
+    click_row(qtbot, window, 1, Qt.KeyboardModifier.ControlModifier)
+    click_row(qtbot, window, 2, Qt.KeyboardModifier.ControlModifier)
+    pool = {(trace, links) for _, trace, links in canvas.overlays.drawn()}
+    assert len(pool) == 3 and (canvas.trace, canvas.links) in pool
     items = len(plot.items)
     click_row(qtbot, window, 0)
     click_row(qtbot, window, 1, Qt.KeyboardModifier.ControlModifier)
-    # The third slot is emptied, not removed; the first is the canvas's own trace.
-    assert curve_length(first[2][0]) == 0 and not first[2][1].isVisible()
-    assert first[0][0] is canvas.trace and first[0][1] is canvas.links
+    # The slot left over is emptied, not removed.
+    ((spare_trace, spare_links),) = pool - {(trace, links) for _, trace, links in canvas.overlays.drawn()}
+    assert curve_length(spare_trace) == 0 and not spare_links.isVisible()
     click_row(qtbot, window, 2, Qt.KeyboardModifier.ControlModifier)
-    assert [(trace, links) for _, trace, links in canvas.overlays.drawn()] == first
+    assert {(trace, links) for _, trace, links in canvas.overlays.drawn()} == pool
     assert len(plot.items) == items
-    # Each slot now draws another run than before, in that run's colour.
-    assert [pen_rgb(trace) for trace, _ in first] == [run_colour(n) for n in (1, 2, 3)]
+    for number, trace, _ in canvas.overlays.drawn():
+        assert pen_rgb(trace) == run_colour(number)
+        np.testing.assert_array_equal(trace.getData()[0], result(window, number).x)
+
+
+def test_scrubbing_compared_runs_moves_the_arm_of_the_run_in_focus(make_window, qtbot):
+    window = make_window()
+    three_runs(window, qtbot)
+    canvas = window.canvas
+    click_row(qtbot, window, 0)
+    click_row(qtbot, window, 2, Qt.KeyboardModifier.ControlModifier)  # run 3 in focus
+    assert window.model.selection.focus == 3
+    drawn = {number: (trace, links) for number, trace, links in canvas.overlays.drawn()}
+    # The run in focus is drawn with the canvas's own items, which the playhead moves; the legend keeps table order.
+    assert drawn[3] == (canvas.trace, canvas.links)
+    assert canvas.overlays.legend_texts() == ["Run 1", "Run 3"]
+    slider = window.scrub_bar.slider
+    qtbot.mouseClick(slider, Qt.MouseButton.LeftButton, pos=QPoint(slider.width() // 2, slider.height() // 2))
+    playhead = window.model.playhead
+    assert playhead.run is window.model.runs.by_number(3)
+    index = playhead.index
+    focus = result(window, 3)
+    assert 0 < index < len(focus) - 1
+    x, y = canvas.links.getData()
+    assert (x[-1], y[-1]) == pytest.approx((focus.x[index], focus.y[index]), abs=1e-12)
+    assert pen_rgb(canvas.links) == link_colour(3)
+    # The other run stays whole, its arm at its end.
+    other_x, other_y = drawn[1][1].getData()
+    first = result(window, 1)
+    assert (other_x[-1], other_y[-1]) == pytest.approx((first.x[-1], first.y[-1]), abs=1e-12)
+    np.testing.assert_array_equal(drawn[1][0].getData()[0], first.x)
 
 
 def test_the_trace_plot_mode_overlays_traces_without_links(make_window, qtbot):
