@@ -22,6 +22,7 @@ from app.animation.command import target_path
 from app.animation.gif import GifStream
 from app.animation.settings import MAX_ANIMATION_FRAMES, AnimationFormat, AnimationSettings
 from app.frames_export import plan_frames
+from app.model.colours import link_colour, run_colour
 from tests.app.helpers import DrivenClock, SteppingClock, choose, tip_text
 
 OLD_BYTES = b"an earlier animation"
@@ -84,10 +85,14 @@ def type_into(qtbot, spin, text: str) -> None:
     qtbot.keyClicks(spin, text)
 
 
-def arm_pixels(rgb: np.ndarray) -> int:
-    """Pixels of the links' and the trace's saturated blue: the light background ring is nowhere near."""
+def arm_pixels(rgb: np.ndarray, number: int = 1) -> int:
+    """Pixels near run ``number``'s colour or its links' lighter one (within what GIF's palette and MP4's
+    chroma leave of them): the light background ring is nowhere near."""
     rgb = rgb.astype(int)
-    return int(np.count_nonzero((rgb[..., 2] - rgb[..., 0] > 90) & (rgb[..., 1] < 140)))
+    near = np.zeros(rgb.shape[:2], dtype=bool)
+    for colour in (run_colour(number), link_colour(number)):
+        near |= np.all(np.abs(rgb - np.array(colour)) <= 30, axis=-1)
+    return int(np.count_nonzero(near))
 
 
 def gif_frames(path) -> tuple[list[np.ndarray], list[int], tuple[int, int]]:
@@ -442,10 +447,10 @@ def test_an_image_becomes_rgb_rows_without_padding_and_at_the_chosen_size(qtbot)
 
     image = QImage(201, 3, QImage.Format.Format_ARGB32)  # 603 bytes of RGB a row: Qt pads it to 604
     image.fill(QColor(255, 255, 255))
-    image.setPixelColor(200, 2, QColor(0, 0, 170))
+    image.setPixelColor(200, 2, QColor(*link_colour(1)))
     rgb = image_to_rgb(image, 201, 3)
     assert rgb.shape == (3, 201, 3) and rgb.dtype == np.uint8
-    assert rgb[2, 200].tolist() == [0, 0, 170] and rgb[2, 199].tolist() == [255, 255, 255]
+    assert rgb[2, 200].tolist() == list(link_colour(1)) and rgb[2, 199].tolist() == [255, 255, 255]
     assert arm_pixels(rgb) == 1
     # A screen with two device pixels a point grabs twice the size: the frame is scaled to the one chosen.
     assert image_to_rgb(image.scaled(402, 6), 201, 3).shape == (3, 201, 3)
