@@ -169,9 +169,10 @@ class RunOverlays:
         if len(self._slots) < CACHED_SLOTS:
             trace.curve.setCacheMode(self._cache_mode)
         links = pg.PlotDataItem(symbol="o", symbolSize=JOINT_SIZE, symbolPen=None)
-        # Every trace under every arm, as the first slot's are.
+        # Every trace under every arm, as the first slot's are; the first slot's arm (the running run's, or the
+        # one the playhead moves) over the others, which may stand at the same pose.
         trace.setZValue(first.trace.zValue())
-        links.setZValue(first.links.zValue())
+        links.setZValue((first.trace.zValue() + first.links.zValue()) / 2)
         self._plot.addItem(trace)
         self._plot.addItem(links)
         return _Slot(trace, links)

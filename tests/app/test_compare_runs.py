@@ -171,6 +171,8 @@ def test_scrubbing_compared_runs_moves_the_arm_of_the_run_in_focus(make_window, 
     x, y = canvas.links.getData()
     assert (x[-1], y[-1]) == pytest.approx((focus.x[index], focus.y[index]), abs=1e-12)
     assert pen_rgb(canvas.links) == link_colour(3)
+    # Over the other runs' arms (which may stand at the same pose), and every arm over every trace.
+    assert canvas.links.zValue() > drawn[1][1].zValue() > max(drawn[1][0].zValue(), canvas.trace.zValue())
     # The other run stays whole, its arm at its end.
     other_x, other_y = drawn[1][1].getData()
     first = result(window, 1)
