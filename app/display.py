@@ -6,12 +6,13 @@ from app.canvas import ArmCanvas
 from app.controls import ControlsPanel
 from app.jobs import LiveJob
 from app.messages import MessageCenter
-from app.model import ActiveRun, WindowModel, texts
+from app.model import ActiveRun, Run, WindowModel, texts
 from app.model.runs import Path
 from app.plots import TimePlots
 from app.readouts import CheckNote, ReadoutPanel
 from app.stroke_check import StrokeCheck, segment_curve
 from core import Mode, PlotMode, SampleBlock
+from core.law_terms import latest_law_terms, law_terms_at
 
 # The status bar shows the running time every this many frames (about 6 times a second).
 STATUS_EVERY_FRAMES = 10
@@ -115,6 +116,11 @@ class RunDisplay:
             start = active.job.simulator.latest()
             self.canvas.show_pose(active.arm, float(start[1]), float(start[2]))
         self.time_plots.begin_run(*active.time_span, vmax=active.parameters.vmax)
+        self.time_plots.envelope.begin(active.parameters.gain)
+        job = active.job
+        if isinstance(job, LiveJob) and active.plot_mode is not PlotMode.NONE:
+            # The arm is at the pressed point already: so are the law's terms.
+            self.canvas.law_overlay.follow(lambda: latest_law_terms(job.simulator))
         self._frames_since_status = 0
 
     def show_frame(self, samples: SampleBlock) -> None:
@@ -125,6 +131,8 @@ class RunDisplay:
         if active.plot_mode is not PlotMode.NONE:
             self.canvas.append_run(samples, active.arm)
             self.time_plots.append(samples)
+            simulator = active.job.simulator
+            self.canvas.law_overlay.follow(lambda: latest_law_terms(simulator), every_frame=True)
         self.readouts.show_sample(
             active.arm,
             float(samples.t[-1]),
@@ -154,8 +162,13 @@ class RunDisplay:
     def _links_at_end(self) -> bool:
         return self.model.parameters.plot_mode is not PlotMode.TRACE
 
+    def show_law_at(self, run: Run, index: int) -> None:
+        """The law's terms at sample ``index`` of the finished ``run`` (``-1``: its last) on the canvas, when shown."""
+        result = run.result
+        self.canvas.law_overlay.follow(lambda: law_terms_at(result, index))
+
     def show_playhead(self) -> None:
-        """The run in focus at the playhead's time: its arm on the canvas, the plots' cursor, the readouts."""
+        """The run in focus at the playhead's time: its arm, the law's terms, the plots' cursor, the readouts."""
         model = self.model
         if model.is_running:
             return
@@ -164,6 +177,10 @@ class RunDisplay:
         if run is None or run.arm is None:
             self.time_plots.set_cursor(None)
             self.readouts.clear()
+            if run is not None:
+                self.show_law_at(run, -1)  # says why there is nothing to show
+            else:
+                self.canvas.law_overlay.hide()
             return
         result, index = run.result, playhead.index
         q1, q2 = float(result.q1[index]), float(result.q2[index])
@@ -176,6 +193,7 @@ class RunDisplay:
         x_ref = float(result.x[index]) - float(result.dx[index])
         self.canvas.show_target(x_ref, float(result.y[index]) - float(result.dy[index]))
         self.time_plots.set_cursor(playhead.time)
+        self.show_law_at(run, index)
         self.readouts.show_sample(
             run.arm, float(result.t[index]), q1, q2, float(result.dx[index]), float(result.dy[index])
         )

@@ -18,6 +18,7 @@ import numpy as np
 import pyqtgraph as pg
 
 from app.decimation import DecimatedSeries
+from app.envelope import DeltaEnvelope
 from app.model.colours import run_colour
 from app.plot_panels import (
     DEFAULT_PANELS,
@@ -197,6 +198,7 @@ class TimePlots(pg.GraphicsLayoutWidget):
         self.joint_plot = self.panels[Panel.ANGLES].plot
         self.dx_curve, self.dy_curve = self.panels[Panel.ERROR].curve_pair(0)
         self.q1_curve, self.q2_curve = self.panels[Panel.ANGLES].curve_pair(0)
+        self.envelope = DeltaEnvelope(self.error_plot)  # |δ| and its ideal decay, for a run started off its path
         self.run_legend = pg.LabelItem(justify="left", color="k", size="8pt")
         self._visible: tuple[Panel, ...] = ()
         self._degrees = False
@@ -287,6 +289,7 @@ class TimePlots(pg.GraphicsLayoutWidget):
             view.clear_from(0)
             view.range = _GrowingRange()
             view.plot.legend.clear()
+        self.envelope.legend_cleared()
         if was_comparing:
             self._relayout()
         self._style_single_run()
@@ -320,6 +323,10 @@ class TimePlots(pg.GraphicsLayoutWidget):
             span = (0.0, 1.0) if panel is Panel.SINGULARITY else value_span(series)
             if span is not None:
                 self._include(panel, span)
+            if panel is Panel.ERROR:
+                top = self.envelope.follow(samples[0], samples[1], samples[2])
+                if top is not None:
+                    self._include(panel, (0.0, top))
         t = samples[0]
         if grow_time and t.size and self._fixed_end is None and float(t[-1]) > self._time_end:
             start = float(t[0])
@@ -354,6 +361,9 @@ class TimePlots(pg.GraphicsLayoutWidget):
         for view in self.panels.values():
             view.clear_from(len(shown) if view.spec.panel in self._visible else 0)
             view.plot.legend.clear()
+        self.envelope.legend_cleared()
+        if len(shown) != 1:
+            self.envelope.show_run(None)  # the ideal decay of one run at a time
         if not shown:
             self.panels[Panel.SPEED].show_vmax([])
             return
@@ -388,6 +398,10 @@ class TimePlots(pg.GraphicsLayoutWidget):
         span = value_span(everything, tuple(value for value, _ in vmax_lines) + ((0.0,) if vmax_lines else ()))
         if panel is Panel.SINGULARITY:
             span = (0.0, 1.0)  # |sin q2| lies in [0, 1]: its whole scale shows how near singular the arm is
+        if panel is Panel.ERROR and len(self._shown) == 1:
+            top = self.envelope.show_run(self._shown[0][1])
+            if top is not None and span is not None:
+                span = (min(span[0], 0.0), max(span[1], top))
         if span is not None:
             self._include(panel, span)
 
