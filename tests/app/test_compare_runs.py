@@ -7,7 +7,7 @@ import math
 
 from PySide6.QtCore import QPoint, QRectF, QSettings, Qt
 from PySide6.QtGui import QColor, QContextMenuEvent, QIcon, QImage
-from PySide6.QtWidgets import QApplication, QFileDialog, QStyle, QStyleOptionViewItem
+from PySide6.QtWidgets import QApplication, QComboBox, QFileDialog, QLineEdit, QStyle, QStyleOptionViewItem
 
 import numpy as np
 import pytest
@@ -330,6 +330,24 @@ def test_ticking_parameter_columns_in_the_header_menu_shows_each_runs_parameters
     menu.hide()
     tick(qtbot, window, "solver")
     assert headers(window) == [*HEADERS, "Gain K", "Start"]
+
+
+@menu_on_offscreen
+def test_a_start_offset_typed_in_the_panel_is_in_the_start_column(make_window, qtbot):
+    window = make_window()
+    run_given(window, qtbot, SIGNALS[0])
+    choose(window.findChild(QComboBox, "startPoseCombo"), "offset")
+    for name, text in (("startDxEdit", "0.04"), ("startDyEdit", "-0.02")):
+        field = window.findChild(QLineEdit, name)
+        qtbot.mouseClick(field, Qt.MouseButton.LeftButton)
+        field.selectAll()
+        qtbot.keyClicks(field, text)
+    window.controls.gain_spin.setValue(25.0)
+    run_given(window, qtbot, SIGNALS[0])
+    tick(qtbot, window, "gain")
+    tick(qtbot, window, "start")
+    assert cells(window, 0)[len(HEADERS) :] == ["10", "on path"]
+    assert cells(window, 1)[len(HEADERS) :] == ["25", "offset (0.04, -0.02)"]
 
 
 @menu_on_offscreen
