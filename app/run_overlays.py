@@ -18,8 +18,9 @@ from core import Arm
 
 #: The legend lists at most this many rows; beyond, its last row says how many more runs are drawn.
 LEGEND_ROWS = 10
-#: Pixels between the legend and the canvas's bottom-right corner (the check note floats at the top).
-LEGEND_OFFSET = (-10, -10)
+#: Where the legend stands from the plot's bottom-right corner, in pixels: clear of the law's toggle button
+#: floating in that corner (its height and margins), and of the check note, which floats at the top.
+LEGEND_OFFSET = (-10, -48)
 #: Width 1, however many runs: an antialiased 40,000-point trace took 46.7 ms to paint at width 2 against 11.6 ms.
 TRACE_WIDTH = 1
 #: At most this many slots keep their trace as a pixmap while still (each pixmap is up to the canvas's size).

@@ -117,6 +117,17 @@ def test_ctrl_clicked_runs_are_overlaid_each_in_its_colour_with_a_legend(make_wi
         bar = canvas.mapFromScene(sample.mapToScene(sample.boundingRect())).boundingRect()
         assert colour_pixels(image, QRectF(bar), run_colour(number)) >= 40, number
 
+    # Clear of the law's toggle button in the same corner, at the smallest window size too.
+    for size in ((1024, 640), (1200, 860)):
+        window.resize(*size)
+        for _ in range(3):
+            QApplication.processEvents()
+        legend = canvas.overlays.legend
+        in_viewport = canvas.mapFromScene(legend.mapRectToScene(legend.boundingRect())).boundingRect()
+        in_canvas = in_viewport.translated(canvas.viewport().geometry().topLeft())
+        assert canvas.rect().contains(in_canvas), size
+        assert not in_canvas.intersects(window.law_toggle.button.geometry()), size
+
     # One run alone looks as a single run always did (no legend), but in its colour.
     click_row(qtbot, window, 1)
     assert window.model.selection.numbers == (2,)
