@@ -17,6 +17,7 @@ from app.given_cache import LastResult
 from app.law_overlay import LawOverlay
 from app.model import Run
 from app.model.texts import wrap_tip
+from app.run_overlays import RunDrawing, RunOverlays, link_points
 from core import Arm, SampleBlock, Stroke
 
 # The original draws references in red and the arm in blue; the ring in black.
@@ -147,6 +148,7 @@ class ArmCanvas(pg.PlotWidget):
         self._set_up_axes()
         self._add_ring_items()
         self._add_curves()
+        self.overlays = RunOverlays(self.getPlotItem(), self.trace, self.links)
         #: The law's terms at the tip (View → Show the law's terms), above every curve.
         self.law_overlay = LawOverlay(self.getPlotItem())
         self.set_arm(self._arm)
@@ -208,7 +210,9 @@ class ArmCanvas(pg.PlotWidget):
         dashed = pg.mkPen(RETIMED_COLOR, width=4, style=Qt.PenStyle.DashLine)
         self.retimed_segments = pg.PlotDataItem(pen=dashed, connect="finite")
         self.unreachable_segments = pg.PlotDataItem(pen=pg.mkPen(UNREACHABLE_COLOR, width=4), connect="finite")
-        self.run_references = pg.PlotDataItem(pen=reference_pen, connect="finite")
+        # As thin as a run's trace, which covers it where the arm tracks it: a compared run's colour shows whole
+        # there, and the red only where the arm is off its path.
+        self.run_references = pg.PlotDataItem(pen=pg.mkPen(REFERENCE_COLOR, width=1), connect="finite")
         self.stroke_curve = pg.PlotDataItem(pen=reference_pen)
         self.trace = pg.PlotDataItem(pen=pg.mkPen(TRACE_COLOR, width=1), connect="finite")
         self.links = pg.PlotDataItem(
@@ -419,29 +423,36 @@ class ArmCanvas(pg.PlotWidget):
                 np.concatenate(xs) if xs else np.empty(0), np.concatenate(ys) if ys else np.empty(0), connect="finite"
             )
 
-    def show_runs(self, runs: Sequence[Run], show_links: bool = True) -> None:
-        """Finished runs: references in red, traces in blue, each run's arm (its own, not the panel's) at its end.
+    def show_runs(self, runs: Sequence[Run], show_links: bool = True, focus: int | None = None) -> None:
+        """Finished runs: references in red; each run's trace, and its arm (its own, not the panel's) at its end,
+        in the run's colour, with a legend by run number when there are several.
 
         Each run's whole reference is drawn, so a run that stopped early still shows the
-        curve it did not finish. A run ended by an error is marked where it stopped.
+        curve it did not finish. A run ended by an error is marked where it stopped. The run numbered
+        ``focus`` is drawn with the canvas's own trace and links, which :meth:`show_pose` moves.
         """
         self._trace_buffer.clear()
         tolerance = self.pixel_tolerance()
         self.run_references.setData(*_joined([run.path for run in runs], tolerance), connect="finite")
-        self.trace.setData(
-            *_joined([(run.result.x, run.result.y) for run in runs if len(run.result)], tolerance), connect="finite"
-        )
         self.target.setData([], [])
         stops = [run.result for run in runs if len(run.result) and run.result.failed]
         self.stop_markers.setData(
             [float(result.x[-1] - result.dx[-1]) for result in stops],
             [float(result.y[-1] - result.dy[-1]) for result in stops],
         )
-        last = next((run for run in reversed(runs) if len(run.result)), None)
-        if last is not None and last.arm is not None and show_links:
-            self.show_pose(last.arm, float(last.result.q1[-1]), float(last.result.q2[-1]))
-        else:
-            self.hide_pose()
+        drawings = []
+        for run in runs:
+            result = run.result
+            links = None
+            if show_links and run.arm is not None and len(result):
+                links = link_points(run.arm, float(result.q1[-1]), float(result.q2[-1]))
+            trace = _joined([(result.x, result.y)] if len(result) else [], tolerance)
+            drawings.append(RunDrawing(run.number, trace, links))
+        self.overlays.show(drawings, focus)
+
+    def colour_run(self, number: int) -> None:
+        """Draw the run about to go (number ``number``) in its colour; the other runs' drawings go."""
+        self.overlays.colour_running(number)
 
     def begin_run(self, show_links: bool) -> None:
         """Clear the previous run's drawing before a new run's samples arrive."""
@@ -466,9 +477,7 @@ class ArmCanvas(pg.PlotWidget):
 
     def show_pose(self, arm: Arm, q1: float, q2: float) -> None:
         """Draw both links of ``arm`` (the run's own) as one three-point curve: base, elbow, tip."""
-        elbow_x, elbow_y = arm.elbow_position(q1)
-        tip_x, tip_y = arm.forward(q1, q2)
-        self.links.setData([0.0, elbow_x, tip_x], [0.0, elbow_y, tip_y])
+        self.links.setData(*link_points(arm, q1, q2))
         self.links.show()
 
     def cache_still_items(self, still: bool) -> None:
@@ -478,6 +487,7 @@ class ArmCanvas(pg.PlotWidget):
         mode = QGraphicsItem.CacheMode.DeviceCoordinateCache if still else QGraphicsItem.CacheMode.NoCache
         for item in (self.trace, self.run_references):
             item.curve.setCacheMode(mode)  # the PlotCurveItem inside paints the line
+        self.overlays.set_still(still)
 
     def show_target(self, x: float, y: float) -> None:
         """Mark the reference point ``(x*, y*)`` the tip is following now."""
@@ -494,3 +504,4 @@ class ArmCanvas(pg.PlotWidget):
         self.mark_violation(None)
         self.show_check_segments()
         self.begin_run(self._show_links)
+        self.overlays.clear()

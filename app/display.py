@@ -108,6 +108,7 @@ class RunDisplay:
     def begin_run(self, active: ActiveRun) -> None:
         """Clear the previous drawing for a new run."""
         show_links = active.plot_mode is PlotMode.TRACE_AND_LINKS
+        self.canvas.colour_run(active.number)
         self.canvas.begin_run(show_links=show_links)
         self.canvas.cache_still_items(False)
         if isinstance(active.job, LiveJob) and show_links:
@@ -152,7 +153,7 @@ class RunDisplay:
         model = self.model
         if model.is_running:
             return
-        self.canvas.show_runs(model.selected_runs, show_links=self._links_at_end)
+        self.canvas.show_runs(model.selected_runs, show_links=self._links_at_end, focus=model.selection.focus)
         self.canvas.cache_still_items(True)
         self.time_plots.show_runs([(run.number, run.result) for run in model.selected_runs])
         self.show_playhead()

@@ -118,6 +118,7 @@ class CanvasFrames(SlicedExport):
         """A hidden canvas of the export's size, showing the run's arm and its whole reference."""
         canvas = ArmCanvas(self._clock)
         canvas.resize(self.size)
+        canvas.colour_run(self.run.number)
         if self.run.arm is not None:
             # The run's own arm: the panel's lengths may have changed since it ran.
             canvas.set_arm(self.run.arm)

@@ -31,3 +31,26 @@ def run_colour(number: int) -> RGB:
 def run_colour_name(number: int) -> str:
     """The colour of run ``number`` in words, for tooltips."""
     return COLOUR_NAMES[(number - 1) % len(COLOUR_NAMES)]
+
+
+#: How far toward white a run's links are drawn on the canvas, so its trace stays visible under them.
+LINK_LIGHTENING = 0.45
+
+
+def lighter(colour: RGB, amount: float = LINK_LIGHTENING) -> RGB:
+    """``colour`` moved ``amount`` (0 to 1) of the way toward white.
+
+    Example:
+        >>> lighter((0, 100, 200), 0.5)
+        (128, 178, 228)
+    """
+    return (
+        round(colour[0] + (255 - colour[0]) * amount),
+        round(colour[1] + (255 - colour[1]) * amount),
+        round(colour[2] + (255 - colour[2]) * amount),
+    )
+
+
+def link_colour(number: int) -> RGB:
+    """The colour of run ``number``'s links on the canvas: its own colour, lighter."""
+    return lighter(run_colour(number))
