@@ -6,7 +6,6 @@ import csv
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from functools import cached_property
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -250,11 +249,6 @@ class Reference:
 
     def __len__(self) -> int:
         return int(self.t.size)
-
-    @cached_property
-    def as_lists(self) -> tuple[list[float], list[float], list[float], list[float]]:
-        """``x, y, vx, vy`` as Python lists, made once: the simulator's scalar loop reads these."""
-        return self.x.tolist(), self.y.tolist(), self.vx.tolist(), self.vy.tolist()
 
     @property
     def tmin(self) -> float:

@@ -15,6 +15,8 @@ from core.errors import ArgError, ArgValueError
 from core.vocabulary import EdgePolicy, Elbow, FloatArray, Mode, RunStatus, Solver
 
 COLUMNS: tuple[str, ...] = ("t", "q1", "q2", "x", "y", "dx", "dy")
+#: The O(samples) summaries of a run: each is computed on first use and kept with the run.
+SUMMARIES: tuple[str, ...] = ("max_error", "max_abs_dx", "max_abs_dy")
 _CHOICES = (("mode", Mode), ("status", RunStatus), ("solver", Solver), ("elbow", Elbow), ("edge", EdgePolicy))
 
 
@@ -140,19 +142,24 @@ class RunResult(_Columns):
         """Largest ``|δ|`` over the run (0 for an empty run); computed once, the columns never change."""
         return float(np.max(self.error_norm)) if self.t.size else 0.0
 
-    @property
+    @cached_property
     def max_abs_dx(self) -> float:
-        """Largest ``|δx|`` over the run."""
+        """Largest ``|δx|`` over the run; computed once."""
         return float(np.max(np.abs(self.dx))) if self.t.size else 0.0
 
-    @property
+    @cached_property
     def max_abs_dy(self) -> float:
-        """Largest ``|δy|`` over the run."""
+        """Largest ``|δy|`` over the run; computed once."""
         return float(np.max(np.abs(self.dy))) if self.t.size else 0.0
 
     def with_status(self, status: RunStatus | str, message: str) -> RunResult:
         """A copy marked as ended by ``status`` (an error code, or stopped) with ``message``."""
-        return replace(self, status=checked_choice("status", status, RunStatus), message=message)
+        copy = replace(self, status=checked_choice("status", status, RunStatus), message=message)
+        # The same columns: the summaries already computed hold for the copy (cached_property keeps them here).
+        for name in SUMMARIES:
+            if name in self.__dict__:
+                copy.__dict__[name] = self.__dict__[name]
+        return copy
 
     def same_as(self, other: RunResult) -> bool:
         """True when ``other`` has exactly the same seven columns (bit for bit) and status: a faithful replay."""

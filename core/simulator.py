@@ -379,6 +379,12 @@ def _row_range(start: object, stop: object, count: int) -> tuple[int, int]:
     return min(first, end), end
 
 
+#: Steps an offline run integrates at a time. The loop reads the reference and writes the joint
+#: angles as Python floats; a chunk of them (about 1.5 MB) stays in the CPU's cache and is freed
+#: before the next, so the cost per step does not grow with the run, nor memory beyond its arrays.
+CHUNK_STEPS = 8192
+
+
 class Simulator:
     """An offline run (modes 1 and 2) that can be advanced in pieces, for animation, or run to the end.
 
@@ -440,7 +446,6 @@ class Simulator:
             self._stop = self.violation.index + 1
         if self._stop > 0:
             self._place()
-        self._x_ref, self._y_ref, self._vx, self._vy = reference.as_lists
 
     def _place(self) -> None:
         """The first sample: the arm at its start pose (an unusable start raises its error with the partial run)."""
@@ -476,10 +481,13 @@ class Simulator:
         target = n if samples is None else min(n, self._count + max(0, whole_number("samples", samples)))
         end = min(target, self._stop)
         if end > self._count:
-            start = self._count
-            singular = self._integrate_to(end)
-            if self._unstable is not None:
-                self._stop_if_diverged(start, singular)
+            singular = False
+            # In chunks: a long run never holds more than a chunk of its samples as Python floats.
+            while self._count < end and not singular:
+                start = self._count
+                singular = self._integrate_to(min(end, start + CHUNK_STEPS))
+                if self._unstable is not None:
+                    self._stop_if_diverged(start, singular)
             if singular:
                 t = float(self.reference.t[self._count - 1])
                 self._fail(
@@ -495,24 +503,19 @@ class Simulator:
 
     def _integrate_to(self, end: int) -> bool:
         """Samples up to ``end`` by the control law (fewer at a singular pose); True when it stopped singular."""
-        start, n = self._count, len(self.reference)
-        if start == 1 and end == n:  # the whole run at once: no need to copy the lists
-            lists = self._x_ref, self._y_ref, self._vx, self._vy
-        else:
-            lists = (
-                self._x_ref[start - 1 : end],
-                self._y_ref[start - 1 : end],
-                self._vx[start - 1 : end - 1],
-                self._vy[start - 1 : end - 1],
-            )
+        start, reference = self._count, self.reference
         q1_new, q2_new, singular = integrate(
             self.solver,
             self.arm,
             self.gain,
-            self.reference.h,
+            reference.h,
             float(self._columns[0, start - 1]),
             float(self._columns[1, start - 1]),
-            *lists,
+            # Made for this chunk and dropped after it: lists of floats cost 32 bytes a value.
+            reference.x[start - 1 : end].tolist(),
+            reference.y[start - 1 : end].tolist(),
+            reference.vx[start - 1 : end - 1].tolist(),
+            reference.vy[start - 1 : end - 1].tolist(),
         )
         if singular:
             # Keep only finite samples so results never hold NaN or inf.
@@ -600,9 +603,13 @@ class Simulator:
         self._compute_tips()
         reference = self.reference
         # Read-only views, not copies: samples before ``count`` are never written again.
-        q1, q2, x, y, dx, dy = (_read_only(column[:count]) for column in self._columns)
+        block, t = self._columns[:, :count], reference.t[:count]
+        if 2 * count < len(reference):
+            # Ended well before its end: views would keep the whole run's arrays alive with the result.
+            block, t = block.copy(), _read_only(t.copy())
+        q1, q2, x, y, dx, dy = (_read_only(column) for column in block)
         return RunResult(
-            t=reference.t[:count],
+            t=t,
             q1=q1,
             q2=q2,
             x=x,

@@ -10,8 +10,9 @@ from collections.abc import Callable
 import numpy as np
 import pytest
 
+import core.simulator as simulator_module
 from core import Arm, Reference, RunResult, SimulationError, Simulator, simulate
-from core.simulator import integrate
+from core.simulator import CHUNK_STEPS, integrate
 
 ARM = Arm(1.0, 0.8)
 H = 0.001
@@ -78,38 +79,118 @@ def in_pieces(solver: str, samples: int, piece: int) -> RunResult:
 CASES["euler in pieces of 7777"] = lambda: in_pieces("euler", 30_000, 7777)
 CASES["rk4 in pieces of 3"] = lambda: in_pieces("rk4", 5_000, 3)
 DIGESTS = {
-    'euler 1': '00545db1cb41bad3',  # 1 sample, ok
-    'euler 100003': '7bf9c363969f9ec2',  # 100003 samples, ok
-    'euler 16385': 'b682523f95002b0e',  # 16385 samples, ok
-    'euler 2': '701d08d813abe5de',  # 2 samples, ok
-    'euler 3': '697d3ebe6052904e',  # 3 samples, ok
-    'euler 300000': '3afd92986c817d0b',  # 300000 samples, ok
-    'euler 4096': '29d71e24f3001aac',  # 4096 samples, ok
-    'euler 4097': '8543d80e202a143c',  # 4097 samples, ok
-    'euler 4098': 'b1629305a3817325',  # 4098 samples, ok
-    'euler 65537': '124304abf6856409',  # 65537 samples, ok
-    'euler 8193': '3344d079d8970bd6',  # 8193 samples, ok
-    'euler in pieces of 7777': '8479d0c86f5756b7',  # 30000 samples, ok
-    'euler leaves the ring at 20001': '744ea3c29456bf1b',  # 19990 samples, POINT_NOT_REACHABLE_ERROR
-    'euler overflowing gain': '685621b88ba26b7f',  # 2 samples, UNSTABLE_INTEGRATION_ERROR
-    'euler unstable K h = 2.001': '71c37d2aa54c6b7f',  # 11548 samples, UNSTABLE_INTEGRATION_ERROR
-    'rk4 1': '00545db1cb41bad3',  # 1 sample, ok
-    'rk4 100003': 'f67dbd6f6ebcfc60',  # 100003 samples, ok
-    'rk4 16385': '13c5673f5a3a569e',  # 16385 samples, ok
-    'rk4 2': '4f7de596ebbfc28c',  # 2 samples, ok
-    'rk4 3': '304fe615ae401eab',  # 3 samples, ok
-    'rk4 4096': '9e78de5a7ec73ed9',  # 4096 samples, ok
-    'rk4 4097': 'cda76c5e376baa31',  # 4097 samples, ok
-    'rk4 4098': 'd1274d124de0e07d',  # 4098 samples, ok
-    'rk4 65537': '774115b3909b97a7',  # 65537 samples, ok
-    'rk4 8193': 'e18758b114c3f927',  # 8193 samples, ok
-    'rk4 in pieces of 3': 'ecc74b2e702834b6',  # 5000 samples, ok
-    'rk4 leaves the ring at 9000': '4b6c10ee4bbc53f5',  # 8995 samples, POINT_NOT_REACHABLE_ERROR
-    'rk4 start offset': '1b552009590984e0',  # 20000 samples, ok
-    'rk4 unstable K h = 2.7854': '0b0a60c142d8b8a6',  # 22456 samples, UNSTABLE_INTEGRATION_ERROR
+    "euler 1": "00545db1cb41bad3",  # 1 sample, ok
+    "euler 100003": "7bf9c363969f9ec2",  # 100003 samples, ok
+    "euler 16385": "b682523f95002b0e",  # 16385 samples, ok
+    "euler 2": "701d08d813abe5de",  # 2 samples, ok
+    "euler 3": "697d3ebe6052904e",  # 3 samples, ok
+    "euler 300000": "3afd92986c817d0b",  # 300000 samples, ok
+    "euler 4096": "29d71e24f3001aac",  # 4096 samples, ok
+    "euler 4097": "8543d80e202a143c",  # 4097 samples, ok
+    "euler 4098": "b1629305a3817325",  # 4098 samples, ok
+    "euler 65537": "124304abf6856409",  # 65537 samples, ok
+    "euler 8193": "3344d079d8970bd6",  # 8193 samples, ok
+    "euler in pieces of 7777": "8479d0c86f5756b7",  # 30000 samples, ok
+    "euler leaves the ring at 20001": "744ea3c29456bf1b",  # 19990 samples, POINT_NOT_REACHABLE_ERROR
+    "euler overflowing gain": "685621b88ba26b7f",  # 2 samples, UNSTABLE_INTEGRATION_ERROR
+    "euler unstable K h = 2.001": "71c37d2aa54c6b7f",  # 11548 samples, UNSTABLE_INTEGRATION_ERROR
+    "rk4 1": "00545db1cb41bad3",  # 1 sample, ok
+    "rk4 100003": "f67dbd6f6ebcfc60",  # 100003 samples, ok
+    "rk4 16385": "13c5673f5a3a569e",  # 16385 samples, ok
+    "rk4 2": "4f7de596ebbfc28c",  # 2 samples, ok
+    "rk4 3": "304fe615ae401eab",  # 3 samples, ok
+    "rk4 4096": "9e78de5a7ec73ed9",  # 4096 samples, ok
+    "rk4 4097": "cda76c5e376baa31",  # 4097 samples, ok
+    "rk4 4098": "d1274d124de0e07d",  # 4098 samples, ok
+    "rk4 65537": "774115b3909b97a7",  # 65537 samples, ok
+    "rk4 8193": "e18758b114c3f927",  # 8193 samples, ok
+    "rk4 in pieces of 3": "ecc74b2e702834b6",  # 5000 samples, ok
+    "rk4 leaves the ring at 9000": "4b6c10ee4bbc53f5",  # 8995 samples, POINT_NOT_REACHABLE_ERROR
+    "rk4 start offset": "1b552009590984e0",  # 20000 samples, ok
+    "rk4 unstable K h = 2.7854": "0b0a60c142d8b8a6",  # 22456 samples, UNSTABLE_INTEGRATION_ERROR
 }
 
 
 @pytest.mark.parametrize("case", sorted(CASES))
 def test_runs_are_bit_for_bit_what_they_were_before_chunking(case: str) -> None:
     assert digest(CASES[case]()) == DIGESTS[case]
+
+
+def test_runs_are_bit_for_bit_the_loop_over_the_whole_run_at_once() -> None:
+    """Against :func:`integrate` over the whole reference in one go (the loop as it ran before chunks)."""
+    reference = circle(3 * CHUNK_STEPS + 5, 1.0)
+    for solver in ("euler", "rk4"):
+        run = simulate(ARM, reference, 100.0, solver=solver)
+        q1, q2, singular = integrate(
+            solver, ARM, 10.0, H, *ARM.inverse(float(reference.x[0]), float(reference.y[0])), *lists(reference)
+        )
+        assert not singular and run.ok
+        assert np.array_equal(run.q1[1:], q1) and np.array_equal(run.q2[1:], q2)
+
+
+def lists(reference: Reference) -> tuple[list[float], list[float], list[float], list[float]]:
+    return reference.x.tolist(), reference.y.tolist(), reference.vx.tolist(), reference.vy.tolist()
+
+
+def traced(make: Callable[[], object]) -> tuple[object, int, int]:
+    """What ``make`` returns, the peak bytes allocated while it ran, and the bytes still allocated after it."""
+    gc.collect()
+    tracemalloc.start()
+    try:
+        before = tracemalloc.get_traced_memory()[0]
+        made = make()
+        after, peak = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    return made, peak - before, after - before
+
+
+def test_a_long_run_peaks_under_120_bytes_a_sample_with_its_reference(monkeypatch: pytest.MonkeyPatch) -> None:
+    # Smaller chunks, so a run short enough to trace (tracemalloc sees every float) is long beside them.
+    monkeypatch.setattr(simulator_module, "CHUNK_STEPS", 512)
+    simulate(ARM, circle(1000), 100.0, solver="euler")  # first-use allocations (imports, caches) out of the count
+    samples = 50_000
+    reference = circle(samples)
+    held = sum(column.nbytes for column in (reference.t, reference.x, reference.y, reference.vx, reference.vy))
+    run, peak, _ = traced(lambda: simulate(ARM, reference, 100.0, solver="euler"))
+    assert isinstance(run, RunResult) and run.ok and len(run) == samples
+    # The reference's five arrays (40 B a sample), the run's six (48 B) and a chunk of floats; the
+    # code before chunks made the whole reference and the new angles lists of floats, 273 B a sample more.
+    assert (held + peak) / samples <= 120
+
+
+def test_nothing_of_a_run_stays_allocated_once_its_result_is_dropped() -> None:
+    simulate(ARM, circle(1000), 100.0, solver="euler")
+    reference = circle(50_000)
+    _, _, kept = traced(lambda: len(simulate(ARM, reference, 100.0, solver="euler")))
+    # Before, the reference kept its samples as lists for the next run: 128 B a sample, 6.4 MB here.
+    assert kept < 10_000
+    assert not any(isinstance(value, list) for value in vars(reference).values())
+
+
+def test_a_run_that_ends_early_keeps_only_its_own_samples() -> None:
+    reference = leaving_the_ring(200_000, 1_001)
+    with pytest.raises(SimulationError) as caught:
+        simulate(ARM, reference, 100.0, solver="euler")
+    partial = caught.value.partial
+    assert partial is not None and len(partial) == 1000
+    # Its columns are its own 1,000 samples, not views of arrays made for 200,000.
+    for name in ("t", "q1", "dy"):
+        column = getattr(partial, name)
+        assert (column.base if column.base is not None else column).nbytes <= 8 * 1000 * 6
+
+
+def test_the_summaries_are_computed_once_and_kept_through_with_status(monkeypatch: pytest.MonkeyPatch) -> None:
+    run = simulate(ARM, circle(10_000), 100.0, solver="euler")
+    first = (run.max_error, run.max_abs_dx, run.max_abs_dy)
+    assert first[0] > 0.0 and first[1] > 0.0 and first[2] > 0.0
+
+    def no_pass_over_the_samples(*_: object, **__: object) -> None:
+        raise AssertionError("a summary went over the samples again")
+
+    # Every summary is a numpy max over the samples: none may run again, on the run or on a copy of it.
+    monkeypatch.setattr(np, "max", no_pass_over_the_samples)
+    stopped = run.with_status("stopped", "Stopped by the user.")
+    assert (run.max_error, run.max_abs_dx, run.max_abs_dy) == first
+    assert (stopped.max_error, stopped.max_abs_dx, stopped.max_abs_dy) == first
+    assert stopped.status == "stopped" and run.status == "ok"
