@@ -1,13 +1,15 @@
-"""Benchmark of the core on the report's benchmark: speed of euler, rk4 and a plain loop, accuracy, live memory, CSV speed."""
+"""Benchmark of the core: the report's benchmark (euler, rk4, a plain loop, accuracy), long runs, live memory, CSV speed."""
 
 from __future__ import annotations
 
+import gc
 import math
 import platform
 import statistics
 import sys
 import tempfile
 import time
+import tracemalloc
 from collections.abc import Callable
 from pathlib import Path
 
@@ -16,6 +18,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from core import Arm, LiveSimulator, Reference, RunResult, simulate, write_csv  # noqa: E402
+from core.vocabulary import FloatArray  # noqa: E402
 
 # The report's benchmark.
 TMIN, TMAX, H = 0.0, 6.0, 0.001
@@ -25,21 +28,31 @@ REPEATS = 31
 # A long live run: 20 s of cursor at 60 Hz, simulated at h = 1e-5 (2,000,001 samples).
 LIVE_H, LIVE_SECONDS, FRAME = 1e-5, 20.0, 1.0 / 60.0
 CSV_ROWS, CSV_REPEATS = 1_000_000, 3
+# Long Euler runs: samples -> runs per round; LONG_ROUNDS rounds (medians of 33, 9, 6 and 3 runs).
+LONG_RUNS = {10_000: 11, 100_000: 3, 1_000_000: 2, 10_000_000: 1}
+LONG_ROUNDS = 3
+# Traced memory: tracemalloc sees every float the loop makes, so the run is a shorter one.
+MEMORY_SAMPLES = 200_000
 
 results: list[bool] = []
 
 
+Prepared = Callable[[], Callable[[], object]]
+"""Makes what one timed call needs (untimed) and returns that call: a fresh input for every repeat."""
+
+
 def median_seconds(function: Callable[[], object], repeats: int = REPEATS) -> float:
-    return interleaved_medians([function], repeats)[0]
+    return interleaved_medians([lambda: function], repeats)[0]
 
 
-def interleaved_medians(functions: list[Callable[[], object]], repeats: int = REPEATS) -> list[float]:
-    """Median wall time of each function, taking turns, so a busy machine slows all of them alike."""
-    times: list[list[float]] = [[] for _ in functions]
+def interleaved_medians(prepared: list[Prepared], repeats: int = REPEATS) -> list[float]:
+    """Median wall time of each prepared call, taking turns, so a busy machine slows all of them alike."""
+    times: list[list[float]] = [[] for _ in prepared]
     for _ in range(repeats):
-        for function, samples in zip(functions, times, strict=True):
+        for prepare, samples in zip(prepared, times, strict=True):
+            call = prepare()
             started = time.perf_counter()
-            function()
+            call()
             samples.append(time.perf_counter() - started)
     return [statistics.median(samples) for samples in times]
 
@@ -84,39 +97,49 @@ def inline_euler(
     return q1s, q2s
 
 
+def benchmark_reference() -> Reference:
+    return Reference.from_expression(X_EXPR, Y_EXPR, TMIN, TMAX, H)
+
+
 def bench_offline() -> None:
     arm = Arm(L1, L2)
-    reference = Reference.from_expression(X_EXPR, Y_EXPR, TMIN, TMAX, H)
-    # The core turns the arrays into lists inside simulate(); the inline loop gets them ready-made.
-    xs, ys, vxs, vys = (reference.x.tolist(), reference.y.tolist(), reference.vx.tolist(), reference.vy.tolist())
 
-    def run_inline() -> tuple[list[float], list[float]]:
+    def run_inline(x: FloatArray, y: FloatArray, vx: FloatArray, vy: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """Arrays in, arrays out, as simulate: the loop's own conversions are timed too."""
+        xs, ys = x.tolist(), y.tolist()
         q1, q2 = arm.inverse(xs[0], ys[0])
-        return inline_euler(L1, L2, GAIN, H, q1, q2, xs, ys, vxs, vys)
+        q1s, q2s = inline_euler(L1, L2, GAIN, H, q1, q2, xs, ys, vx.tolist(), vy.tolist())
+        return np.array(q1s), np.array(q2s)
 
+    def inline_call() -> Callable[[], object]:
+        fresh = benchmark_reference()
+        return lambda: run_inline(fresh.x, fresh.y, fresh.vx, fresh.vy)
+
+    def simulate_call(solver: str) -> Callable[[], object]:
+        # A new Reference each repeat: nothing an earlier run left on it (a check, a cache) helps this one.
+        fresh = benchmark_reference()
+        return lambda: simulate(arm, fresh, VMAX, solver=solver)
+
+    reference = benchmark_reference()
     euler_run = simulate(arm, reference, VMAX, solver="euler")
     rk4_run = simulate(arm, reference, VMAX, solver="rk4")
-    inline_q1, inline_q2 = run_inline()
+    inline_q1, inline_q2 = run_inline(reference.x, reference.y, reference.vx, reference.vy)
     same = (
         np.max(np.abs(np.asarray(inline_q1) - euler_run.q1)) <= 1e-12
         and np.max(np.abs(np.asarray(inline_q2) - euler_run.q2)) <= 1e-12
     )
 
     euler_seconds, inline_seconds, rk4_seconds = interleaved_medians(
-        [
-            lambda: simulate(arm, reference, VMAX, solver="euler"),
-            run_inline,
-            lambda: simulate(arm, reference, VMAX, solver="rk4"),
-        ]
+        [lambda: simulate_call("euler"), inline_call, lambda: simulate_call("rk4")]
     )
     ratio = euler_seconds / inline_seconds
 
     print(
         f"Offline: {len(reference)} samples, x* = ({X_EXPR}, {Y_EXPR}), vmax {VMAX:g}, l1 {L1:g}, l2 {L2:g}; "
-        f"median of {REPEATS} runs"
+        f"median of {REPEATS} runs, a fresh reference for each"
     )
     report("simulate(solver='euler')", f"{euler_seconds * 1e3:.2f} ms", "-")
-    report("plain inline Euler loop", f"{inline_seconds * 1e3:.2f} ms", "-")
+    report("plain inline Euler loop (arrays in/out)", f"{inline_seconds * 1e3:.2f} ms", "-")
     report("simulate(solver='rk4')", f"{rk4_seconds * 1e3:.2f} ms", "< 40 ms", rk4_seconds < 0.040)
     report("ratio euler / inline", f"{ratio:.3f}", "<= 1.2", ratio <= 1.2)
     report("ratio rk4 / euler", f"{rk4_seconds / euler_seconds:.2f}", "-")
@@ -124,6 +147,93 @@ def bench_offline() -> None:
     report("max |dx| with rk4", f"{rk4_run.max_abs_dx:.3g} m", "<= 1e-8 m", rk4_run.max_abs_dx <= 1e-8)
     report("max |dy| with rk4", f"{float(np.max(np.abs(rk4_run.dy))):.3g} m", "-")
     report("max |dx| with euler", f"{euler_run.max_abs_dx:.3g} m", "-")
+
+
+def long_reference(samples: int) -> Reference:
+    """A circle of radius 0.7 m at 0.05 turns a second, ``samples`` long at h = 1 ms: slow enough for any length."""
+    angle = 2.0 * np.pi * 0.05 * H * np.arange(samples)
+    return Reference.from_samples(0.7 * np.cos(angle), 0.7 * np.sin(angle) + 0.01, H)
+
+
+def traced_memory(samples: int) -> tuple[float, float, float]:
+    """Bytes a sample of an Euler run, by tracemalloc: its peak, kept with the result dropped, kept with it.
+
+    The reference is built before tracing starts (its five arrays, 40 B a sample, are not in the figures).
+    """
+    arm = Arm(L1, L2)
+    simulate(arm, long_reference(1000), VMAX, solver="euler")  # first-use allocations out of the count
+    reference = long_reference(samples)
+    gc.collect()
+    tracemalloc.start()
+    try:
+        before = tracemalloc.get_traced_memory()[0]
+        run = simulate(arm, reference, VMAX, solver="euler")
+        with_result, peak = tracemalloc.get_traced_memory()
+        del run
+        gc.collect()
+        without = tracemalloc.get_traced_memory()[0]
+    finally:
+        tracemalloc.stop()
+    return (peak - before) / samples, (without - before) / samples, (with_result - before) / samples
+
+
+def _resident_kib(field: str) -> int | None:
+    """A field of /proc/self/status in KiB (VmRSS, VmHWM), or None where there is no such file (not Linux)."""
+    try:
+        with open("/proc/self/status", encoding="ascii") as status:
+            for line in status:
+                if line.startswith(field + ":"):
+                    return int(line.split()[1])
+    except OSError:
+        return None
+    return None
+
+
+def reset_resident_peak() -> int | None:
+    """Set the process's resident peak to its current size (Linux: clear_refs 5); its current size in KiB."""
+    try:
+        with open("/proc/self/clear_refs", "w", encoding="ascii") as clear:
+            clear.write("5")
+    except OSError:
+        return None
+    return _resident_kib("VmRSS")
+
+
+def bench_long_runs() -> None:
+    """ns per Euler step from 1e4 to 1e7 samples (a fresh reference each run), and memory per sample."""
+    arm = Arm(L1, L2)
+    times: dict[int, list[float]] = {samples: [] for samples in LONG_RUNS}
+    resident_peak: float | None = None
+    # Rounds over every size, so a busy spell of the machine slows all sizes alike.
+    for _ in range(LONG_ROUNDS):
+        for samples, per_round in LONG_RUNS.items():
+            for _ in range(per_round):
+                reference = long_reference(samples)
+                gc.collect()
+                resident = reset_resident_peak() if samples == max(LONG_RUNS) else None
+                started = time.perf_counter()
+                simulate(arm, reference, VMAX, solver="euler")
+                times[samples].append(time.perf_counter() - started)
+                peak = _resident_kib("VmHWM")
+                if resident is not None and peak is not None:
+                    growth = (peak - resident) * 1024.0 / samples
+                    resident_peak = growth if resident_peak is None else max(resident_peak, growth)
+    per_step = {samples: statistics.median(runs) / (samples - 1) * 1e9 for samples, runs in times.items()}
+    first, last = min(LONG_RUNS), max(LONG_RUNS)
+    print(f"Long runs: Euler on a slow circle at h = {H:g} s, a fresh reference each run, medians")
+    print(f"  {'samples':>12} {'runs':>6} {'ns/step':>9} {'vs ' + f'{first:,}':>10}")
+    for samples, runs in times.items():
+        print(f"  {samples:>12,} {len(runs):>6} {per_step[samples]:>9.0f} {per_step[samples] / per_step[first]:>10.3f}")
+    ratio = per_step[last] / per_step[first]
+    report(f"ns/step at {last:,} / at {first:,}", f"{ratio:.3f}", "<= 1.15", ratio <= 1.15)
+    peak, kept, with_result = traced_memory(MEMORY_SAMPLES)
+    print(f"  memory by tracemalloc, one run of {MEMORY_SAMPLES:,} samples (B a sample; the reference adds 40 B):")
+    report("peak, run + its reference", f"{peak + 40.0:.1f} B", "<= 120 B", peak + 40.0 <= 120.0)
+    report("peak, the run alone", f"{peak:.1f} B", "-")
+    report("kept with the result (its 6 columns)", f"{with_result:.1f} B", "<= 48.5 B", with_result <= 48.5)
+    report("kept after it (result dropped)", f"{kept:.2f} B", "<= 0.1 B", kept <= 0.1)
+    if resident_peak is not None:
+        report(f"resident peak growth, {last:,} samples", f"{resident_peak:.1f} B", "-")
 
 
 def cursor(t: float) -> tuple[float, float]:
@@ -163,6 +273,7 @@ def bench_csv(source: RunResult) -> None:
 def main() -> int:
     print(f"twolink core benchmark: Python {platform.python_version()}, numpy {np.__version__}, {platform.machine()}")
     bench_offline()
+    bench_long_runs()
     live_run = bench_live()
     bench_csv(live_run)
     missed = results.count(False)

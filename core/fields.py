@@ -106,7 +106,9 @@ def samples(value: object, name: str) -> FloatArray:
             raise InvalidField(name, f"must be a list of numbers, found an array of shape {value.shape}.")
         if value.dtype.kind not in "fiu":
             raise InvalidField(name, f"must hold numbers, found an array of {value.dtype}.")
-        array = np.array(value, dtype=np.float64)
+        # Already frozen (a reference's own samples): shared, so a record holds no second copy of them.
+        frozen = value.dtype == np.float64 and not value.flags.writeable
+        array = value if frozen else np.array(value, dtype=np.float64)
     elif isinstance(value, (list, tuple)):
         for index, item in enumerate(value):
             problem = number_problem(item)
