@@ -199,10 +199,19 @@ def reset_resident_peak() -> int | None:
     return _resident_kib("VmRSS")
 
 
-def bench_long_runs() -> None:
-    """ns per Euler step from 1e4 to 1e7 samples (a fresh reference each run), and memory per sample."""
+def system_seconds() -> float:
+    """System CPU seconds of this process so far (0 where the platform does not say): the kernel's share."""
+    if sys.platform == "win32":
+        return 0.0
+    import resource
+
+    return resource.getrusage(resource.RUSAGE_SELF).ru_stime
+
+
+def time_long_runs() -> tuple[dict[int, list[tuple[float, float, float]]], float | None]:
+    """Wall, CPU and system seconds of each long run, a fresh reference each; the resident peak growth a sample."""
     arm = Arm(L1, L2)
-    times: dict[int, list[float]] = {samples: [] for samples in LONG_RUNS}
+    times: dict[int, list[tuple[float, float, float]]] = {samples: [] for samples in LONG_RUNS}
     resident_peak: float | None = None
     # Rounds over every size, so a busy spell of the machine slows all sizes alike.
     for _ in range(LONG_ROUNDS):
@@ -211,21 +220,37 @@ def bench_long_runs() -> None:
                 reference = long_reference(samples)
                 gc.collect()
                 resident = reset_resident_peak() if samples == max(LONG_RUNS) else None
-                started = time.perf_counter()
+                wall, cpu, system = time.perf_counter(), time.process_time(), system_seconds()
                 simulate(arm, reference, VMAX, solver="euler")
-                times[samples].append(time.perf_counter() - started)
+                times[samples].append(
+                    (time.perf_counter() - wall, time.process_time() - cpu, system_seconds() - system)
+                )
                 peak = _resident_kib("VmHWM")
                 if resident is not None and peak is not None:
                     growth = (peak - resident) * 1024.0 / samples
                     resident_peak = growth if resident_peak is None else max(resident_peak, growth)
-    per_step = {samples: statistics.median(runs) / (samples - 1) * 1e9 for samples, runs in times.items()}
+    return times, resident_peak
+
+
+def bench_long_runs() -> None:
+    """ns per Euler step from 1e4 to 1e7 samples, and memory per sample."""
+    times, resident_peak = time_long_runs()
+    # Medians of wall, CPU (user + system) and system time, in ns a step.
+    per_step = {
+        samples: [statistics.median(column) / (samples - 1) * 1e9 for column in zip(*runs, strict=True)]
+        for samples, runs in times.items()
+    }
     first, last = min(LONG_RUNS), max(LONG_RUNS)
-    print(f"Long runs: Euler on a slow circle at h = {H:g} s, a fresh reference each run, medians")
-    print(f"  {'samples':>12} {'runs':>6} {'ns/step':>9} {'vs ' + f'{first:,}':>10}")
-    for samples, runs in times.items():
-        print(f"  {samples:>12,} {len(runs):>6} {per_step[samples]:>9.0f} {per_step[samples] / per_step[first]:>10.3f}")
-    ratio = per_step[last] / per_step[first]
-    report(f"ns/step at {last:,} / at {first:,}", f"{ratio:.3f}", "<= 1.15", ratio <= 1.15)
+    print(f"Long runs: Euler on a slow circle at h = {H:g} s, a fresh reference each run, medians in ns a step")
+    print(f"  {'samples':>12} {'runs':>5} {'wall':>7} {'CPU':>7} {'system':>7} {'CPU vs ' + f'{first:,}':>14}")
+    for samples, (wall, cpu, system) in per_step.items():
+        ratio = cpu / per_step[first][1]
+        print(f"  {samples:>12,} {len(times[samples]):>5} {wall:>7.0f} {cpu:>7.0f} {system:>7.1f} {ratio:>14.3f}")
+    # CPU time: on a shared machine the wall clock also counts the time other processes had the cores.
+    cpu_ratio = per_step[last][1] / per_step[first][1]
+    wall_ratio = per_step[last][0] / per_step[first][0]
+    report(f"CPU ns/step at {last:,} / at {first:,}", f"{cpu_ratio:.3f}", "<= 1.15", cpu_ratio <= 1.15)
+    report(f"wall ns/step at {last:,} / at {first:,}", f"{wall_ratio:.3f}", "-")
     peak, kept, with_result = traced_memory(MEMORY_SAMPLES)
     print(f"  memory by tracemalloc, one run of {MEMORY_SAMPLES:,} samples (B a sample; the reference adds 40 B):")
     report("peak, run + its reference", f"{peak + 40.0:.1f} B", "<= 120 B", peak + 40.0 <= 120.0)

@@ -93,6 +93,29 @@ def stability_problem(solver: Solver | str, gain: float, h: float) -> str | None
     )
 
 
+def _empty_block(shape: tuple[int, int]) -> Table:
+    """``np.empty(shape)`` in ordinary memory pages: a run writes its block once, in order, and keeps it.
+
+    numpy asks the kernel to back arrays of 4 MB or more with huge pages. Where the kernel then
+    compacts memory as each page is first touched (transparent huge pages, defrag "madvise"), a
+    1e7-sample run spent 83 ns a step of system time on this project's machine faulting in its
+    480 MB, against 33 ns with ordinary pages (user time the same). The switch is numpy's own and
+    global for a moment (an array another thread makes then only goes without the advice); where
+    numpy has none, the block is made as usual.
+    """
+    # numpy 2 keeps it in np._core, numpy 1 in np.core (which numpy 2 warns about: asked only without _core).
+    package = np._core if hasattr(np, "_core") else getattr(np, "core", None)
+    multiarray = getattr(package, "multiarray", None)
+    set_advice = getattr(multiarray, "_set_madvise_hugepage", None)
+    if set_advice is None:
+        return np.empty(shape)
+    previous = set_advice(False)
+    try:
+        return np.empty(shape)
+    finally:
+        set_advice(previous)
+
+
 def _read_only(array: FloatArray) -> FloatArray:
     array.setflags(write=False)
     return array
@@ -428,7 +451,7 @@ class Simulator:
         self._diverged_at = DIVERGED_SHARE * arm.outer_radius
         n = len(reference)
         # q1, q2, x, y, dx, dy of every sample, filled as the run advances.
-        self._columns = np.empty((6, n))
+        self._columns = _empty_block((6, n))
         self._count = 0
         # Samples before this one have their tip and error computed too (done in one go per advance).
         self._tips = 0
