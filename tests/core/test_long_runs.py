@@ -17,7 +17,7 @@ from core.simulator import CHUNK_STEPS, integrate
 ARM = Arm(1.0, 0.8)
 H = 0.001
 # Sizes on both sides of the simulator's chunk boundaries (and far from them), in samples.
-SIZES = (1, 2, 3, 4096, 4097, 4098, 8193, 16385, 65537, 100_003)
+SIZES = (1, 2, 3, 4096, 4097, 4098, 8192, 8193, 8194, 16384, 16385, 16386, 65537, 100_003)
 
 
 def circle(samples: int, turns_per_second: float = 0.05) -> Reference:
@@ -28,7 +28,7 @@ def circle(samples: int, turns_per_second: float = 0.05) -> Reference:
 
 
 def leaving_the_ring(samples: int, leaves_at: int) -> Reference:
-    """Along x from 0.5 m, at a speed that takes it past the outer radius 1.8 m at sample ``leaves_at``."""
+    """Along x from 0.5 m at y = 0.05 m, reaching x = 1.8 m at sample ``leaves_at`` (the ring's edge a little before)."""
     x = 0.5 + 1.3 * np.arange(samples) / (leaves_at - 0.5)
     return Reference.from_samples(x, np.full(samples, 0.05), H)
 
@@ -54,10 +54,10 @@ CASES: dict[str, Callable[[], RunResult]] = {
     **{f"euler {n}": (lambda n=n: simulate(ARM, circle(n), 100.0, solver="euler")) for n in SIZES},
     **{f"rk4 {n}": (lambda n=n: simulate(ARM, circle(n), 100.0, solver="rk4")) for n in SIZES},
     "euler 300000": lambda: simulate(ARM, circle(300_000, 2.0), 100.0, solver="euler"),
-    "euler leaves the ring at 20001": lambda: outcome(
+    "euler leaves the ring near 20001": lambda: outcome(
         lambda: simulate(ARM, leaving_the_ring(30_000, 20_001), 100.0, solver="euler")
     ),
-    "rk4 leaves the ring at 9000": lambda: outcome(
+    "rk4 leaves the ring near 9000": lambda: outcome(
         lambda: simulate(ARM, leaving_the_ring(12_000, 9_000), 100.0, solver="rk4")
     ),
     # Just beyond the stability limits: the runs diverge after more than a chunk of steps.
@@ -79,6 +79,14 @@ def in_pieces(solver: str, samples: int, piece: int) -> RunResult:
 CASES["euler in pieces of 7777"] = lambda: in_pieces("euler", 30_000, 7777)
 CASES["rk4 in pieces of 3"] = lambda: in_pieces("rk4", 5_000, 3)
 DIGESTS = {
+    "euler 16384": "c470bc887aa9865d",  # 16384 samples, ok
+    "euler 16386": "ee82995a5cbedfc4",  # 16386 samples, ok
+    "euler 8192": "6eb4f3aac8c02938",  # 8192 samples, ok
+    "euler 8194": "4a3dbb977ee0fef6",  # 8194 samples, ok
+    "rk4 16384": "ad6c69f4f4affc30",  # 16384 samples, ok
+    "rk4 16386": "fe4df0857a95a89e",  # 16386 samples, ok
+    "rk4 8192": "eed67b75643544a8",  # 8192 samples, ok
+    "rk4 8194": "302eecd77dcd08e3",  # 8194 samples, ok
     "euler 1": "00545db1cb41bad3",  # 1 sample, ok
     "euler 100003": "7bf9c363969f9ec2",  # 100003 samples, ok
     "euler 16385": "b682523f95002b0e",  # 16385 samples, ok
@@ -91,7 +99,7 @@ DIGESTS = {
     "euler 65537": "124304abf6856409",  # 65537 samples, ok
     "euler 8193": "3344d079d8970bd6",  # 8193 samples, ok
     "euler in pieces of 7777": "8479d0c86f5756b7",  # 30000 samples, ok
-    "euler leaves the ring at 20001": "744ea3c29456bf1b",  # 19990 samples, POINT_NOT_REACHABLE_ERROR
+    "euler leaves the ring near 20001": "744ea3c29456bf1b",  # 19990 samples, POINT_NOT_REACHABLE_ERROR
     "euler overflowing gain": "685621b88ba26b7f",  # 2 samples, UNSTABLE_INTEGRATION_ERROR
     "euler unstable K h = 2.001": "71c37d2aa54c6b7f",  # 11548 samples, UNSTABLE_INTEGRATION_ERROR
     "rk4 1": "00545db1cb41bad3",  # 1 sample, ok
@@ -105,7 +113,7 @@ DIGESTS = {
     "rk4 65537": "774115b3909b97a7",  # 65537 samples, ok
     "rk4 8193": "e18758b114c3f927",  # 8193 samples, ok
     "rk4 in pieces of 3": "ecc74b2e702834b6",  # 5000 samples, ok
-    "rk4 leaves the ring at 9000": "4b6c10ee4bbc53f5",  # 8995 samples, POINT_NOT_REACHABLE_ERROR
+    "rk4 leaves the ring near 9000": "4b6c10ee4bbc53f5",  # 8995 samples, POINT_NOT_REACHABLE_ERROR
     "rk4 start offset": "1b552009590984e0",  # 20000 samples, ok
     "rk4 unstable K h = 2.7854": "0b0a60c142d8b8a6",  # 22456 samples, UNSTABLE_INTEGRATION_ERROR
 }
