@@ -42,11 +42,16 @@ Prepared = Callable[[], Callable[[], object]]
 
 
 def median_seconds(function: Callable[[], object], repeats: int = REPEATS) -> float:
-    return interleaved_medians([lambda: function], repeats)[0]
+    return interleaved_medians([function], repeats)[0]
 
 
-def interleaved_medians(prepared: list[Prepared], repeats: int = REPEATS) -> list[float]:
-    """Median wall time of each prepared call, taking turns, so a busy machine slows all of them alike."""
+def interleaved_medians(functions: list[Callable[[], object]], repeats: int = REPEATS) -> list[float]:
+    """Median wall time of each function, taking turns, so a busy machine slows all of them alike."""
+    return prepared_medians([lambda function=function: function for function in functions], repeats)
+
+
+def prepared_medians(prepared: list[Prepared], repeats: int = REPEATS) -> list[float]:
+    """Like :func:`interleaved_medians`, each repeat timing a call freshly prepared (untimed) for it."""
     times: list[list[float]] = [[] for _ in prepared]
     for _ in range(repeats):
         for prepare, samples in zip(prepared, times, strict=True):
@@ -129,7 +134,7 @@ def bench_offline() -> None:
         and np.max(np.abs(np.asarray(inline_q2) - euler_run.q2)) <= 1e-12
     )
 
-    euler_seconds, inline_seconds, rk4_seconds = interleaved_medians(
+    euler_seconds, inline_seconds, rk4_seconds = prepared_medians(
         [lambda: simulate_call("euler"), inline_call, lambda: simulate_call("rk4")]
     )
     ratio = euler_seconds / inline_seconds
