@@ -28,9 +28,9 @@ REPEATS = 31
 # A long live run: 20 s of cursor at 60 Hz, simulated at h = 1e-5 (2,000,001 samples).
 LIVE_H, LIVE_SECONDS, FRAME = 1e-5, 20.0, 1.0 / 60.0
 CSV_ROWS, CSV_REPEATS = 1_000_000, 3
-# Long Euler runs: samples -> runs per round; LONG_ROUNDS rounds (medians of 33, 9, 6 and 3 runs).
-LONG_RUNS = {10_000: 11, 100_000: 3, 1_000_000: 2, 10_000_000: 1}
-LONG_ROUNDS = 3
+# Long Euler runs: samples -> runs per round; LONG_ROUNDS rounds (medians of 35, 10, 5 and 5 runs).
+LONG_RUNS = {10_000: 7, 100_000: 2, 1_000_000: 1, 10_000_000: 1}
+LONG_ROUNDS = 5
 # Traced memory: tracemalloc sees every float the loop makes, so the run is a shorter one.
 MEMORY_SAMPLES = 200_000
 
@@ -251,7 +251,8 @@ def bench_long_runs() -> None:
     for samples, (wall, cpu, system) in per_step.items():
         ratio = cpu / per_step[first][1]
         print(f"  {samples:>12,} {len(times[samples]):>5} {wall:>7.0f} {cpu:>7.0f} {system:>7.1f} {ratio:>14.3f}")
-    # CPU time: on a shared machine the wall clock also counts the time other processes had the cores.
+    # CPU time: on a shared machine the wall clock also counts the time other processes had the cores,
+    # which the median of many short runs dodges and a run of seconds cannot.
     cpu_ratio = per_step[last][1] / per_step[first][1]
     wall_ratio = per_step[last][0] / per_step[first][0]
     report(f"CPU ns/step at {last:,} / at {first:,}", f"{cpu_ratio:.3f}", "<= 1.15", cpu_ratio <= 1.15)

@@ -98,10 +98,11 @@ def _empty_block(shape: tuple[int, int]) -> Table:
 
     numpy asks the kernel to back arrays of 4 MB or more with huge pages. Where the kernel then
     compacts memory as each page is first touched (transparent huge pages, defrag "madvise"), a
-    1e7-sample run spent 83 ns a step of system time on this project's machine faulting in its
-    480 MB, against 33 ns with ordinary pages (user time the same). The switch is numpy's own and
-    global for a moment (an array another thread makes then only goes without the advice); where
-    numpy has none, the block is made as usual.
+    1e7-sample run on this project's machine, busy with other work, spent 83 ns a step of system
+    time faulting in its 480 MB, against 33 ns with ordinary pages; on the quiet machine 26
+    against 33 (user time the same): ordinary pages bound the worst case. The switch is numpy's
+    own and global for a moment (an array another thread makes then only goes without the
+    advice); where numpy has none, the block is made as usual.
     """
     # numpy 2 keeps it in np._core, numpy 1 in np.core (which numpy 2 warns about: asked only without _core).
     package = np._core if hasattr(np, "_core") else getattr(np, "core", None)
