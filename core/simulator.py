@@ -93,6 +93,30 @@ def stability_problem(solver: Solver | str, gain: float, h: float) -> str | None
     )
 
 
+def _empty_block(shape: tuple[int, int]) -> Table:
+    """``np.empty(shape)`` in ordinary memory pages: a run writes its block once, in order, and keeps it.
+
+    numpy asks the kernel to back arrays of 4 MB or more with huge pages. Where the kernel then
+    compacts memory as each page is first touched (transparent huge pages, defrag "madvise"), a
+    1e7-sample run on this project's machine, busy with other work, spent 83 ns a step of system
+    time faulting in its 480 MB, against 33 ns with ordinary pages; on the quiet machine 26
+    against 33 (user time the same): ordinary pages bound the worst case. The switch is numpy's
+    own and global for a moment (an array another thread makes then only goes without the
+    advice); where numpy has none, the block is made as usual.
+    """
+    # numpy 2 keeps it in np._core, numpy 1 in np.core (which numpy 2 warns about: asked only without _core).
+    package = np._core if hasattr(np, "_core") else getattr(np, "core", None)
+    multiarray = getattr(package, "multiarray", None)
+    set_advice = getattr(multiarray, "_set_madvise_hugepage", None)
+    if set_advice is None:
+        return np.empty(shape)
+    previous = set_advice(False)
+    try:
+        return np.empty(shape)
+    finally:
+        set_advice(previous)
+
+
 def _read_only(array: FloatArray) -> FloatArray:
     array.setflags(write=False)
     return array
@@ -379,6 +403,12 @@ def _row_range(start: object, stop: object, count: int) -> tuple[int, int]:
     return min(first, end), end
 
 
+#: Steps an offline run integrates at a time. The loop reads the reference and writes the joint
+#: angles as Python floats; a chunk of them (about 1.5 MB) stays in the CPU's cache and is freed
+#: before the next, so the cost per step does not grow with the run, nor memory beyond its arrays.
+CHUNK_STEPS = 8192
+
+
 class Simulator:
     """An offline run (modes 1 and 2) that can be advanced in pieces, for animation, or run to the end.
 
@@ -422,7 +452,7 @@ class Simulator:
         self._diverged_at = DIVERGED_SHARE * arm.outer_radius
         n = len(reference)
         # q1, q2, x, y, dx, dy of every sample, filled as the run advances.
-        self._columns = np.empty((6, n))
+        self._columns = _empty_block((6, n))
         self._count = 0
         # Samples before this one have their tip and error computed too (done in one go per advance).
         self._tips = 0
@@ -475,10 +505,13 @@ class Simulator:
         target = n if samples is None else min(n, self._count + max(0, whole_number("samples", samples)))
         end = min(target, self._stop)
         if end > self._count:
-            start = self._count
-            singular = self._integrate_to(end)
-            if self._unstable is not None:
-                self._stop_if_diverged(start, singular)
+            singular = False
+            # In chunks: a long run never holds more than a chunk of its samples as Python floats.
+            while self._count < end and not singular:
+                start = self._count
+                singular = self._integrate_to(min(end, start + CHUNK_STEPS))
+                if self._unstable is not None:
+                    self._stop_if_diverged(start, singular)
             if singular:
                 t = float(self.reference.t[self._count - 1])
                 self._fail(
@@ -494,21 +527,19 @@ class Simulator:
 
     def _integrate_to(self, end: int) -> bool:
         """Samples up to ``end`` by the control law (fewer at a singular pose); True when it stopped singular."""
-        start, n = self._count, len(self.reference)
-        # Read here, not when the run is made: a run of a batch (core.batch) never needs the lists.
-        x_ref, y_ref, vx, vy = self.reference.as_lists
-        if start == 1 and end == n:  # the whole run at once: no need to copy the lists
-            lists = x_ref, y_ref, vx, vy
-        else:
-            lists = (x_ref[start - 1 : end], y_ref[start - 1 : end], vx[start - 1 : end - 1], vy[start - 1 : end - 1])
+        start, reference = self._count, self.reference
         q1_new, q2_new, singular = integrate(
             self.solver,
             self.arm,
             self.gain,
-            self.reference.h,
+            reference.h,
             float(self._columns[0, start - 1]),
             float(self._columns[1, start - 1]),
-            *lists,
+            # Made for this chunk and dropped after it: lists of floats cost 32 bytes a value.
+            reference.x[start - 1 : end].tolist(),
+            reference.y[start - 1 : end].tolist(),
+            reference.vx[start - 1 : end - 1].tolist(),
+            reference.vy[start - 1 : end - 1].tolist(),
         )
         if singular:
             # Keep only finite samples so results never hold NaN or inf.
@@ -596,9 +627,13 @@ class Simulator:
         self._compute_tips()
         reference = self.reference
         # Read-only views, not copies: samples before ``count`` are never written again.
-        q1, q2, x, y, dx, dy = (_read_only(column[:count]) for column in self._columns)
+        block, t = self._columns[:, :count], reference.t[:count]
+        if 2 * count < len(reference):
+            # Ended well before its end: views would keep the whole run's arrays alive with the result.
+            block, t = block.copy(), _read_only(t.copy())
+        q1, q2, x, y, dx, dy = (_read_only(column) for column in block)
         return RunResult(
-            t=reference.t[:count],
+            t=t,
             q1=q1,
             q2=q2,
             x=x,
