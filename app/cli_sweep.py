@@ -18,6 +18,7 @@ import numpy as np
 
 from core import DEFAULT_GAIN, Arm, CsvWriter, Elbow, Reference, RunResult, SimulationError, Solver, simulate_batch
 from core.atomic import AtomicTextFile
+from core.batch import release_spare_memory
 from core.summary import SUMMARY_COLUMNS, RunSummary, summarize
 
 #: The parameters a sweep can vary, as their options name them.
@@ -189,6 +190,7 @@ def _run_slices(plan: _Plan, solver: str, runs_csv: CsvWriter | None, progress: 
             progress.flush()
     if progress is not None:
         progress.write("\n")
+    release_spare_memory()  # the slices' shared table: nothing stays once the sweep is written
     return summaries
 
 

@@ -9,6 +9,7 @@ from PySide6.QtCore import QObject
 from app.jobs import Clock
 from app.model.studies import runs_per_step
 from app.progress import SlicedWork
+from core.batch import release_spare_memory
 from core.study import Study, StudyRecord, StudyRun
 
 
@@ -44,7 +45,8 @@ class SlicedStudy(SlicedWork):
         return self.run.record()
 
     def _discard(self) -> None:
-        """Nothing temporary: the summaries done stay in ``run``."""
+        """The summaries done stay in ``run``; the table the slices shared goes (a cancelled study too)."""
+        release_spare_memory()
 
 
 class StudiesReplay(SlicedWork):
@@ -93,3 +95,4 @@ class StudiesReplay(SlicedWork):
 
     def _discard(self) -> None:
         self._run = None
+        release_spare_memory()

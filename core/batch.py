@@ -23,7 +23,7 @@ from core.checks import checked_choice
 from core.errors import ArgError, SimulationError
 from core.reference import Reference
 from core.results import RunResult
-from core.simulator import DEFAULT_GAIN, SINGULAR_TOLERANCE, Simulator
+from core.simulator import DEFAULT_GAIN, SINGULAR_TOLERANCE, Simulator, _empty_block
 from core.start import Pair
 from core.vocabulary import BoolArray, Elbow, FloatArray, Solver
 
@@ -131,10 +131,11 @@ SPARE_LIMIT = 512_000_000
 class _SpareTable:
     """The memory of the last batch's table, reused by the next batch once none of its runs is referenced any more.
 
-    Fresh memory costs a page fault per page on first touch; on a busy machine that costs more than
-    the stepping itself (1,000 Euler runs of 6,001 samples, a 288 MB table, stepped in 1.6 to 5.5 s
-    in fresh memory against 0.8 to 1.3 s in reused memory here), while a single run's few hundred
-    kB come back from the allocator's heap. Only an array nothing else
+    Fresh memory costs a page fault per page on first touch (1,000 Euler runs of 6,001 samples, a
+    288 MB table: 582 ms in fresh ordinary pages, 1,155 ms with numpy's huge-page advice, 432 ms in
+    reused memory, on the quiet machine), while a single run's few hundred kB come back from the
+    allocator's heap. So the slices of one study or sweep reuse one table, and each releases it when
+    it ends (:class:`core.study.StudyRun`, ``twolink sweep``): nothing stays after them. Only an array nothing else
     refers to is reused (every view of it, the runs' columns included, refers to it), so a run
     that is kept is never written over. :func:`release_spare_memory` lets it go.
     """
@@ -150,7 +151,7 @@ class _SpareTable:
         control = np.empty(0)  # referred to as the spare is when nothing else holds it
         if spare is not None and spare.size >= size and sys.getrefcount(spare) == sys.getrefcount(control):
             return spare
-        return np.empty(size)
+        return _empty_block((size,))
 
     def keep(self, memory: FloatArray) -> None:
         """Keep ``memory`` for the next batch (not above :data:`SPARE_LIMIT`)."""

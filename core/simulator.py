@@ -93,7 +93,7 @@ def stability_problem(solver: Solver | str, gain: float, h: float) -> str | None
     )
 
 
-def _empty_block(shape: tuple[int, int]) -> Table:
+def _empty_block(shape: tuple[int, ...]) -> Table:
     """``np.empty(shape)`` in ordinary memory pages: a run writes its block once, in order, and keeps it.
 
     numpy asks the kernel to back arrays of 4 MB or more with huge pages. Where the kernel then

@@ -15,7 +15,7 @@ import math
 
 import numpy as np
 
-from core.batch import simulate_batch
+from core.batch import release_spare_memory, simulate_batch
 from core.checks import shown
 from core.errors import ArgError, SimulationError
 from core.inputs import ExpressionInput, SamplesInput
@@ -109,6 +109,8 @@ class StudyRun:
         ):
             summaries[k] = summarize(result)
         self.summaries.extend(summary for summary in summaries if summary is not None)
+        if self.done:
+            release_spare_memory()  # the slices' shared table: nothing of the study stays but its summaries
         return self.done
 
     def record(self) -> StudyRecord:

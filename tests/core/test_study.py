@@ -160,3 +160,15 @@ def test_h_of_a_loaded_file_and_other_modes_are_refused() -> None:
 def test_step_needs_a_positive_count() -> None:
     with pytest.raises(ArgError, match="at least 1"):
         StudyRun(Study(given(), "gain", (1.0,))).step(0)
+
+
+def test_a_finished_study_keeps_no_batch_table() -> None:
+    """The slices of a study share one table; once it is done nothing of it is kept (issue 11: nothing kept after)."""
+    from core import batch
+
+    base = RunRecord.given("0.6*cos(t)", "0.6*sin(t)", 0.0, 1.0, l1=1.0, l2=0.8, vmax=1.0, h=0.001, solver="euler")
+    run = StudyRun(Study(base, "gain", (1.0, 2.0, 3.0, 4.0)))
+    run.step(2)
+    assert batch._SPARE._spare is not None  # kept for the next slice
+    run.step(2)
+    assert run.done and batch._SPARE._spare is None
