@@ -408,6 +408,21 @@ class RunRecord:
         return replace(self, summary=RunSummary.of(run_result), stopped_after=stopped_after)
 
     # ------------------------------------------------------------ rebuilding
+    def result_metadata(self) -> dict[str, Any]:
+        """What a :class:`RunResult` of this run says of how it was made (for a run that failed before its first step)."""
+        parameters = self.parameters
+        return dict(
+            mode=self.mode,
+            l1=parameters.l1,
+            l2=parameters.l2,
+            vmax=parameters.vmax,
+            h=parameters.h,
+            gain=parameters.gain,
+            solver=parameters.solver,
+            elbow=parameters.elbow,
+            edge=parameters.edge if self.mode is Mode.LIVE else None,
+        )
+
     def reference(self) -> Reference:
         """The reference of an offline run, rebuilt exactly (may raise its SimulationError)."""
         parameters = self.parameters
@@ -454,18 +469,7 @@ class RunReplay:
             raise ArgError(f"replay_run needs a RunRecord, got {shown(record)}.")
         self.record = record
         self.result: RunResult | None = None
-        parameters = record.parameters
-        self._metadata: dict[str, Any] = dict(
-            mode=record.mode,
-            l1=parameters.l1,
-            l2=parameters.l2,
-            vmax=parameters.vmax,
-            h=parameters.h,
-            gain=parameters.gain,
-            solver=parameters.solver,
-            elbow=parameters.elbow,
-            edge=parameters.edge if record.mode is Mode.LIVE else None,
-        )
+        self._metadata = record.result_metadata()
         self._simulator: Simulator | None = None
         self._live: LiveSimulator | None = None
         self._pushed = 1

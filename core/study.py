@@ -175,18 +175,7 @@ def _simulated(record: RunRecord, reference: Reference) -> RunResult:
     except SimulationError as error:
         if isinstance(error.partial, RunResult):
             return error.partial
-        return RunResult.empty(
-            mode=record.mode,
-            l1=parameters.l1,
-            l2=parameters.l2,
-            vmax=parameters.vmax,
-            h=parameters.h,
-            gain=parameters.gain,
-            solver=parameters.solver,
-            elbow=parameters.elbow,
-            status=error.code,
-            message=error.message,
-        )
+        return RunResult.empty(**record.result_metadata(), status=error.code, message=error.message)
 
 
 def replay_study(recorded: StudyRecord, runs_per_slice: int = 100) -> tuple[StudyRecord, list[int]]:

@@ -43,6 +43,14 @@ def settings(tmp_path) -> QSettings:
 
 
 @pytest.fixture
+def out(tmp_path):
+    """The folder exports are written into (tmp_path itself holds the window's settings file)."""
+    folder = tmp_path / "out"
+    folder.mkdir()
+    return folder
+
+
+@pytest.fixture
 def quit_questions(monkeypatch) -> list[str]:
     """Replace the quit question (a modal box) with a recorder that answers Discard."""
     asked: list[str] = []

@@ -88,6 +88,14 @@ def choose(combo, data) -> None:
     combo.setCurrentIndex(index)
 
 
+def run_given_at_once(window) -> None:
+    """Run the given signal with No plot, ticking the frame loop by hand until the run ends."""
+    choose(window.controls.plot_mode_combo, "NO_PLOT")
+    window.commands.run.trigger()
+    while window.runner.is_running:
+        window.runner.tick()
+
+
 def save_to(monkeypatch, path) -> None:
     """Answer the next Save dialogs with ``path``, as a user typing it would."""
     monkeypatch.setattr(QFileDialog, "getSaveFileName", staticmethod(lambda *args, **kwargs: (str(path), "")))

@@ -23,24 +23,9 @@ from app.animation.gif import GifStream
 from app.animation.settings import MAX_ANIMATION_FRAMES, AnimationFormat, AnimationSettings
 from app.frames_export import plan_frames
 from app.model.colours import link_colour, run_colour
-from tests.app.helpers import DrivenClock, SteppingClock, choose, tip_text
+from tests.app.helpers import DrivenClock, SteppingClock, choose, run_given_at_once, tip_text
 
 OLD_BYTES = b"an earlier animation"
-
-
-def run_given_at_once(window) -> None:
-    choose(window.controls.plot_mode_combo, "NO_PLOT")
-    window.commands.run.trigger()
-    while window.runner.is_running:
-        window.runner.tick()
-
-
-@pytest.fixture
-def out(tmp_path):
-    """The folder animations are written into (tmp_path itself holds the window's settings file)."""
-    folder = tmp_path / "out"
-    folder.mkdir()
-    return folder
 
 
 @pytest.fixture

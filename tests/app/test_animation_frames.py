@@ -13,24 +13,9 @@ import pytest
 
 from app import frames_export
 from app.frames_export import MAX_FRAMES, frame_name, plan_frames
-from tests.app.helpers import DrivenClock, SteppingClock, choose
+from tests.app.helpers import DrivenClock, SteppingClock, run_given_at_once
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
-
-
-def run_given_at_once(window) -> None:
-    choose(window.controls.plot_mode_combo, "NO_PLOT")
-    window.commands.run.trigger()
-    while window.runner.is_running:
-        window.runner.tick()
-
-
-@pytest.fixture
-def out(tmp_path):
-    """The folder the frames are exported into (tmp_path itself holds the window's settings file)."""
-    folder = tmp_path / "out"
-    folder.mkdir()
-    return folder
 
 
 @pytest.fixture

@@ -13,17 +13,10 @@ from PySide6.QtWidgets import QFileDialog
 import pytest
 
 from app.picture_export import PICTURE_FILTERS
-from tests.app.helpers import DrivenClock, choose, drag_to, press, release
+from tests.app.helpers import DrivenClock, choose, drag_to, press, release, run_given_at_once
 
 FRAME = 1 / 60
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
-
-
-def run_given_at_once(window) -> None:
-    choose(window.controls.plot_mode_combo, "NO_PLOT")
-    window.commands.run.trigger()
-    while window.runner.is_running:
-        window.runner.tick()
 
 
 def shown(window) -> dict[str, str]:
