@@ -37,8 +37,8 @@ ABOUT_TEXT = """
 <p>A simulator of a planar robot arm with two links under resolved-rate control,
 after the 2019 MATLAB/Simulink package "Planar 2-links robot simulator".</p>
 <p><b>Control law</b>: dq/dt = J(q)<sup>−1</sup> (dx*/dt − K (x(q) − x*(t))), K = gain · I.
-The arm starts at the inverse kinematics of the first reference point, so the error starts at zero
-and decays like e<sup>−K t</sup>.</p>
+By default the arm starts at the inverse kinematics of the first reference point, so the error starts
+at zero; started off the path (Start in the panel) it decays like e<sup>−K t</sup>.</p>
 <p><b>Given signal</b>: x*(t), y*(t) typed as formulas (or loaded from a CSV file) are sampled on
 tmin:h:tmax and simulated. <b>Draw, then simulate</b>: each stroke drawn inside the ring is replayed at
 the speed it was drawn. <b>Live follow</b>: press inside the ring and the arm follows the cursor in real

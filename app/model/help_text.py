@@ -104,8 +104,9 @@ ERROR_HELP: dict[str, tuple[str, str]] = {
 }
 
 CONTROL_LAW = (
-    "dq/dt = J(q)⁻¹ (dx*/dt − K (x(q) − x*(t))),  K = gain · I. The arm starts at the inverse kinematics of the "
-    "first reference point, so the error δ = x(q) − x* starts at zero. K says how fast any error dies away: "
+    "dq/dt = J(q)⁻¹ (dx*/dt − K (x(q) − x*(t))),  K = gain · I. By default the arm starts at the inverse kinematics "
+    "of the first reference point, so the error δ = x(q) − x* starts at zero (Start in the panel puts it off the "
+    "path). K says how fast any error dies away: "
     "δ' = −K δ, so an error shrinks like e^(−K t) — with the default gain of 10 1/s, to about a third in 0.1 s."
 )
 LAW_TERMS = (
