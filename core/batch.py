@@ -305,26 +305,86 @@ class _Law:
         return self.numerators
 
 
-def _euler(batch: _Batch, law: _Law) -> FloatArray:
-    """``q += numerator * (h / det J)`` for every run and step; returns each run's largest ``|h / det J|``.
+# The Euler loop's work block: a sample's rows as the table has them (q1, q2, x, y, dx, dy), then l1 cos q1,
+# l1 sin q1, j11, b and q1 + q2. Each step computes in it through views made once (no view, tuple or call
+# of the loop is made per step but the sample's block), dx and dy straight into their rows, then copies the
+# first ROWS rows to the table in one call. Most operands are whole blocks of one shape: numpy's fast path.
+_LINKS, _SUM = 6, 10
+_WORK_ROWS = 11
+# Steps whose h / det J (and poses) the Euler loop keeps before folding them into the guard in one call.
+_GUARD_CHUNK = 32
 
-    That largest step factor is the guard of :func:`_suspects`: Euler's loop tests nothing itself.
+
+def _euler(batch: _Batch) -> FloatArray:
+    """``q += numerator * (h / det J)`` for every run and step; returns each run's largest ``|h / det J|``, the guard.
+
+    The guard is that of :func:`_suspects` (Euler's loop tests nothing itself); it is inf for a run
+    whose angles grew beyond ``_GUARD_ANGLE``, NaN for one that overflowed.
     """
     targets, speeds = batch.targets()
-    h = batch.h
-    step = np.empty((2, batch.size))  # h / det, -h / det
-    largest = np.zeros((2, batch.size))  # of h / det and of -h / det: the larger is the largest |h / det|
-    rows = _Rows.of(batch.table)
-    for here, after, target, speed in zip(zip(*rows, strict=True), rows.q[1:], targets, speeds, strict=False):
-        law.jacobian(here)
-        numerators = law.numerator(here, target, speed)
-        np.divide(h, law.dets, out=step)  # q2's numerator is -(j00 uy - j10 ux): its sign goes with -det
-        np.multiply(numerators, step, out=numerators)
-        np.add(here[2], numerators, out=after)
-        np.copyto(here[7], law.error)  # dx, dy into the rows j11 and b no longer need
-        np.maximum(largest, step, out=largest)  # NaN (a pose that overflowed) stays NaN: the run is a suspect
+    table, width, steps = batch.table, batch.size, batch.steps
+    h, minus_gain = (np.repeat(row[None], 2, axis=0) for row in (batch.h, batch.minus_gain))
+    chunk_targets, chunk_speeds = np.empty((_GUARD_CHUNK, 2, width)), np.empty((_GUARD_CHUNK, 2, width))
+    work = np.empty((_WORK_ROWS, width))
+    work[Q : Q + 2] = table[0, Q : Q + 2]
+    pose, q1, q2, q, q12 = work[:ROWS], work[Q], work[Q + 1], work[Q : Q + 2], work[_SUM]
+    angles = work[Q::_SUM]  # q1, q1 + q2
+    links = work[_LINKS : _LINKS + 4]  # cos q1, sin q1, cos q12, sin q12 -> l1 c1, l1 s1, j11, b
+    cosines, sines = links[0::2], links[1::2]
+    tip, ends, error = work[X : Y + 1], links[2:], work[DX : DY + 1]
+    b_y, x_j11 = work[_LINKS + 3 : X : -6], work[X : _LINKS + 3 : 6]
+    factors = work[X : _LINKS + 4].reshape(4, 2, width)[::-3]  # [[j11, b], [x, y]]: what (ux, uy) multiply
+    products, dets, command, numerators = (np.empty((2, width)) for _ in range(4))
+    swapped, command_row = products[::-1], command[None]
+    terms = np.empty((2, 2, width))  # [[j11 ux, b uy], [x ux, y uy]]
+    firsts, seconds = terms[:, 0], terms[:, 1]
+    ring = np.zeros((_GUARD_CHUNK, 2, width))  # h / det, -h / det of the chunk's steps (or earlier, folded)
+    ring_rows, chunk_largest = list(ring), np.empty((2, width))
+    largest = np.zeros((2, width))  # of h / det and of -h / det: the larger is the largest |h / det|
+    highest, lowest = np.full(width, -np.inf), np.full(width, np.inf)  # of the angles
+    lengths, near = batch.lengths, links[:2]
+    add, subtract, multiply, divide = np.add, np.subtract, np.multiply, np.divide  # locals: looked up once
+    cos, sin, copyto = np.cos, np.sin, np.copyto
+    for start in range(0, steps, _GUARD_CHUNK):
+        end = min(start + _GUARD_CHUNK, steps)
+        copyto(chunk_targets[: end - start], targets[start:end])
+        copyto(chunk_speeds[: end - start], speeds[start:end])
+        for block, target, speed, step in zip(table[start:end], chunk_targets, chunk_speeds, ring_rows, strict=False):
+            add(q1, q2, q12)
+            cos(angles, cosines)
+            sin(angles, sines)
+            multiply(links, lengths, links)  # l1 c1, l1 s1, j11 = l2 c12, b = l2 s12
+            add(near, ends, tip)  # x = l1 c1 + j11 (j10), y = l1 s1 + b (-j00)
+            multiply(b_y, x_j11, products)  # b x, y j11
+            subtract(products, swapped, dets)  # det = j00 j11 - j01 j10, and -det
+            add(tip, target, error)  # dx = x - x*, dy = y - y* (= -(j00 + y*))
+            multiply(minus_gain, error, command)
+            add(speed, command, command)  # ux = vx - K dx, uy = vy - K dy
+            multiply(factors, command_row, terms)
+            add(firsts, seconds, numerators)  # j11 ux + b uy, x ux + y uy
+            divide(h, dets, step)  # q2's numerator is -(j00 uy - j10 ux): its sign goes with -det
+            multiply(numerators, step, numerators)
+            copyto(block, pose)
+            add(q, numerators, q)
+        _fold_chunk(ring, chunk_largest, largest, table[start:end, Q : Q + 2], highest, lowest)
+    table[steps, Q : Q + 2] = q
+    _fold_chunk(ring, chunk_largest, largest, table[steps:, Q : Q + 2], highest, lowest)
     guard: FloatArray = np.maximum(largest[0], largest[1])
+    guard[~(highest < _GUARD_ANGLE) | ~(lowest > -_GUARD_ANGLE)] = np.inf  # NaN stays NaN (not below)
     return guard
+
+
+def _fold_chunk(
+    ring: Block, chunk_largest: Block, largest: Block, angles: Block, highest: FloatArray, lowest: FloatArray
+) -> None:
+    """Fold a chunk's step factors into ``largest`` and its angles into ``highest`` and ``lowest``, while they are in cache.
+
+    NaN (a pose that overflowed) stays NaN in every one: the run is a suspect.
+    """
+    np.max(ring, axis=0, out=chunk_largest)
+    np.maximum(largest, chunk_largest, out=largest)
+    np.maximum(highest, np.max(angles, axis=(0, 1)), out=highest)
+    np.minimum(lowest, np.min(angles, axis=(0, 1)), out=lowest)
 
 
 def _rk4(batch: _Batch, law: _Law) -> tuple[FloatArray, Block]:
@@ -401,9 +461,7 @@ def _suspects(batch: _Batch, guard: FloatArray, solver: Solver) -> BoolArray:
             l1 = np.array([run.arm.l1 for run in runs])
             l2 = np.array([run.arm.l2 for run in runs])
             limit = batch.h / (_GUARD_SHARE * l1 * l2 + _GUARD_ROUNDING * (l1 + l2) ** 2)
-            angles = batch.table[:, Q : Q + 2]
-            wide = ~(np.max(angles, axis=(0, 1)) < _GUARD_ANGLE) | ~(np.min(angles, axis=(0, 1)) > -_GUARD_ANGLE)
-            suspect = ~(guard < limit) | wide
+            suspect = ~(guard < limit)  # inf for a run whose angles grew large (see _euler)
         else:
             suspect = ~(guard > batch.tolerance)
         last = batch.table[batch.stops - 1, Q : Q + 2, np.arange(width)]  # (B, 2): each run's last pose
@@ -459,7 +517,7 @@ def _step_together(runs: list[_BatchRun], solver: Solver) -> None:
         if solver is Solver.RK4:
             guard, smallest = _rk4(batch, law)
         else:
-            guard = _euler(batch, law)
+            guard = _euler(batch)
         last = batch.table[batch.steps]  # no step starts at the last sample: its tip is computed here
         law.jacobian(_Rows.of(last))
         np.add(last[X : Y + 1], batch.targets()[0][batch.steps], out=last[DX : DY + 1])
