@@ -341,7 +341,8 @@ def _euler(batch: _Batch) -> FloatArray:
     ring = np.zeros((_GUARD_CHUNK, 2, width))  # h / det, -h / det of the chunk's steps (or earlier, folded)
     ring_rows, chunk_largest = list(ring), np.empty((2, width))
     largest = np.zeros((2, width))  # of h / det and of -h / det: the larger is the largest |h / det|
-    highest, lowest = np.full(width, -np.inf), np.full(width, np.inf)  # of the angles
+    highest, lowest = np.full((2, width), -np.inf), np.full((2, width), np.inf)  # of q1 and of q2
+    chunk_angles = np.empty((2, width))
     lengths, near = batch.lengths, links[:2]
     add, subtract, multiply, divide = np.add, np.subtract, np.multiply, np.divide  # locals: looked up once
     cos, sin, copyto = np.cos, np.sin, np.copyto
@@ -366,25 +367,28 @@ def _euler(batch: _Batch) -> FloatArray:
             multiply(numerators, step, numerators)
             copyto(block, pose)
             add(q, numerators, q)
-        _fold_chunk(ring, chunk_largest, largest, table[start:end, Q : Q + 2], highest, lowest)
+        _fold_chunk(ring, largest, table[start:end, Q : Q + 2], highest, lowest, chunk_largest, chunk_angles)
     table[steps, Q : Q + 2] = q
-    _fold_chunk(ring, chunk_largest, largest, table[steps:, Q : Q + 2], highest, lowest)
+    _fold_chunk(ring, largest, table[steps:, Q : Q + 2], highest, lowest, chunk_largest, chunk_angles)
     guard: FloatArray = np.maximum(largest[0], largest[1])
-    guard[~(highest < _GUARD_ANGLE) | ~(lowest > -_GUARD_ANGLE)] = np.inf  # NaN stays NaN (not below)
+    wide = ~(highest < _GUARD_ANGLE) | ~(lowest > -_GUARD_ANGLE)  # NaN (not below) is wide too
+    guard[wide[0] | wide[1]] = np.inf
     return guard
 
 
-def _fold_chunk(
-    ring: Block, chunk_largest: Block, largest: Block, angles: Block, highest: FloatArray, lowest: FloatArray
-) -> None:
+def _fold_chunk(ring: Block, largest: Block, angles: Block, highest: Block, lowest: Block, *work: Block) -> None:
     """Fold a chunk's step factors into ``largest`` and its angles into ``highest`` and ``lowest``, while they are in cache.
 
-    NaN (a pose that overflowed) stays NaN in every one: the run is a suspect.
+    ``work`` is two ``(2, B)`` blocks to reduce into. NaN (a pose that overflowed) stays NaN in
+    every one: the run is a suspect.
     """
+    chunk_largest, chunk_angles = work
     np.max(ring, axis=0, out=chunk_largest)
     np.maximum(largest, chunk_largest, out=largest)
-    np.maximum(highest, np.max(angles, axis=(0, 1)), out=highest)
-    np.minimum(lowest, np.min(angles, axis=(0, 1)), out=lowest)
+    np.max(angles, axis=0, out=chunk_angles)
+    np.maximum(highest, chunk_angles, out=highest)
+    np.min(angles, axis=0, out=chunk_angles)
+    np.minimum(lowest, chunk_angles, out=lowest)
 
 
 def _rk4(batch: _Batch, law: _Law) -> tuple[FloatArray, Block]:
