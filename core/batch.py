@@ -306,9 +306,9 @@ class _Law:
 
 
 # The Euler loop's work block: a sample's rows as the table has them (q1, q2, x, y, dx, dy), then l1 cos q1,
-# l1 sin q1, j11, b and q1 + q2. Each step computes in it through views made once (no view, tuple or call
-# of the loop is made per step but the sample's block), dx and dy straight into their rows, then copies the
-# first ROWS rows to the table in one call. Most operands are whole blocks of one shape: numpy's fast path.
+# l1 sin q1, j11, b and q1 + q2. Each step computes in it through views made once (the only views a step
+# gets are its sample's block, target, speed and guard row), dx and dy straight into their rows, then copies
+# the first ROWS rows to the table in one call. Most operands are whole blocks of one shape: numpy's fast path.
 _LINKS, _SUM = 6, 10
 _WORK_ROWS = 11
 # Steps whose h / det J (and poses) the Euler loop keeps before folding them into the guard in one call.
