@@ -8,6 +8,7 @@ the frame loop only takes the finished samples and plays or draws them. The work
 
 from __future__ import annotations
 
+import gc
 import threading
 
 import numpy as np
@@ -18,6 +19,34 @@ from core.results import COLUMNS
 # Samples per chunk: tens of milliseconds of computing, so a Stop is obeyed that quickly, while the
 # per-chunk cost (slicing the reference's lists, converting) stays far below 1% of the chunk's.
 WORKER_CHUNK = 10_000
+
+
+class _CollectionPause:
+    """Python's cyclic garbage collector runs in whichever thread allocates when a threshold passes. A cycle
+    holding a Qt object (a closed window's) collected on the worker would be destroyed off the GUI thread,
+    which can crash Qt (pyqtgraph's GarbageCollector exists for this). So while any worker runs, automatic
+    collection is off; the GUI thread turns it back on once it has seen the last worker end."""
+
+    def __init__(self) -> None:
+        self._lock = threading.Lock()
+        self._workers = 0
+        self._was_enabled = True
+
+    def begin(self) -> None:
+        with self._lock:
+            if self._workers == 0:
+                self._was_enabled = gc.isenabled()
+                gc.disable()
+            self._workers += 1
+
+    def end(self) -> None:
+        with self._lock:
+            self._workers -= 1
+            if self._workers == 0 and self._was_enabled:
+                gc.enable()
+
+
+_COLLECTION = _CollectionPause()
 
 
 class ComputeAhead:
@@ -46,10 +75,19 @@ class ComputeAhead:
         self._error: SimulationError | None = None
         self._crash: BaseException | None = None
         self._thread = threading.Thread(target=self._run, name="twolink-compute", daemon=True)
+        self._collection_paused = False
 
     def start(self) -> None:
-        """Start computing on the worker thread."""
+        """Start computing on the worker thread (automatic garbage collection pauses until it is seen to end)."""
+        _COLLECTION.begin()
+        self._collection_paused = True
         self._thread.start()
+
+    def _seen_ended(self) -> None:
+        """Called on the GUI thread once the worker thread has ended: collection may run again."""
+        if self._collection_paused and not self._thread.is_alive():
+            self._collection_paused = False
+            _COLLECTION.end()
 
     @property
     def computed(self) -> int:
@@ -61,7 +99,11 @@ class ComputeAhead:
     def done(self) -> bool:
         """True once the worker has ended (run finished, failed or cancelled): it no longer touches the simulator."""
         with self._lock:
-            return self._done
+            done = self._done
+        if done:
+            # The flag is set in the thread's last lines: wait for them, then collection may run again.
+            self.join()
+        return done
 
     @property
     def error(self) -> SimulationError | None:
@@ -114,6 +156,7 @@ class ComputeAhead:
         """Wait for the worker to end (at most ``timeout`` seconds); True when it has."""
         if self._thread.is_alive():
             self._thread.join(timeout)
+        self._seen_ended()
         return not self._thread.is_alive()
 
     def _run(self) -> None:

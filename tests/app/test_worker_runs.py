@@ -217,3 +217,24 @@ def test_pause_holds_the_worker_and_resume_lets_it_go_on(window, qtbot):
     result = window.model.runs[0].result
     assert result.status == "stopped" and len(result) > held_at
     assert_same_samples(result, first_samples(reference, len(result), "euler"))
+
+
+def test_no_automatic_garbage_collection_while_a_worker_runs():
+    """A cycle holding a Qt object must never be collected on the worker thread: collection pauses while any
+    worker runs and comes back once the GUI thread has seen the last one end."""
+    import gc
+
+    assert gc.isenabled()
+    long = Reference.from_expression("0.6*cos(t)", "0.6*sin(t)", 0.0, 2000.0, 0.001)
+    first = ComputeAhead(Simulator(Arm(1.0, 0.8), long, 1.0), chunk=1000)
+    second = ComputeAhead(Simulator(Arm(1.0, 0.8), long, 1.0), chunk=1000)
+    first.hold()
+    first.start()
+    assert not gc.isenabled()
+    second.start()
+    second.cancel()
+    assert not gc.isenabled()  # the first is still running
+    first.cancel()
+    assert gc.isenabled()
+    first.cancel()  # seen ended twice: counted once
+    assert gc.isenabled()
