@@ -156,7 +156,7 @@ class RunDisplay:
         self.canvas.show_runs(model.selected_runs, show_links=self._links_at_end, focus=model.selection.focus)
         self.canvas.cache_still_items(True)
         self.time_plots.show_runs([(run.number, run.result) for run in model.selected_runs])
-        self.show_playhead()
+        # The run in focus at the playhead's time follows: the playhead moves to it after this.
 
     @property
     def _links_at_end(self) -> bool:

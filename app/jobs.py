@@ -137,12 +137,17 @@ class PlaybackJob:
             simulator.advance(min(CHUNK_STEPS, wanted - len(simulator)))
             if len(simulator) == before or clock() >= deadline:
                 break
-        if not math.isinf(self.speed) and len(simulator) < wanted and not simulator.finished:
-            lag_samples = wanted - len(simulator)
-            self.max_lag = max(self.max_lag, lag_samples * reference.h / self.speed)
-            # Computing is the limit: play on from here rather than rushing to catch up later.
-            self.fell_behind = True
-            self._wall_origin += lag_samples * reference.h / self.speed
+        if len(simulator) < wanted and not simulator.finished:
+            self._fall_behind(wanted - len(simulator))
+
+    def _fall_behind(self, lag_samples: int) -> None:
+        """Computing is ``lag_samples`` short of the clock: play on from here rather than rushing to catch up later."""
+        if math.isinf(self.speed):
+            return
+        lag = lag_samples * self.simulator.reference.h / self.speed
+        self.max_lag = max(self.max_lag, lag)
+        self.fell_behind = True
+        self._wall_origin += lag
 
     def _take_computed(self, wanted: int) -> None:
         """With a worker: make ready what the clock has reached and the worker has computed; raise the run's error
@@ -153,13 +158,8 @@ class PlaybackJob:
         done = worker.done  # read before the count: a done worker's count is final
         available = worker.computed
         self._ready = max(self._ready, min(wanted, available))
-        if not math.isinf(self.speed) and self._ready < wanted and not done:
-            # Computing is the limit: play on from here rather than rushing to catch up later.
-            lag_samples = wanted - self._ready
-            reference = self.simulator.reference
-            self.max_lag = max(self.max_lag, lag_samples * reference.h / self.speed)
-            self.fell_behind = True
-            self._wall_origin += lag_samples * reference.h / self.speed
+        if self._ready < wanted and not done:
+            self._fall_behind(wanted - self._ready)
         error = worker.error
         if done and error is not None and self._ready >= available:
             raise error

@@ -308,19 +308,27 @@ class TimePlots(pg.GraphicsLayoutWidget):
             return
         self._buffer.append(samples.t, samples.dx, samples.dy, samples.q1, samples.q2)
         found = self._rate_tracker.push(samples)
+        speeds = np.abs(found.vx), np.abs(found.vy)
         if len(found):
-            self._rate_buffer.append(found.t, found.q1_rate, found.q2_rate, np.abs(found.vx), np.abs(found.vy))
-        self._draw_live(grow_time=True)
+            self._rate_buffer.append(found.t, found.q1_rate, found.q2_rate, *speeds)
+        new = [samples.t, samples.dx, samples.dy, samples.q1, samples.q2]
+        self._draw_live(grow_time=True, new=(new, [found.t, found.q1_rate, found.q2_rate, *speeds]))
 
-    def _draw_live(self, grow_time: bool) -> None:
+    def _draw_live(self, grow_time: bool, new: tuple[list[np.ndarray], list[np.ndarray]] | None = None) -> None:
+        """Draw the running run's buffers; the value ranges widen by ``new`` (this frame's samples and rates, every
+        one of them, not the thinned buffers') or, without it, by the buffers (after a change of plots or unit)."""
         samples = [self._buffer.column(index) for index in range(5)]
         rate_columns = [self._rate_buffer.column(index) for index in range(5)]
+        span_samples, span_rates = (samples, rate_columns) if new is None else new
         for panel in self._visible:
             view = self.panels[panel]
             series = live_series(panel, samples, rate_columns, self._degrees)
             for curve, (t, values) in zip(view.curve_pair(0), series, strict=True):
                 curve.setData(t, values)
-            span = (0.0, 1.0) if panel is Panel.SINGULARITY else value_span(series)
+            if panel is Panel.SINGULARITY:
+                span: tuple[float, float] | None = (0.0, 1.0)
+            else:
+                span = value_span(live_series(panel, span_samples, span_rates, self._degrees))
             if span is not None:
                 self._include(panel, span)
             if panel is Panel.ERROR:

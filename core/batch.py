@@ -13,6 +13,7 @@ import math
 import sys
 import threading
 from collections.abc import Sequence
+from functools import cached_property
 from numbers import Real
 from typing import Any, NamedTuple
 
@@ -206,8 +207,12 @@ class _Batch:
                 block[size:, row, column] = values[size - 1]
         return block
 
+    @cached_property
     def targets(self) -> tuple[Block, Block]:
-        """``(-x*, -y*)`` and ``(vx, vy)`` at each sample (negated: ``x + (-x*)`` is ``x - x*`` to the bit)."""
+        """``(-x*, -y*)`` and ``(vx, vy)`` at each sample (negated: ``x + (-x*)`` is ``x - x*`` to the bit).
+
+        Built once per batch: the loop reads every row, the last sample's error the last one.
+        """
         targets = self.stacked([(-ref.x, -ref.y) for ref in self.references])
         speeds = self.stacked([(ref.vx, ref.vy) for ref in self.references])
         return targets, speeds
@@ -321,7 +326,7 @@ def _euler(batch: _Batch) -> FloatArray:
     The guard is that of :func:`_suspects` (Euler's loop tests nothing itself); it is inf for a run
     whose angles grew beyond ``_GUARD_ANGLE``, NaN for one that overflowed.
     """
-    targets, speeds = batch.targets()
+    targets, speeds = batch.targets
     table, width, steps = batch.table, batch.size, batch.steps
     h, minus_gain = (np.repeat(row[None], 2, axis=0) for row in (batch.h, batch.minus_gain))
     chunk_targets, chunk_speeds = np.empty((_GUARD_CHUNK, 2, width)), np.empty((_GUARD_CHUNK, 2, width))
@@ -396,7 +401,7 @@ def _rk4(batch: _Batch, law: _Law) -> tuple[FloatArray, Block]:
 
     Those are the guard of :func:`_suspects`: a stage at or below the tolerance refuses its step, as in integrate().
     """
-    targets, speeds = batch.targets()
+    targets, speeds = batch.targets
     midpoints = batch.midpoints()
     width = batch.size
     table, h = batch.table, batch.h
@@ -524,7 +529,7 @@ def _step_together(runs: list[_BatchRun], solver: Solver) -> None:
             guard = _euler(batch)
         last = batch.table[batch.steps]  # no step starts at the last sample: its tip is computed here
         law.jacobian(_Rows.of(last))
-        np.add(last[X : Y + 1], batch.targets()[0][batch.steps], out=last[DX : DY + 1])
+        np.add(last[X : Y + 1], batch.targets[0][batch.steps], out=last[DX : DY + 1])
         suspect = _suspects(batch, guard, solver)
     for column, run in enumerate(stepping):
         run._columns = batch.table[:, 0:6, column].T

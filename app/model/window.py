@@ -365,8 +365,9 @@ class WindowModel:
         selection = Selection(chosen, focus)
         if selection != self.selection:
             self.selection = selection
-            self.playhead.show(self.focus_run)
             self.selection_changed.emit()
+            # After the runs are drawn: the playhead's move draws the run in focus at its time on them.
+            self.playhead.show(self.focus_run)
             self.state_changed.emit()
 
     @property
