@@ -123,7 +123,8 @@ def _made_runs(
 Q, X, Y, DX, DY = 0, 2, 3, 4, 5
 ROWS = 6
 # A run of the batch is checked pose by pose (|sin q2|, as integrate() does) only when its Jacobian came this close
-# to singular or its angles grew this large; otherwise det J = l1 l2 sin q2 to far better than this margin.
+# to singular or its angles may have grown this large (see _angle_bound); otherwise det J = l1 l2 sin q2 to far
+# better than this margin (a rounding of q1 + q2 moves det J by at most |q| 2^-53 l1 l2).
 _GUARD_SHARE, _GUARD_ROUNDING, _GUARD_ANGLE = 1e-6, 1e-13, 1e6
 #: The largest table a batch keeps for the next one once its runs are gone (bytes; see :class:`_SpareTable`).
 SPARE_LIMIT = 512_000_000
@@ -186,6 +187,7 @@ class _Batch:
         # Multiplies the rows [cos q1, sin q1, cos q12, sin q12] of a block.
         self.lengths = np.stack((l1, l1, l2, l2))
         self.minus_gain = -np.array([run.gain for run in runs])
+        self.vmax = np.array([run.vmax for run in runs])
         self.h = np.array([run.reference.h for run in runs])
         # As the scalar loop has it: SINGULAR_TOLERANCE * l1 * l2.
         self.tolerance = np.array([SINGULAR_TOLERANCE * run.arm.l1 * run.arm.l2 for run in runs])
@@ -310,90 +312,84 @@ class _Law:
         return self.numerators
 
 
-# The Euler loop's work block: a sample's rows as the table has them (q1, q2, x, y, dx, dy), then l1 cos q1,
-# l1 sin q1, j11, b and q1 + q2. Each step computes in it through views made once (the only views a step
-# gets are its sample's block, target, speed and guard row), dx and dy straight into their rows, then copies
-# the first ROWS rows to the table in one call. Most operands are whole blocks of one shape: numpy's fast path.
-_LINKS, _SUM = 6, 10
+# The Euler loop's work block, in rows of B: cos q12, sin q12, cos q1, sin q1 (times l2, l2, l1, l1: j11, b, l1 c1,
+# l1 s1), then q1 + q2 and a sample's rows as the table has them (q1, q2, x, y, dx, dy). So the angles [q1 + q2, q1]
+# are two neighbouring rows, as are [j11, b], [l1 c1, l1 s1], the tip and the error: each step computes through
+# views made once (the only views a step gets are its sample's block, target, speed and guard row), mostly on
+# whole neighbouring rows (numpy's fast path), and copies the sample's rows to the table in one call.
+_LINKS, _SUM, _POSE = 0, 4, 5
 _WORK_ROWS = 11
-# Steps whose h / det J (and poses) the Euler loop keeps before folding them into the guard in one call.
+# Steps whose h / det J the Euler loop keeps before folding them into the guard in one call.
 _GUARD_CHUNK = 32
 
 
 def _euler(batch: _Batch) -> FloatArray:
     """``q += numerator * (h / det J)`` for every run and step; returns each run's largest ``|h / det J|``, the guard.
 
-    The guard is that of :func:`_suspects` (Euler's loop tests nothing itself); it is inf for a run
-    whose angles grew beyond ``_GUARD_ANGLE``, NaN for one that overflowed.
+    The guard is that of :func:`_suspects` (Euler's loop tests nothing itself); it is NaN for a
+    run that overflowed.
     """
     targets, speeds = batch.targets
     table, width, steps = batch.table, batch.size, batch.steps
-    h, minus_gain = (np.repeat(row[None], 2, axis=0) for row in (batch.h, batch.minus_gain))
-    chunk_targets, chunk_speeds = np.empty((_GUARD_CHUNK, 2, width)), np.empty((_GUARD_CHUNK, 2, width))
+    h, minus_gain = batch.h, np.repeat(batch.minus_gain[None], 2, axis=0)
+    lengths = np.ascontiguousarray(batch.lengths[::-1])  # l2, l2, l1, l1
     work = np.empty((_WORK_ROWS, width))
-    work[Q : Q + 2] = table[0, Q : Q + 2]
-    pose, q1, q2, q, q12 = work[:ROWS], work[Q], work[Q + 1], work[Q : Q + 2], work[_SUM]
-    angles = work[Q::_SUM]  # q1, q1 + q2
-    links = work[_LINKS : _LINKS + 4]  # cos q1, sin q1, cos q12, sin q12 -> l1 c1, l1 s1, j11, b
-    cosines, sines = links[0::2], links[1::2]
-    tip, ends, error = work[X : Y + 1], links[2:], work[DX : DY + 1]
-    b_y, x_j11 = work[_LINKS + 3 : X : -6], work[X : _LINKS + 3 : 6]
-    factors = work[X : _LINKS + 4].reshape(4, 2, width)[::-3]  # [[j11, b], [x, y]]: what (ux, uy) multiply
-    products, dets, command, numerators = (np.empty((2, width)) for _ in range(4))
-    swapped, command_row = products[::-1], command[None]
+    pose = work[_POSE : _POSE + ROWS]
+    pose[Q : Q + 2] = table[0, Q : Q + 2]
+    q12, q1, q2, q = work[_SUM], pose[Q], pose[Q + 1], pose[Q : Q + 2]
+    angles = work[_SUM : _POSE + 1]  # q1 + q2, q1
+    links = work[_LINKS : _LINKS + 4]  # cos q12, sin q12, cos q1, sin q1 -> j11 = l2 c12, b = l2 s12, l1 c1, l1 s1
+    cosines, sines, ends, near = links[0::2], links[1::2], links[:2], links[2:]
+    j11, b = ends
+    tip, error = pose[X : Y + 1], pose[DX : DY + 1]
+    x, y = tip
+    dx, dy = error
+    products, command, numerators = (np.empty((2, width)) for _ in range(3))
+    bx, y_j11 = products
+    ux, uy = command
+    det = np.empty(width)
     terms = np.empty((2, 2, width))  # [[j11 ux, b uy], [x ux, y uy]]
-    firsts, seconds = terms[:, 0], terms[:, 1]
+    end_terms, tip_terms = terms
+    (j11_ux, b_uy), (x_ux, y_uy), (q1_numerator, q2_numerator) = end_terms, tip_terms, numerators
     ring = np.zeros((_GUARD_CHUNK, 2, width))  # h / det, -h / det of the chunk's steps (or earlier, folded)
-    ring_rows, chunk_largest = list(ring), np.empty((2, width))
+    ring_rows, chunk_largest = list(zip(ring, ring[:, 0], ring[:, 1])), np.empty((2, width))
     largest = np.zeros((2, width))  # of h / det and of -h / det: the larger is the largest |h / det|
-    highest, lowest = np.full((2, width), -np.inf), np.full((2, width), np.inf)  # of q1 and of q2
-    chunk_angles = np.empty((2, width))
-    lengths, near = batch.lengths, links[:2]
-    add, subtract, multiply, divide = np.add, np.subtract, np.multiply, np.divide  # locals: looked up once
-    cos, sin, copyto = np.cos, np.sin, np.copyto
+    # One reference for the batch: its values are numbers (B rows of one would go through numpy's slow path).
+    column = slice(None) if targets.shape[-1] > 1 else 0
+    x_targets, y_targets, x_speeds, y_speeds = targets[:, 0, column], targets[:, 1, column], speeds[:, 0, column], speeds[:, 1, column]
+    add, subtract, multiply, divide, negative = np.add, np.subtract, np.multiply, np.divide, np.negative
+    cos, sin, copyto, maximum = np.cos, np.sin, np.copyto, np.maximum  # locals: looked up once
     for start in range(0, steps, _GUARD_CHUNK):
         end = min(start + _GUARD_CHUNK, steps)
-        copyto(chunk_targets[: end - start], targets[start:end])
-        copyto(chunk_speeds[: end - start], speeds[start:end])
-        for block, target, speed, step in zip(table[start:end], chunk_targets, chunk_speeds, ring_rows, strict=False):
+        chunk = zip(table[start:end], x_targets[start:end], y_targets[start:end], x_speeds[start:end], y_speeds[start:end], ring_rows)
+        for block, x_target, y_target, x_speed, y_speed, (step, q1_step, q2_step) in chunk:
             add(q1, q2, q12)
             cos(angles, cosines)
             sin(angles, sines)
-            multiply(links, lengths, links)  # l1 c1, l1 s1, j11 = l2 c12, b = l2 s12
+            multiply(links, lengths, links)
             add(near, ends, tip)  # x = l1 c1 + j11 (j10), y = l1 s1 + b (-j00)
-            multiply(b_y, x_j11, products)  # b x, y j11
-            subtract(products, swapped, dets)  # det = j00 j11 - j01 j10, and -det
-            add(tip, target, error)  # dx = x - x*, dy = y - y* (= -(j00 + y*))
+            multiply(b, x, bx)
+            multiply(y, j11, y_j11)
+            subtract(bx, y_j11, det)  # j00 j11 - j01 j10
+            divide(h, det, q1_step)
+            negative(q1_step, q2_step)  # q2's numerator is -(j00 uy - j10 ux): its sign goes with the step
+            add(x, x_target, dx)  # dx = x - x*, dy = y - y* (= -(j00 + y*))
+            add(y, y_target, dy)
             multiply(minus_gain, error, command)
-            add(speed, command, command)  # ux = vx - K dx, uy = vy - K dy
-            multiply(factors, command_row, terms)
-            add(firsts, seconds, numerators)  # j11 ux + b uy, x ux + y uy
-            divide(h, dets, step)  # q2's numerator is -(j00 uy - j10 ux): its sign goes with -det
+            add(x_speed, ux, ux)  # ux = vx - K dx, uy = vy - K dy
+            add(y_speed, uy, uy)
+            multiply(ends, command, end_terms)
+            multiply(tip, command, tip_terms)
+            add(j11_ux, b_uy, q1_numerator)
+            add(x_ux, y_uy, q2_numerator)
             multiply(numerators, step, numerators)
             copyto(block, pose)
             add(q, numerators, q)
-        _fold_chunk(ring, largest, table[start:end, Q : Q + 2], highest, lowest, chunk_largest, chunk_angles)
+        # The ring's rows past this chunk's end hold earlier, folded steps: no larger than largest.
+        maximum(largest, ring.max(axis=0, out=chunk_largest), out=largest)
     table[steps, Q : Q + 2] = q
-    _fold_chunk(ring, largest, table[steps:, Q : Q + 2], highest, lowest, chunk_largest, chunk_angles)
     guard: FloatArray = np.maximum(largest[0], largest[1])
-    wide = ~(highest < _GUARD_ANGLE) | ~(lowest > -_GUARD_ANGLE)  # NaN (not below) is wide too
-    guard[wide[0] | wide[1]] = np.inf
     return guard
-
-
-def _fold_chunk(ring: Block, largest: Block, angles: Block, highest: Block, lowest: Block, *work: Block) -> None:
-    """Fold a chunk's step factors into ``largest`` and its angles into ``highest`` and ``lowest``, while they are in cache.
-
-    ``work`` is two ``(2, B)`` blocks to reduce into. NaN (a pose that overflowed) stays NaN in
-    every one: the run is a suspect.
-    """
-    chunk_largest, chunk_angles = work
-    np.max(ring, axis=0, out=chunk_largest)
-    np.maximum(largest, chunk_largest, out=largest)
-    np.max(angles, axis=0, out=chunk_angles)
-    np.maximum(highest, chunk_angles, out=highest)
-    np.min(angles, axis=0, out=chunk_angles)
-    np.minimum(lowest, chunk_angles, out=lowest)
 
 
 def _rk4(batch: _Batch, law: _Law) -> tuple[FloatArray, Block]:
@@ -463,14 +459,13 @@ def _suspects(batch: _Batch, guard: FloatArray, solver: Solver) -> BoolArray:
     whose angles stayed moderate cannot have met a pose near singular, and skips that check.
     The last pose of each run (no step starts there) is checked as integrate() checks it.
     """
-    runs, width = batch.runs, batch.size
+    width = batch.size
     suspect: BoolArray
     with np.errstate(all="ignore"):
         if solver is Solver.EULER:
-            l1 = np.array([run.arm.l1 for run in runs])
-            l2 = np.array([run.arm.l2 for run in runs])
+            l1, l2 = batch.lengths[0], batch.lengths[2]
             limit = batch.h / (_GUARD_SHARE * l1 * l2 + _GUARD_ROUNDING * (l1 + l2) ** 2)
-            suspect = ~(guard < limit)  # inf for a run whose angles grew large (see _euler)
+            suspect = ~(guard < limit) | ~(_angle_bound(batch, guard) < _GUARD_ANGLE)  # NaN (overflow): suspect
         else:
             suspect = ~(guard > batch.tolerance)
         last = batch.table[batch.stops - 1, Q : Q + 2, np.arange(width)]  # (B, 2): each run's last pose
@@ -478,6 +473,22 @@ def _suspects(batch: _Batch, guard: FloatArray, solver: Solver) -> BoolArray:
         if solver is Solver.EULER:
             suspect |= ~(np.abs(np.sin(last[:, 1])) > SINGULAR_TOLERANCE)
     return suspect
+
+
+def _angle_bound(batch: _Batch, guard: FloatArray) -> FloatArray:
+    """For each run, a bound on ``|q1|`` and ``|q2|`` over its own poses, from its guard ``g`` (largest ``|h / det J|``).
+
+    A run's steps read only points inside its ring (``|x*|, |y*| < l1 + l2 = R``) and speeds up to
+    its vmax (it stops before the first that is not), and its tip is within R: so ``|ux|, |uy| <=
+    U = vmax + 2 K R``, each numerator is at most ``2 R U`` and a step moves an angle by at most
+    ``2 R U g``. Twice that covers the roundings; the bound is the start's angle plus one such move
+    a step. Checking it costs nothing a step, where tracking the angles cost a pass over the table.
+    """
+    reach = batch.lengths[0] + batch.lengths[2]
+    command = batch.vmax + 2.0 * -batch.minus_gain * reach
+    start = np.max(np.abs(batch.table[0, Q : Q + 2]), axis=0)
+    bound: FloatArray = start + (batch.stops - 1) * (4.0 * reach * command * guard)
+    return bound
 
 
 def _checked_count(batch: _Batch, column: int, smallest: Block | None, solver: Solver) -> tuple[int, bool]:
