@@ -41,6 +41,11 @@ class _BatchRun(Simulator):
     batch_count = 1
     batch_singular = False
 
+    def _new_columns(self, samples: int) -> Block:
+        # The start's column only: the batch's table takes the place of the rest (a run's own block, 48 B a sample,
+        # would be made and dropped for nothing).
+        return np.empty((6, 1))
+
     def _integrate_to(self, end: int) -> bool:
         if self.batch_count > self._count:
             self._count = self._tips = self.batch_count
@@ -319,15 +324,15 @@ class _Law:
 # whole neighbouring rows (numpy's fast path), and copies the sample's rows to the table in one call.
 _LINKS, _SUM, _POSE = 0, 4, 5
 _WORK_ROWS = 11
-# Steps whose h / det J the Euler loop keeps before folding them into the guard in one call.
+# Steps whose det J the Euler loop keeps before folding them into the guard in one call.
 _GUARD_CHUNK = 32
 
 
 def _euler(batch: _Batch) -> FloatArray:
-    """``q += numerator * (h / det J)`` for every run and step; returns each run's largest ``|h / det J|``, the guard.
+    """``q += numerator * (h / det J)`` for every run and step; returns each run's smallest ``|det J|``, the guard.
 
-    The guard is that of :func:`_suspects` (Euler's loop tests nothing itself); it is NaN for a
-    run that overflowed.
+    The guard is that of :func:`_suspects` (Euler's loop tests nothing itself): 0 for a run whose
+    det J changed sign (it went through a singular pose) or overflowed (NaN).
     """
     targets, speeds = batch.targets
     table, width, steps = batch.table, batch.size, batch.steps
@@ -344,25 +349,33 @@ def _euler(batch: _Batch) -> FloatArray:
     tip, error = pose[X : Y + 1], pose[DX : DY + 1]
     x, y = tip
     dx, dy = error
-    products, command, numerators = (np.empty((2, width)) for _ in range(3))
+    products, command, numerators, step = (np.empty((2, width)) for _ in range(4))
     bx, y_j11 = products
     ux, uy = command
-    det = np.empty(width)
+    q1_step, q2_step = step  # h / det, -h / det
     terms = np.empty((2, 2, width))  # [[j11 ux, b uy], [x ux, y uy]]
     end_terms, tip_terms = terms
     (j11_ux, b_uy), (x_ux, y_uy), (q1_numerator, q2_numerator) = end_terms, tip_terms, numerators
-    ring = np.zeros((_GUARD_CHUNK, 2, width))  # h / det, -h / det of the chunk's steps (or earlier, folded)
-    ring_rows, chunk_largest = list(zip(ring, ring[:, 0], ring[:, 1])), np.empty((2, width))
-    largest = np.zeros((2, width))  # of h / det and of -h / det: the larger is the largest |h / det|
-    # One reference for the batch: its values are numbers (B rows of one would go through numpy's slow path).
+    dets = np.zeros((_GUARD_CHUNK, width))  # det J of the chunk's steps (past its end: earlier ones, folded)
+    highest, lowest = np.full(width, -np.inf), np.full(width, np.inf)  # of det J
+    chunk_extreme = np.empty(width)
+    # One reference for the batch: its values as numbers (rows of one would take numpy's slow path, broadcasting).
     column = slice(None) if targets.shape[-1] > 1 else 0
-    x_targets, y_targets, x_speeds, y_speeds = targets[:, 0, column], targets[:, 1, column], speeds[:, 0, column], speeds[:, 1, column]
+    x_targets, y_targets = targets[:, 0, column], targets[:, 1, column]
+    x_speeds, y_speeds = speeds[:, 0, column], speeds[:, 1, column]
     add, subtract, multiply, divide, negative = np.add, np.subtract, np.multiply, np.divide, np.negative
-    cos, sin, copyto, maximum = np.cos, np.sin, np.copyto, np.maximum  # locals: looked up once
+    cos, sin, copyto = np.cos, np.sin, np.copyto  # locals: looked up once
     for start in range(0, steps, _GUARD_CHUNK):
         end = min(start + _GUARD_CHUNK, steps)
-        chunk = zip(table[start:end], x_targets[start:end], y_targets[start:end], x_speeds[start:end], y_speeds[start:end], ring_rows)
-        for block, x_target, y_target, x_speed, y_speed, (step, q1_step, q2_step) in chunk:
+        step_inputs = (
+            table[start:end],
+            x_targets[start:end],
+            y_targets[start:end],
+            x_speeds[start:end],
+            y_speeds[start:end],
+        )
+        # The last chunk may be shorter than the ring of dets: zip stops with the chunk.
+        for block, x_target, y_target, x_speed, y_speed, det in zip(*step_inputs, dets, strict=False):
             add(q1, q2, q12)
             cos(angles, cosines)
             sin(angles, sines)
@@ -385,10 +398,12 @@ def _euler(batch: _Batch) -> FloatArray:
             multiply(numerators, step, numerators)
             copyto(block, pose)
             add(q, numerators, q)
-        # The ring's rows past this chunk's end hold earlier, folded steps: no larger than largest.
-        maximum(largest, ring.max(axis=0, out=chunk_largest), out=largest)
+        # Rows past this chunk's end hold earlier steps, already folded. NaN stays NaN.
+        np.maximum(highest, dets.max(axis=0, out=chunk_extreme), out=highest)
+        np.minimum(lowest, dets.min(axis=0, out=chunk_extreme), out=lowest)
     table[steps, Q : Q + 2] = q
-    guard: FloatArray = np.maximum(largest[0], largest[1])
+    # Of one sign throughout: the smaller extreme's size; through 0 (or NaN): 0.
+    guard: FloatArray = np.where(lowest > 0.0, lowest, np.where(highest < 0.0, -highest, 0.0))
     return guard
 
 
@@ -455,8 +470,8 @@ def _suspects(batch: _Batch, guard: FloatArray, solver: Solver) -> BoolArray:
 
     RK4's guard is exact: min |det J| over a run's stages against the loop's tolerance, as
     integrate() refuses a stage. Euler's loop tests nothing (integrate() checks |sin q2| of
-    every pose afterwards): a run whose ``|h / det J|`` stayed well under ``h / margin`` and
-    whose angles stayed moderate cannot have met a pose near singular, and skips that check.
+    every pose afterwards): a run whose ``|det J|`` stayed well above a margin and whose angles
+    stayed moderate cannot have met a pose near singular, and skips that check.
     The last pose of each run (no step starts there) is checked as integrate() checks it.
     """
     width = batch.size
@@ -464,8 +479,8 @@ def _suspects(batch: _Batch, guard: FloatArray, solver: Solver) -> BoolArray:
     with np.errstate(all="ignore"):
         if solver is Solver.EULER:
             l1, l2 = batch.lengths[0], batch.lengths[2]
-            limit = batch.h / (_GUARD_SHARE * l1 * l2 + _GUARD_ROUNDING * (l1 + l2) ** 2)
-            suspect = ~(guard < limit) | ~(_angle_bound(batch, guard) < _GUARD_ANGLE)  # NaN (overflow): suspect
+            margin = _GUARD_SHARE * l1 * l2 + _GUARD_ROUNDING * (l1 + l2) ** 2
+            suspect = ~(guard > margin) | ~(_angle_bound(batch, batch.h / guard) < _GUARD_ANGLE)
         else:
             suspect = ~(guard > batch.tolerance)
         last = batch.table[batch.stops - 1, Q : Q + 2, np.arange(width)]  # (B, 2): each run's last pose
@@ -475,8 +490,8 @@ def _suspects(batch: _Batch, guard: FloatArray, solver: Solver) -> BoolArray:
     return suspect
 
 
-def _angle_bound(batch: _Batch, guard: FloatArray) -> FloatArray:
-    """For each run, a bound on ``|q1|`` and ``|q2|`` over its own poses, from its guard ``g`` (largest ``|h / det J|``).
+def _angle_bound(batch: _Batch, largest_step: FloatArray) -> FloatArray:
+    """For each run, a bound on ``|q1|`` and ``|q2|`` over its own poses, from ``g``, its largest ``|h / det J|``.
 
     A run's steps read only points inside its ring (``|x*|, |y*| < l1 + l2 = R``) and speeds up to
     its vmax (it stops before the first that is not), and its tip is within R: so ``|ux|, |uy| <=
@@ -487,7 +502,7 @@ def _angle_bound(batch: _Batch, guard: FloatArray) -> FloatArray:
     reach = batch.lengths[0] + batch.lengths[2]
     command = batch.vmax + 2.0 * -batch.minus_gain * reach
     start = np.max(np.abs(batch.table[0, Q : Q + 2]), axis=0)
-    bound: FloatArray = start + (batch.stops - 1) * (4.0 * reach * command * guard)
+    bound: FloatArray = start + (batch.stops - 1) * (4.0 * reach * command * largest_step)
     return bound
 
 

@@ -452,7 +452,7 @@ class Simulator:
         self._diverged_at = DIVERGED_SHARE * arm.outer_radius
         n = len(reference)
         # q1, q2, x, y, dx, dy of every sample, filled as the run advances.
-        self._columns = _empty_block((6, n))
+        self._columns = self._new_columns(n)
         self._count = 0
         # Samples before this one have their tip and error computed too (done in one go per advance).
         self._tips = 0
@@ -470,6 +470,10 @@ class Simulator:
             self._stop = self.violation.index + 1
         if self._stop > 0:
             self._place()
+
+    def _new_columns(self, samples: int) -> Table:
+        """The block the run fills: six rows of ``samples``."""
+        return _empty_block((6, samples))
 
     def _place(self) -> None:
         """The first sample: the arm at its start pose (an unusable start raises its error with the partial run)."""
@@ -631,7 +635,7 @@ class Simulator:
         if 2 * count < len(reference):
             # Ended well before its end: views would keep the whole run's arrays alive with the result.
             block, t = block.copy(), _read_only(t.copy())
-        q1, q2, x, y, dx, dy = (_read_only(column) for column in block)
+        q1, q2, x, y, dx, dy = _read_only(block)  # its rows are read-only views as it is
         return RunResult(
             t=t,
             q1=q1,

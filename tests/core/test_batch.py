@@ -195,3 +195,25 @@ def test_the_next_batch_reuses_the_memory_of_runs_no_longer_referenced_and_never
     release_spare_memory()
     del reused
     assert memory() is None  # released: nothing is kept once the runs are gone
+
+
+def test_the_euler_guards_angle_bound_holds_every_runs_angles_diverging_runs_too() -> None:
+    # The Euler batch skips integrate()'s pose-by-pose |sin q2| check for a run only while a bound on its angles,
+    # worked out from its smallest |det J|, stays moderate (core.batch._angle_bound): the bound must hold.
+    from core.batch import _angle_bound, _Batch, _BatchRun, _euler, _made_runs
+    from core.vocabulary import Solver
+
+    gains = [0.5, 10.0, 400.0, 1500.0, 2500.0, 4000.0]  # beyond K h = 2, Euler diverges (the angles grow)
+    offsets = [None, (0.05, -0.03), None, None, (0.0, 0.1), None]
+    made = _made_runs(ARM, CIRCLE, 100.0, gains, Solver.EULER, ["up", "down"] * 3, offsets)
+    runs = [run for run in made if isinstance(run, _BatchRun)]
+    batch = _Batch(runs)
+    with np.errstate(all="ignore"):
+        smallest_det = _euler(batch)
+        bound = _angle_bound(batch, batch.h / smallest_det)
+    angles = np.abs(batch.table[:, :2, :])  # (samples, 2, runs)
+    for k in range(len(runs)):
+        reached = angles[: batch.stops[k], :, k]
+        finite = reached[np.all(np.isfinite(reached), axis=1)]
+        assert np.max(finite) <= bound[k] or not np.isfinite(bound[k]), (gains[k], np.max(finite), bound[k])
+    assert np.isfinite(bound[:2]).all() and np.max(bound[:2]) < 1e6  # the stable runs keep the fast path
