@@ -20,6 +20,9 @@ SUMMARIES: tuple[str, ...] = ("max_error", "max_abs_dx", "max_abs_dy")
 _CHOICES = (("mode", Mode), ("status", RunStatus), ("solver", Solver), ("elbow", Elbow), ("edge", EdgePolicy))
 
 
+_FLOAT64 = np.dtype(np.float64)  # numpy's own float64 arrays share it: an identity test, before comparing
+
+
 def frozen_column(values: object, name: str = "column") -> FloatArray:
     """``values`` as a read-only float64 vector; one that already is one is shared, anything else copied.
 
@@ -27,7 +30,7 @@ def frozen_column(values: object, name: str = "column") -> FloatArray:
     """
     if (
         isinstance(values, np.ndarray)
-        and values.dtype == np.float64
+        and (values.dtype is _FLOAT64 or values.dtype == np.float64)
         and values.ndim == 1
         and not values.flags.writeable
     ):
@@ -108,8 +111,10 @@ class RunResult(_Columns):
     def __post_init__(self) -> None:
         lengths = set()
         for name in COLUMNS:
-            array = frozen_column(getattr(self, name), name)
-            object.__setattr__(self, name, array)
+            values = getattr(self, name)
+            array = frozen_column(values, name)
+            if array is not values:  # the simulator's columns are final already
+                object.__setattr__(self, name, array)
             lengths.add(array.size)
         if len(lengths) > 1:
             raise ArgValueError(f"RunResult columns differ in length: {sorted(lengths)}")
