@@ -317,11 +317,13 @@ class _Law:
         return self.numerators
 
 
-# The Euler loop's work block, in rows of B: cos q12, sin q12, cos q1, sin q1 (times l2, l2, l1, l1: j11, b, l1 c1,
-# l1 s1), then q1 + q2 and a sample's rows as the table has them (q1, q2, x, y, dx, dy). So the angles [q1 + q2, q1]
-# are two neighbouring rows, as are [j11, b], [l1 c1, l1 s1], the tip and the error: each step computes through
-# views made once (the only views a step gets are its sample's block, target, speed and guard row), mostly on
-# whole neighbouring rows (numpy's fast path), and copies the sample's rows to the table in one call.
+# The Euler loop's work block, in rows of B: cos q12, cos q1, sin q12, sin q1 (times l2, l1, l2, l1: j11, l1 c1, b,
+# l1 s1), then q1 + q2 and a sample's rows as the table has them (q1, q2, x, y, dx, dy). So the angles [q1 + q2, q1],
+# their cosines, their sines, the tip and the error are each two neighbouring rows: each step computes through views
+# made once (the only views a step gets are its sample's block, its reference values and its guard row), on whole
+# neighbouring rows or single rows (numpy's fast path: measured, a call on one row costs well under one on two
+# rows that are not neighbours, or on a row and a broadcast column), and copies the sample's rows to the table in
+# one call.
 _LINKS, _SUM, _POSE = 0, 4, 5
 _WORK_ROWS = 11
 # Steps whose det J the Euler loop keeps before folding them into the guard in one call.
@@ -337,15 +339,15 @@ def _euler(batch: _Batch) -> FloatArray:
     targets, speeds = batch.targets
     table, width, steps = batch.table, batch.size, batch.steps
     h, minus_gain = batch.h, np.repeat(batch.minus_gain[None], 2, axis=0)
-    lengths = np.ascontiguousarray(batch.lengths[::-1])  # l2, l2, l1, l1
+    lengths = np.ascontiguousarray(batch.lengths[[2, 0, 3, 1]])  # l2, l1, l2, l1
     work = np.empty((_WORK_ROWS, width))
     pose = work[_POSE : _POSE + ROWS]
     pose[Q : Q + 2] = table[0, Q : Q + 2]
     q12, q1, q2, q = work[_SUM], pose[Q], pose[Q + 1], pose[Q : Q + 2]
     angles = work[_SUM : _POSE + 1]  # q1 + q2, q1
-    links = work[_LINKS : _LINKS + 4]  # cos q12, sin q12, cos q1, sin q1 -> j11 = l2 c12, b = l2 s12, l1 c1, l1 s1
-    cosines, sines, ends, near = links[0::2], links[1::2], links[:2], links[2:]
-    j11, b = ends
+    links = work[_LINKS : _LINKS + 4]  # cos q12, cos q1, sin q12, sin q1 -> j11 = l2 c12, l1 c1, b = l2 s12, l1 s1
+    cosines, sines = links[:2], links[2:]
+    j11, l1_c1, b, l1_s1 = links
     tip, error = pose[X : Y + 1], pose[DX : DY + 1]
     x, y = tip
     dx, dy = error
@@ -353,9 +355,9 @@ def _euler(batch: _Batch) -> FloatArray:
     bx, y_j11 = products
     ux, uy = command
     q1_step, q2_step = step  # h / det, -h / det
-    terms = np.empty((2, 2, width))  # [[j11 ux, b uy], [x ux, y uy]]
-    end_terms, tip_terms = terms
-    (j11_ux, b_uy), (x_ux, y_uy), (q1_numerator, q2_numerator) = end_terms, tip_terms, numerators
+    j11_ux, b_uy = np.empty((2, width))
+    tip_terms = np.empty((2, width))  # x ux, y uy
+    (x_ux, y_uy), (q1_numerator, q2_numerator) = tip_terms, numerators
     dets = np.zeros((_GUARD_CHUNK, width))  # det J of the chunk's steps (past its end: earlier ones, folded)
     highest, lowest = np.full(width, -np.inf), np.full(width, np.inf)  # of det J
     chunk_extreme = np.empty(width)
@@ -380,7 +382,8 @@ def _euler(batch: _Batch) -> FloatArray:
             cos(angles, cosines)
             sin(angles, sines)
             multiply(links, lengths, links)
-            add(near, ends, tip)  # x = l1 c1 + j11 (j10), y = l1 s1 + b (-j00)
+            add(l1_c1, j11, x)  # x = l1 c1 + j11 (j10), y = l1 s1 + b (-j00)
+            add(l1_s1, b, y)
             multiply(b, x, bx)
             multiply(y, j11, y_j11)
             subtract(bx, y_j11, det)  # j00 j11 - j01 j10
@@ -391,7 +394,8 @@ def _euler(batch: _Batch) -> FloatArray:
             multiply(minus_gain, error, command)
             add(x_speed, ux, ux)  # ux = vx - K dx, uy = vy - K dy
             add(y_speed, uy, uy)
-            multiply(ends, command, end_terms)
+            multiply(j11, ux, j11_ux)
+            multiply(b, uy, b_uy)
             multiply(tip, command, tip_terms)
             add(j11_ux, b_uy, q1_numerator)
             add(x_ux, y_uy, q2_numerator)
