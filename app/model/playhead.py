@@ -2,7 +2,8 @@
 
 The canvas, the time plots' cursor and the readouts all show the run at :attr:`Playhead.index`;
 the scrub bar sets the time, plays and steps. A run just selected is shown at its end, as before
-there was a playhead.
+there was a playhead; while a selection is edited (runs added to it or taken from it) the time
+scrubbed to stays, so compared runs are seen at one moment.
 """
 
 from __future__ import annotations
@@ -67,15 +68,17 @@ class Playhead:
         """True when the last sample is shown."""
         return self._run is None or self._index == len(self._run.result) - 1
 
-    def show(self, run: Run | None) -> None:
-        """Scrub ``run`` (``None`` for none), shown at its last sample; playing stops."""
+    def show(self, run: Run | None, at: float | None = None) -> None:
+        """Scrub ``run`` (``None`` for none), shown at time ``at`` when the run covers it, else at its last sample; playing stops."""
         self._set_playing(False)
         self._run = run if run is not None and len(run.result) else None
         if self._run is None:
             self._time, self._index = 0.0, 0
         else:
-            self._index = len(self._run.result) - 1
-            self._time = float(self._run.result.t[-1])
+            t = self._run.result.t
+            inside = at is not None and float(t[0]) <= at <= float(t[-1])
+            self._time = at if inside and at is not None else float(t[-1])
+            self._index = sample_at(t, self._time) if inside else t.size - 1
         self.moved.emit()
 
     def seek(self, time: float) -> None:

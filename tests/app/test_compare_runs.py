@@ -191,6 +191,31 @@ def test_scrubbing_compared_runs_moves_the_arm_of_the_run_in_focus(make_window, 
     np.testing.assert_array_equal(drawn[1][0].getData()[0], first.x)
 
 
+def test_the_time_scrubbed_stays_while_runs_are_added_to_and_taken_from_the_comparison(make_window, qtbot):
+    window = make_window()
+    three_runs(window, qtbot)
+    playhead = window.model.playhead
+    click_row(qtbot, window, 0)
+    assert playhead.run is window.model.runs.by_number(1) and playhead.at_end  # a run just selected: its end
+    slider = window.scrub_bar.slider
+    qtbot.mouseClick(slider, Qt.MouseButton.LeftButton, pos=QPoint(slider.width() // 3, slider.height() // 2))
+    scrubbed = playhead.time
+    assert 0.0 < scrubbed < float(result(window, 1).t[-1])
+    # Ctrl-click run 3 into the comparison: it comes into focus at the time the scrub bar shows.
+    click_row(qtbot, window, 2, Qt.KeyboardModifier.ControlModifier)
+    assert window.model.selection.numbers == (1, 3) and playhead.run is window.model.runs.by_number(3)
+    assert playhead.time == scrubbed and result(window, 3).t[playhead.index] <= scrubbed
+    x, y = window.canvas.links.getData()
+    assert (x[-1], y[-1]) == pytest.approx((result(window, 3).x[playhead.index], result(window, 3).y[playhead.index]))
+    # Ctrl-click it out again: run 1 back in focus, still at that time.
+    click_row(qtbot, window, 2, Qt.KeyboardModifier.ControlModifier)
+    assert window.model.selection.numbers == (1,) and playhead.run is window.model.runs.by_number(1)
+    assert playhead.time == scrubbed
+    # A plain click on another run starts a new selection: shown at its end, as always.
+    click_row(qtbot, window, 1)
+    assert playhead.run is window.model.runs.by_number(2) and playhead.at_end
+
+
 def test_the_trace_plot_mode_overlays_traces_without_links(make_window, qtbot):
     window = make_window()
     three_runs(window, qtbot)

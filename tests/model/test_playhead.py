@@ -100,3 +100,14 @@ def test_sample_at_is_the_last_sample_at_or_before():
     assert [sample_at(t, when) for when in (-1.0, 0.0, 0.05, 0.1, 0.19, 0.2, 5.0)] == [0, 0, 0, 1, 1, 2, 2]
     with pytest.raises(ValueError):
         sample_at(np.empty(0), 0.0)
+
+
+def test_a_run_shown_at_a_time_it_covers_stays_there_else_at_its_end(run):
+    playhead = Playhead()
+    playhead.show(run, at=0.5)
+    assert (playhead.index, playhead.time) == (500, 0.5) and not playhead.at_end
+    playhead.show(run, at=0.50049)
+    assert (playhead.index, playhead.time) == (500, 0.50049)
+    for outside in (-0.1, 2.5, math.nan):
+        playhead.show(run, at=outside)
+        assert playhead.at_end and playhead.time == run.result.t[-1], outside
