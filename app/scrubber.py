@@ -171,4 +171,6 @@ class ScrubBar(QWidget):
         self.slider.setValue(round(playhead.fraction * SLIDER_STEPS))
         self.slider.blockSignals(False)
         end = playhead.span[1]
-        self.time_label.setText(f"t = {playhead.time:.3f} / {end:.3f} s  #{playhead.index + 1}")
+        # The time of the sample shown (the readouts' and the CSV row's), not the time the slider asked for.
+        shown = float(playhead.run.result.t[playhead.index])
+        self.time_label.setText(f"t = {shown:.3f} / {end:.3f} s  #{playhead.index + 1}")

@@ -80,6 +80,12 @@ def test_clicking_the_slider_shows_the_arm_the_cursor_and_the_readouts_at_that_t
         assert cursor.isVisible() and cursor.value() == pytest.approx(playhead.time)
     assert window.readouts.values["t"] == float(result.t[index])
     assert window.readouts.values["q2"] == float(result.q2[index])
+    # The bar names the sample shown, as the readouts and the CSV row do: its time and number (not the time asked
+    # for, which may round to the next sample's).
+    assert window.scrub_bar.time_label.text() == f"t = {result.t[index]:.3f} / {end:.3f} s  #{index + 1}"
+    playhead.seek(float(result.t[index]) + 0.9 * (float(result.t[index + 1]) - float(result.t[index])))
+    assert playhead.index == index
+    assert window.scrub_bar.time_label.text() == f"t = {result.t[index]:.3f} / {end:.3f} s  #{index + 1}"
 
 
 def test_keys_step_one_sample_a_hundredth_and_go_to_the_ends(scrubbed, qtbot):
