@@ -364,8 +364,7 @@ class WindowModel:
             focus = chosen[-1] if chosen else None
         selection = Selection(chosen, focus)
         if selection != self.selection:
-            # A selection edited (runs added to or taken from it), not replaced: the time scrubbed to stays.
-            kept = not self.playhead.at_end and any(number in chosen for number in self.selection.numbers)
+            kept = not self.playhead.at_end and any(n in chosen for n in self.selection.numbers)  # edited: time stays
             self.selection = selection
             self.selection_changed.emit()
             # After the runs are drawn: the playhead's move draws the run in focus at its time on them.
