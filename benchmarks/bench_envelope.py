@@ -19,7 +19,7 @@ os.environ.setdefault("QT_QPA_PLATFORM", "offscreen")
 os.environ.setdefault("PYQTGRAPH_QT_LIB", "PySide6")
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from PySide6.QtCore import qInstallMessageHandler  # noqa: E402
+from PySide6.QtCore import QEvent, qInstallMessageHandler  # noqa: E402
 from PySide6.QtWidgets import QApplication  # noqa: E402
 
 import core  # noqa: E402
@@ -83,6 +83,11 @@ def main() -> int:
     print(f"  frame while a run goes (buffer full): on the path {frame_on * 1e3:.2f} ms, off the path "
           f"{frame_off * 1e3:.2f} ms (ratio {ratio:.2f}; target <= {TARGET_FRAME_RATIO} and < 16.7 ms): "
           f"{'ok' if ok else 'MISSED'}")  # fmt: skip
+    # The widget goes before the application does: left to the end of main(), the order was Python's, and the
+    # process ended in a segmentation fault in 3 of 5 runs of make bench.
+    plots.close()
+    plots.deleteLater()
+    QApplication.sendPostedEvents(None, QEvent.Type.DeferredDelete)
     return 0
 
 
