@@ -358,7 +358,7 @@ def _euler(batch: _Batch) -> FloatArray:
     j11_ux, b_uy = np.empty((2, width))
     tip_terms = np.empty((2, width))  # x ux, y uy
     (x_ux, y_uy), (q1_numerator, q2_numerator) = tip_terms, numerators
-    dets = np.zeros((_GUARD_CHUNK, width))  # det J of the chunk's steps (past its end: earlier ones, folded)
+    dets = np.empty((_GUARD_CHUNK, width))  # det J of the chunk's steps
     highest, lowest = np.full(width, -np.inf), np.full(width, np.inf)  # of det J
     chunk_extreme = np.empty(width)
     # One reference for the batch: its values as numbers (rows of one would take numpy's slow path, broadcasting).
@@ -402,9 +402,9 @@ def _euler(batch: _Batch) -> FloatArray:
             multiply(numerators, step, numerators)
             copyto(block, pose)
             add(q, numerators, q)
-        # Rows past this chunk's end hold earlier steps, already folded. NaN stays NaN.
-        np.maximum(highest, dets.max(axis=0, out=chunk_extreme), out=highest)
-        np.minimum(lowest, dets.min(axis=0, out=chunk_extreme), out=lowest)
+        filled = dets[: end - start]  # NaN stays NaN
+        np.maximum(highest, filled.max(axis=0, out=chunk_extreme), out=highest)
+        np.minimum(lowest, filled.min(axis=0, out=chunk_extreme), out=lowest)
     table[steps, Q : Q + 2] = q
     # Of one sign throughout: the smaller extreme's size; through 0 (or NaN): 0.
     guard: FloatArray = np.where(lowest > 0.0, lowest, np.where(highest < 0.0, -highest, 0.0))

@@ -217,3 +217,23 @@ def test_the_euler_guards_angle_bound_holds_every_runs_angles_diverging_runs_too
         finite = reached[np.all(np.isfinite(reached), axis=1)]
         assert np.max(finite) <= bound[k] or not np.isfinite(bound[k]), (gains[k], np.max(finite), bound[k])
     assert np.isfinite(bound[:2]).all() and np.max(bound[:2]) < 1e6  # the stable runs keep the fast path
+
+
+def test_a_short_stable_euler_run_skips_the_pose_by_pose_check() -> None:
+    # Fewer steps than the loop folds at a time: the guard is the smallest |det J| of those steps alone.
+    from core.batch import _Batch, _BatchRun, _euler, _made_runs, _suspects
+    from core.vocabulary import Solver
+
+    short = Reference.from_expression("0.6*cos(t)", "0.6*sin(t)", 0.0, 0.01, 0.001)  # 10 steps
+    runs = [
+        run
+        for run in _made_runs(ARM, short, 100.0, [5.0, 10.0], Solver.EULER, "up", None)
+        if isinstance(run, _BatchRun)
+    ]
+    batch = _Batch(runs)
+    guard = _euler(batch)
+    assert np.allclose(guard, ARM.l1 * ARM.l2 * np.abs(np.sin(batch.table[0, 1])), rtol=1e-2)
+    assert not _suspects(batch, guard, Solver.EULER).any()
+    assert simulate_batch(ARM, short, 100.0, [5.0, 10.0], "euler")[1].same_as(
+        simulate(ARM, short, 100.0, 10.0, "euler")
+    )
