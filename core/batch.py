@@ -386,7 +386,7 @@ def _euler(batch: _Batch) -> FloatArray:
             add(l1_s1, b, y)
             multiply(b, x, bx)
             multiply(y, j11, y_j11)
-            subtract(bx, y_j11, det)  # j00 j11 - j01 j10
+            subtract(bx, y_j11, det)  # j00 j11 - j01 j10, with j00 = -y and j01 = -b
             divide(h, det, q1_step)
             negative(q1_step, q2_step)  # q2's numerator is -(j00 uy - j10 ux): its sign goes with the step
             add(x, x_target, dx)  # dx = x - x*, dy = y - y* (= -(j00 + y*))
