@@ -22,7 +22,7 @@ VMAX, L1, L2, GAIN = 100.0, 1.0, 0.8, 10.0
 BATCH = 1000
 GAINS = np.linspace(5.0, 50.0, BATCH)
 # Turns: one batch, then SINGLES single runs; each timed alone, fresh references, medians over the turns.
-TURNS = {"euler": 7, "rk4": 5}
+TURNS = {"euler": 11, "rk4": 5}
 SINGLES = 3
 TARGETS = {"euler": 10.0, "rk4": 5.0}
 

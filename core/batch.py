@@ -52,6 +52,13 @@ class _BatchRun(Simulator):
         return self.batch_singular
 
 
+#: A batch of fewer runs than this goes run by run, each through simulate's own loop: a numpy call costs about as
+#: much for one run as for twenty, so small batches are faster that way (this project's machine, the report's
+#: benchmark, batch time against the same runs one by one: Euler 0.57x at 8 runs, 1.06x at 16; RK4 0.80x at 16,
+#: 1.14x at 24; a single 60,001-sample run: 778 ms batched, 52 ms by simulate).
+STEPPED_TOGETHER_FROM: dict[Solver, int] = {Solver.EULER: 16, Solver.RK4: 24}
+
+
 def _is_many(value: object) -> bool:
     """True for a list, a tuple or an array of values (one per run); anything else is one value, checked as ``simulate`` checks it."""
     return isinstance(value, list | tuple) or (isinstance(value, np.ndarray) and value.ndim >= 1)
@@ -84,9 +91,17 @@ def _per_run(arguments: dict[str, tuple[object, bool]]) -> tuple[int, dict[str, 
 
 
 def _made_runs(
-    arms: object, references: object, vmax: object, gain: object, solver: Solver, elbow: object, start_offset: object
-) -> list[_BatchRun | RunResult]:
-    """A :class:`_BatchRun` for each run, or its result when it failed before its first step (as ``simulate``)."""
+    arms: object,
+    references: object,
+    vmax: object,
+    gain: object,
+    solver: Solver,
+    elbow: object,
+    start_offset: object,
+    together: bool | None = None,
+) -> list[Simulator | RunResult]:
+    """A run for each: a :class:`_BatchRun` to step together or a plain Simulator (``together`` None: as
+    :data:`STEPPED_TOGETHER_FROM` says for this many runs), or its result when it failed before its first step."""
     count, runs = _per_run(
         {
             "arms": (arms, not _is_many(arms)),
@@ -97,11 +112,14 @@ def _made_runs(
             "start_offset": (start_offset, start_offset is None or _is_pair(start_offset)),
         }
     )
-    made: list[_BatchRun | RunResult] = []
+    if together is None:
+        together = count >= STEPPED_TOGETHER_FROM[solver]
+    kind = _BatchRun if together else Simulator
+    made: list[Simulator | RunResult] = []
     for k in range(count):
         try:
             made.append(
-                _BatchRun(
+                kind(
                     runs["arms"][k],  # type: ignore[arg-type]  # Simulator checks each value, naming it
                     runs["references"][k],  # type: ignore[arg-type]
                     runs["vmax"][k],  # type: ignore[arg-type]
@@ -120,7 +138,6 @@ def _made_runs(
     return made
 
 
-# The batch's table, one (6, B) block per sample: each run's columns are strided views of it, never copied.
 # The batch's table, one (6, B) block per sample: each run's columns are strided views of it, never copied.
 # Rows: q1, q2, x, y, dx, dy. The Jacobian is kept as J = [[-y, -b], [x, j11]] with b = l2 sin q12: its
 # first column is the tip, and while a step runs rows dx, dy hold j11 and b. Every product and sum below
@@ -588,7 +605,9 @@ def simulate_batch(
     ``simulate``'s for the same inputs (Euler bit for bit, RK4 within 1e-12); a run that
     fails does not raise: its result carries the error in ``status`` and ``message`` and
     the samples up to the failure, as ``simulate``'s ``error.partial``. Bad arguments
-    raise the error ``simulate`` would (ARG_ERROR, ...), naming the run.
+    raise the error ``simulate`` would (ARG_ERROR, ...), naming the run. Fewer runs than
+    :data:`STEPPED_TOGETHER_FROM` (16 Euler, 24 RK4) go one by one through ``simulate``'s own
+    loop, which is faster for so few.
 
     Example:
         >>> ref = Reference.from_expression("0.6*cos(t)", "0.6*sin(t)", 0, 1, 0.001)

@@ -9,6 +9,7 @@ from typing import Any
 import numpy as np
 import pytest
 
+import core.batch as batch_module
 from core import (
     COLUMNS,
     ArgError,
@@ -23,6 +24,15 @@ from core.batch import release_spare_memory
 from core.errors import InvalidInputSizeError
 
 ARM = Arm(1.0, 0.8)
+
+
+@pytest.fixture(autouse=True)
+def stepped_together(monkeypatch: pytest.MonkeyPatch) -> None:
+    # These tests are of the vectorised loop: batches of any size step together here (simulate_batch otherwise
+    # runs small ones one by one; see test_small_batches_go_run_by_run_and_large_ones_together).
+    monkeypatch.setattr(batch_module, "STEPPED_TOGETHER_FROM", dict.fromkeys(batch_module.STEPPED_TOGETHER_FROM, 1))
+
+
 # The report's benchmark path, shortened to 1 s.
 CIRCLE = Reference.from_expression("0.7*cos(10*t)", "0.7*sin(10*t) + 0.01", 0.0, 1.0, 0.001)
 METADATA = ("mode", "l1", "l2", "vmax", "h", "gain", "solver", "elbow", "status", "message")
@@ -237,3 +247,19 @@ def test_a_short_stable_euler_run_skips_the_pose_by_pose_check() -> None:
     assert simulate_batch(ARM, short, 100.0, [5.0, 10.0], "euler")[1].same_as(
         simulate(ARM, short, 100.0, 10.0, "euler")
     )
+
+
+@pytest.mark.parametrize("solver", ["euler", "rk4"])
+def test_small_batches_go_run_by_run_and_large_ones_together(solver: str, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.undo()  # the sizes as shipped
+    smallest = batch_module.STEPPED_TOGETHER_FROM[batch_module.Solver(solver)]
+    gains = list(np.linspace(5.0, 50.0, smallest))
+    alone_runs = simulate_batch(ARM, CIRCLE, 100.0, gains[:-1], solver)
+    together = simulate_batch(ARM, CIRCLE, 100.0, gains, solver)
+    # One by one: each its own block, simulate's to the bit (RK4 too). Together: views of one table.
+    assert len({id(run.q1.base) for run in alone_runs}) == len(alone_runs)
+    assert len({id(run.q1.base) for run in together}) == 1
+    for gain, run in zip(gains[:-1], alone_runs, strict=True):
+        assert run.same_as(simulate(ARM, CIRCLE, 100.0, gain, solver))
+    for gain, run in zip(gains, together, strict=True):
+        assert_same(run, simulate(ARM, CIRCLE, 100.0, gain, solver), solver)

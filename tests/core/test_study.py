@@ -167,8 +167,9 @@ def test_a_finished_study_keeps_no_batch_table() -> None:
     from core import batch
 
     base = RunRecord.given("0.6*cos(t)", "0.6*sin(t)", 0.0, 1.0, l1=1.0, l2=0.8, vmax=1.0, h=0.001, solver="euler")
-    run = StudyRun(Study(base, "gain", (1.0, 2.0, 3.0, 4.0)))
-    run.step(2)
+    size = batch.STEPPED_TOGETHER_FROM[batch.Solver.EULER]  # slices that step together (smaller go one by one)
+    run = StudyRun(Study(base, "gain", tuple(float(k) for k in range(1, 2 * size + 1))))
+    run.step(size)
     assert batch._SPARE._spare is not None  # kept for the next slice
-    run.step(2)
+    run.step(size)
     assert run.done and batch._SPARE._spare is None

@@ -2,16 +2,31 @@
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from typing import Any
 
 import numpy as np
+import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
+import core.batch as batch_module
 from core import COLUMNS, RunResult, SimulationError, simulate, simulate_batch
 from tests.fuzz.strategies import arms, elbows, fuzz_settings, gains, references, solvers, speeds
 
 FUZZ = fuzz_settings(25)
+
+
+@pytest.fixture(autouse=True, scope="module")
+def stepped_together() -> Iterator[None]:
+    # The fuzzing is of the vectorised loop: batches of any size step together here (simulate_batch otherwise runs
+    # small ones one by one). Module-scoped (hypothesis reruns a test's body, not its function-scoped fixtures).
+    shipped = batch_module.STEPPED_TOGETHER_FROM
+    batch_module.STEPPED_TOGETHER_FROM = dict.fromkeys(shipped, 1)
+    yield
+    batch_module.STEPPED_TOGETHER_FROM = shipped
+
+
 # Gains up to far beyond both solvers' stability limits at these steps (K h up to 50): runs that diverge too.
 wild_gains = st.one_of(gains, st.floats(50.0, 1e4))
 offsets = st.one_of(st.none(), st.tuples(st.floats(-0.3, 0.3), st.floats(-0.3, 0.3)))
