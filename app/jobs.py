@@ -61,10 +61,11 @@ class PlaybackJob:
         # With a worker: samples the clock has reached and the worker has computed, ready to hand over.
         self._ready = 0
 
-    def compute_ahead(self, chunk: int = WORKER_CHUNK) -> None:
-        """Compute the run on a worker thread from now on; the frame loop then only hands out what it computed."""
+    def compute_ahead(self, chunk: int = WORKER_CHUNK, latest_only: bool = False) -> None:
+        """Compute the run on a worker thread from now on; the frame loop then only hands out what it computed
+        (with ``latest_only``, each chunk's last sample: for a run with nothing drawn)."""
         if self._worker is None and not self.finished:
-            self._worker = ComputeAhead(self.simulator, chunk)
+            self._worker = ComputeAhead(self.simulator, chunk, latest_only)
             # What was computed before (the start pose, at least) is shown and kept, as without a worker.
             self._ready = self._worker.computed
             if self._paused_at is not None:

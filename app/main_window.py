@@ -278,7 +278,7 @@ class MainWindow(QMainWindow):
         # at a speed needs a few samples a frame, which the frame loop computes; a worker would hold the GIL
         # for milliseconds at a time while frames wait for it (p95 frame work 100+ ms against 40 ms, measured).
         if self.compute_in_thread and isinstance(job, PlaybackJob) and math.isinf(job.speed):
-            job.compute_ahead()
+            job.compute_ahead(latest_only=active.plot_mode is PlotMode.NONE)
             if active.plot_mode is PlotMode.NONE:
                 # Nothing to draw: progress a few times a second leaves the CPU (and the GIL) to the worker.
                 self.runner.timer.setInterval(PROGRESS_INTERVAL_MS)

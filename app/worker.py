@@ -57,11 +57,14 @@ class ComputeAhead:
     thread to stop after its current chunk and waits for it.
     """
 
-    def __init__(self, simulator: Simulator, chunk: int = WORKER_CHUNK) -> None:
+    def __init__(self, simulator: Simulator, chunk: int = WORKER_CHUNK, latest_only: bool = False) -> None:
         if chunk < 1:
             raise ValueError(f"chunk must be at least 1 sample, got {chunk!r}")
         self.simulator = simulator
         self.chunk = chunk
+        #: Publish only each chunk's last sample (a run with nothing drawn shows its progress and latest values):
+        #: no copy of every row for a frame loop that would look at the last one.
+        self.latest_only = latest_only
         self._lock = threading.Lock()
         self._cancelled = threading.Event()
         # Cleared while the playback is paused: the worker waits before its next chunk.
@@ -119,7 +122,10 @@ class ComputeAhead:
             raise RuntimeError("computing the run on its worker thread failed") from crash
 
     def take(self, start: int, stop: int) -> SampleBlock:
-        """Published samples ``start`` to ``stop`` (``stop`` at most :attr:`computed`); earlier rows are let go."""
+        """Published samples ``start`` to ``stop`` (``stop`` at most :attr:`computed`); earlier rows are let go.
+
+        With :attr:`latest_only`, only the samples published among them: each chunk's last one.
+        """
         with self._lock:
             stop = min(stop, self._computed)
             pieces = []
@@ -173,10 +179,10 @@ class ComputeAhead:
                 except SimulationError as raised:  # the run ended with it: its samples so far are kept
                     error = raised
                 count = len(simulator)
-                rows = simulator.rows(published, count)
+                rows = simulator.rows(max(published, count - 1) if self.latest_only else published, count)
                 with self._lock:
                     if len(rows):
-                        self._blocks.append((published, rows))
+                        self._blocks.append((count - len(rows), rows))
                     self._computed = published = count
                     self._error = error
                 if error is not None or simulator.finished:

@@ -193,6 +193,32 @@ def test_the_worker_hands_out_rows_in_order_and_cancel_ends_it():
         ComputeAhead(Simulator(Arm(1.0, 0.8), reference, 1.0), chunk=0)
 
 
+def test_a_worker_for_a_run_with_nothing_drawn_publishes_each_chunks_last_sample_only():
+    reference = Reference.from_expression("0.6*cos(t)", "0.6*sin(t)", 0.0, 5.0, 0.001)
+    expected = simulate(Arm(1.0, 0.8), reference, vmax=1.0).columns()
+    simulator = Simulator(Arm(1.0, 0.8), reference, 1.0)
+    worker = ComputeAhead(simulator, chunk=700, latest_only=True)
+    worker.start()
+    assert worker.join(timeout=WAIT_MS / 1000) and worker.computed == len(reference)
+    taken = worker.take(0, 2000)  # the start pose and the last sample of each chunk before sample 2000
+    indices = [0, *range(700, 2000, 700)]
+    np.testing.assert_array_equal(np.column_stack([getattr(taken, name) for name in COLUMNS]), expected[indices])
+    last = worker.take(2000, len(reference))
+    np.testing.assert_array_equal(np.column_stack([getattr(last, name) for name in COLUMNS])[-1], expected[-1])
+    assert len(last) == len(range(2100, len(reference), 700)) + 1  # 2100, 2800, ... and the run's last sample
+    np.testing.assert_array_equal(simulator.result().columns(), expected)  # the run itself is whole
+
+
+def test_a_no_plot_run_in_the_window_hands_its_frames_the_latest_sample_only(window, qtbot):
+    set_circle(window, 30.0, solver="euler")  # No plot
+    window.commands.run.trigger()
+    job = window.runner.job
+    assert isinstance(job, PlaybackJob) and job.threaded and job._worker.latest_only
+    qtbot.waitUntil(lambda: not window.runner.is_running, timeout=WAIT_MS)
+    result = window.model.runs[0].result
+    assert window.readouts.values["t"] == float(result.t[-1]) and window.readouts.values["q2"] == float(result.q2[-1])
+
+
 def test_pause_holds_the_worker_and_resume_lets_it_go_on(window, qtbot):
     reference = set_circle(window, 2000.0)
     window.commands.run.trigger()
