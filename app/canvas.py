@@ -137,7 +137,9 @@ class ArmCanvas(pg.PlotWidget):
         self._last_sample_time = 0.0
         self._trace_buffer = PixelTrace(as_given=DRAWN_AS_GIVEN_POINTS)
         # The references waiting for Run are drawn again at every panel edit: thinned once per curve.
-        self._pending_drawn: LastResult[tuple[np.ndarray, np.ndarray]] = LastResult()
+        # The references as drawn, thinned: a finished run's is the preview's (the same arrays), so its end costs no
+        # second thinning of a path of a million points.
+        self._references_drawn: LastResult[tuple[np.ndarray, np.ndarray]] = LastResult()
         self._show_links = True
         # A short moving item and a long trace change together: repaint only their bounds.
         self.setViewportUpdateMode(QGraphicsView.ViewportUpdateMode.BoundingRectViewportUpdate)
@@ -389,10 +391,13 @@ class ArmCanvas(pg.PlotWidget):
     # ------------------------------------------------------------- content
     def show_pending_references(self, curves: Sequence[tuple[np.ndarray, np.ndarray]]) -> None:
         """The references waiting for Run (a given signal's preview, drawn strokes), in red."""
+        self.pending_references.setData(*self._references_joined(curves), connect="finite")
+
+    def _references_joined(self, curves: Sequence[tuple[np.ndarray, np.ndarray]]) -> tuple[np.ndarray, np.ndarray]:
+        """``curves`` joined and thinned to the pixels, remembered for the same arrays at the same scale."""
         tolerance = self.pixel_tolerance()
         key = (tolerance, *(id(array) for curve in curves for array in curve))
-        drawn = self._pending_drawn.get(key, lambda: _joined(curves, tolerance), held=tuple(curves))
-        self.pending_references.setData(*drawn, connect="finite")
+        return self._references_drawn.get(key, lambda: _joined(curves, tolerance), held=tuple(curves))
 
     def mark_violation(self, point: tuple[float, float] | None) -> None:
         """Mark where the reference waiting for Run breaks a rule (unreachable or too fast), or clear the mark."""
@@ -433,7 +438,7 @@ class ArmCanvas(pg.PlotWidget):
         """
         self._trace_buffer.clear()
         tolerance = self.pixel_tolerance()
-        self.run_references.setData(*_joined([run.path for run in runs], tolerance), connect="finite")
+        self.run_references.setData(*self._references_joined([run.path for run in runs]), connect="finite")
         self.target.setData([], [])
         stops = [run.result for run in runs if len(run.result) and run.result.failed]
         self.stop_markers.setData(

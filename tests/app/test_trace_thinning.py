@@ -150,6 +150,7 @@ def test_playback_and_the_finished_run_draw_a_thinned_trace_within_one_pixel(mak
     assert len(pending_x) < 60_001 / 10
     reference = window.model.given_reference
     assert_within(columns(reference.x, reference.y), columns(pending_x, pending_y), 1.0, in_pixels(canvas))
+    thinned = canvas._references_drawn.made
     with qtbot.waitSignal(window.runner.run_ended):
         clock.advance(10.0)
         window.runner.tick()
@@ -159,6 +160,9 @@ def test_playback_and_the_finished_run_draw_a_thinned_trace_within_one_pixel(mak
     assert_within(columns(result.x, result.y), columns(x, y), 1.0, in_pixels(canvas))
     reference_x, reference_y = canvas.run_references.getData()
     assert len(reference_x) < len(result) / 10
+    # The finished run's reference is the preview's, thinned once: drawn the same, not thinned again.
+    np.testing.assert_array_equal(reference_x, pending_x)
+    assert canvas._references_drawn.made == thinned
 
 
 def test_short_runs_are_drawn_from_every_sample(make_window, qtbot):
