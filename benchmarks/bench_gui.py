@@ -40,7 +40,7 @@ LONG_TMAX = 10.0
 LONG_H = 1e-5
 TARGET_FRAME_MS = 1000.0 / TARGET_FPS
 TARGET_WINDOW_RATIO = 1.2
-WINDOW_REPEATS = 3
+WINDOW_REPEATS = 5
 
 
 def quiet_offscreen_note(kind, context, message: str) -> None:
