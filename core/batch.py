@@ -98,10 +98,9 @@ def _made_runs(
     solver: Solver,
     elbow: object,
     start_offset: object,
-    together: bool | None = None,
 ) -> list[Simulator | RunResult]:
-    """A run for each: a :class:`_BatchRun` to step together or a plain Simulator (``together`` None: as
-    :data:`STEPPED_TOGETHER_FROM` says for this many runs), or its result when it failed before its first step."""
+    """A run for each: a :class:`_BatchRun` to step together, or a plain Simulator for fewer runs than
+    :data:`STEPPED_TOGETHER_FROM`; or its result when it failed before its first step (as ``simulate``)."""
     count, runs = _per_run(
         {
             "arms": (arms, not _is_many(arms)),
@@ -112,9 +111,7 @@ def _made_runs(
             "start_offset": (start_offset, start_offset is None or _is_pair(start_offset)),
         }
     )
-    if together is None:
-        together = count >= STEPPED_TOGETHER_FROM[solver]
-    kind = _BatchRun if together else Simulator
+    kind = _BatchRun if count >= STEPPED_TOGETHER_FROM[solver] else Simulator
     made: list[Simulator | RunResult] = []
     for k in range(count):
         try:

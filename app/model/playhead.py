@@ -76,9 +76,10 @@ class Playhead:
             self._time, self._index = 0.0, 0
         else:
             t = self._run.result.t
-            inside = at is not None and float(t[0]) <= at <= float(t[-1])
-            self._time = at if inside and at is not None else float(t[-1])
-            self._index = sample_at(t, self._time) if inside else t.size - 1
+            if at is not None and float(t[0]) <= at <= float(t[-1]):
+                self._time, self._index = at, sample_at(t, at)
+            else:
+                self._time, self._index = float(t[-1]), t.size - 1
         self.moved.emit()
 
     def seek(self, time: float) -> None:
