@@ -3,14 +3,29 @@ PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
+# Every package the tests, the lint and the type checks run with, pinned exactly (see docs/lock.md).
+LOCK   := requirements/lock.txt
+PIP    := $(BIN)/python -m pip --disable-pip-version-check --require-virtualenv
+# `make lock` refreshes every pin to the newest release; `make lock LOCK_FLAGS=` keeps the pins and only
+# resolves what pyproject.toml changed.
+LOCK_FLAGS ?= --upgrade
 
-.PHONY: run test lint format bench clean
+.PHONY: run test lint format bench clean lock test-oldest
 
-$(STAMP): pyproject.toml
+# The lock alone decides what is installed (--no-deps); the package itself goes in last, built by the
+# locked setuptools (--no-build-isolation), and pip check proves the lock is complete.
+$(STAMP): pyproject.toml $(LOCK)
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
-	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e '.[test]'
+	$(PIP) install --quiet --no-deps -r $(LOCK)
+	$(PIP) install --quiet --no-deps --no-build-isolation -e .
+	$(PIP) check
 	touch $(STAMP)
+
+lock:
+	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
+	$(PIP) install --quiet --no-deps "$$(grep '^uv==' $(LOCK))"
+	$(BIN)/uv pip compile pyproject.toml requirements/build.in --extra test --extra lock \
+		--python-version 3.11 --universal --no-header $(LOCK_FLAGS) -o $(LOCK)
 
 run: $(STAMP)
 	$(BIN)/twolink
