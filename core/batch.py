@@ -497,7 +497,7 @@ def _suspects(batch: _Batch, guard: FloatArray, solver: Solver) -> BoolArray:
     with np.errstate(all="ignore"):
         if solver is Solver.EULER:
             l1, l2 = batch.lengths[0], batch.lengths[2]
-            margin = _GUARD_SHARE * l1 * l2 + _GUARD_ROUNDING * (l1 + l2) ** 2
+            margin: FloatArray = _GUARD_SHARE * l1 * l2 + _GUARD_ROUNDING * (l1 + l2) ** 2
             suspect = ~(guard > margin) | ~(_angle_bound(batch, batch.h / guard) < _GUARD_ANGLE)
         else:
             suspect = ~(guard > batch.tolerance)
