@@ -146,14 +146,20 @@ def test_offscreen_is_not_checked_at_all(monkeypatch: pytest.MonkeyPatch) -> Non
 
 
 @pytest.mark.skipif(
-    shutil.which("ldd") is None or not plugin_files(), reason="needs ldd and the PySide6 wheel's plugin"
+    shutil.which("ldd") is None or shutil.which("ldconfig") is None or not plugin_files(),
+    reason="needs ldd, ldconfig and the PySide6 wheel's plugin",
 )
-def test_on_this_machine_ldd_reads_the_real_plugin_and_finds_nothing_missing() -> None:
+def test_on_this_machine_ldd_reads_the_real_plugin_and_names_what_the_linker_cache_lacks() -> None:
+    # Which libraries a machine has is its own business (a fresh CI machine has fewer than a desktop): the check
+    # must name exactly the system libraries of ldd's report that ldconfig's cache does not hold.
     files = plugin_files()
     assert [path.name for path in files] == ["libqxcb.so", "libQt6XcbQpa.so.6"]
     report = run_ldd(files)
-    assert report is not None and "libxcb-cursor.so.0 =>" in report
-    assert missing_xcb_libraries() == []
+    assert report is not None and "libxcb-cursor.so.0 " in report
+    listed = subprocess.run(["ldconfig", "-p"], capture_output=True, text=True, check=True).stdout
+    cached = {line.split()[0] for line in listed.splitlines()[1:] if line.strip()}
+    named = {line.split()[0] for line in report.splitlines() if "=>" in line}
+    assert set(missing_xcb_libraries()) == {soname for soname in named if soname in PACKAGES and soname not in cached}
 
 
 ENTRY = """
