@@ -15,8 +15,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         from app.cli import main as cli_main
 
         return cli_main(arguments)
-    from app.system_check import EXIT_MISSING_LIBRARIES, report_missing_libraries
+    from app.system_check import EXIT_MISSING_LIBRARIES, EXIT_NO_DISPLAY, report_missing_libraries, report_no_display
 
+    if report_no_display(arguments):  # before the libraries: without a screen they would not help
+        return EXIT_NO_DISPLAY
     if report_missing_libraries(arguments):  # before Qt: without its libraries Qt aborts with a generic message
         return EXIT_MISSING_LIBRARIES
     from app.gui import main as gui_main  # Qt is imported only here

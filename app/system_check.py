@@ -1,4 +1,4 @@
-"""Before the window opens: name the system libraries Qt's X11 (xcb) plugin cannot find, instead of Qt's generic abort."""
+"""Before the window opens: say there is no display, or name the libraries Qt's X11 (xcb) plugin lacks, not Qt's abort."""
 
 from __future__ import annotations
 
@@ -13,6 +13,7 @@ from pathlib import Path
 from typing import TextIO
 
 EXIT_MISSING_LIBRARIES = 1
+EXIT_NO_DISPLAY = 1
 
 # Debian/Ubuntu package of each library the xcb plugin loads, directly or not (`dpkg -S` on Debian 12); a library
 # not listed here is still named in the message, only without its package.
@@ -125,6 +126,38 @@ def missing_xcb_libraries(
         return list(dict.fromkeys(NOT_FOUND.findall(report)))
     # No ldd (or no plugin where the wheel puts it): look up the plugin's direct needs by name, "libxcb-xkb.so.1" as "xcb-xkb".
     return [soname for soname in PLUGIN_NEEDS if find_library(soname[3:].split(".so")[0]) is None]
+
+
+def has_display(arguments: Sequence[str] = (), environ: Mapping[str, str] | None = None) -> bool:
+    """Whether a display is named for the window: DISPLAY, WAYLAND_DISPLAY, Qt's ``-display`` or ``xcb:display=``."""
+    environ = os.environ if environ is None else environ
+    platform = " ".join([environ.get("QT_QPA_PLATFORM", ""), *arguments])
+    named = "-display" in arguments[:-1] or "display=" in platform
+    return named or any(environ.get(name, "").strip() for name in ("DISPLAY", "WAYLAND_DISPLAY"))
+
+
+def no_display_message() -> str:
+    """What to tell a user who starts the window where there is no screen: how to get one, and what runs without."""
+    return "\n".join(
+        [
+            "twolink cannot open its window: there is no display (DISPLAY is not set).",
+            "Start it from a desktop session; over ssh, connect with X forwarding (ssh -X); on a machine without a",
+            "screen, give it a virtual one:",
+            "  sudo apt-get install xvfb && xvfb-run -a make run",
+            "The headless commands (`twolink simulate`, `twolink sweep`, `twolink replay`) work without a display,",
+            "and so do the tests (`make test` runs Qt offscreen).",
+        ]
+    )
+
+
+def report_no_display(
+    arguments: Sequence[str] = (), stream: TextIO | None = None, environ: Mapping[str, str] | None = None
+) -> bool:
+    """True, after telling ``stream`` (stderr) how to get one, when Qt would load xcb and no display is named."""
+    if not xcb_will_be_used(arguments, environ) or has_display(arguments, environ):
+        return False
+    print(no_display_message(), file=stream or sys.stderr)
+    return True
 
 
 def missing_packages_message(missing: Sequence[str]) -> str:

@@ -17,10 +17,13 @@ from app.system_check import (
     PACKAGES,
     PLUGIN_NEEDS,
     LddRunner,
+    has_display,
     missing_packages_message,
     missing_xcb_libraries,
+    no_display_message,
     plugin_files,
     report_missing_libraries,
+    report_no_display,
     run_ldd,
     xcb_will_be_used,
 )
@@ -173,8 +176,13 @@ sys.exit(status)
 """
 
 
+def _environ_for_xcb(**extra: str) -> dict[str, str]:
+    hidden = ("QT_QPA_PLATFORM", "XDG_SESSION_TYPE", "DISPLAY", "WAYLAND_DISPLAY")
+    return {key: value for key, value in os.environ.items() if key not in hidden} | extra
+
+
 def test_the_entry_point_exits_with_the_message_before_qt_is_loaded() -> None:
-    environ = {key: value for key, value in os.environ.items() if key not in ("QT_QPA_PLATFORM", "XDG_SESSION_TYPE")}
+    environ = _environ_for_xcb(DISPLAY=":97")
     done = subprocess.run(
         [sys.executable, "-c", ENTRY], cwd=ROOT, env=environ, capture_output=True, text=True, timeout=60
     )
@@ -182,3 +190,60 @@ def test_the_entry_point_exits_with_the_message_before_qt_is_loaded() -> None:
     assert done.stdout.strip() == "NO QT"
     assert done.stderr.strip() == missing_packages_message(["libxcb-cursor.so.0", "libxkbcommon-x11.so.0"])
     assert "sudo apt-get install libxcb-cursor0 libxkbcommon-x11-0" in done.stderr
+
+
+@pytest.mark.parametrize(
+    ("arguments", "environ", "expected"),
+    [
+        ((), {}, False),
+        ((), {"DISPLAY": ""}, False),
+        ((), {"DISPLAY": ":0"}, True),
+        ((), {"WAYLAND_DISPLAY": "wayland-0"}, True),
+        (("-display", ":1"), {}, True),
+        (("-platform", "xcb:display=:1"), {}, True),
+        ((), {"QT_QPA_PLATFORM": "xcb:display=:1"}, True),
+        (("-display",), {}, False),
+    ],
+)
+def test_a_display_is_named_by_the_environment_or_qts_own_options(
+    arguments: tuple[str, ...], environ: dict[str, str], expected: bool
+) -> None:
+    assert has_display(arguments, environ) is expected
+
+
+def test_no_display_is_reported_only_where_xcb_would_be_loaded(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(sys, "platform", "linux")
+    stream = io.StringIO()
+    assert report_no_display((), stream, {"QT_QPA_PLATFORM": "offscreen"}) is False
+    assert report_no_display((), stream, {"DISPLAY": ":0"}) is False
+    assert stream.getvalue() == ""
+    assert report_no_display((), stream, {}) is True
+    assert stream.getvalue() == no_display_message() + "\n"
+
+
+ENTRY_WITHOUT_DISPLAY = """
+import sys
+import app.system_check
+def never():
+    raise AssertionError("the libraries are looked for although there is no display")
+app.system_check.missing_xcb_libraries = never
+from app.__main__ import main
+status = main([])
+print("QT LOADED" if "PySide6" in sys.modules else "NO QT")
+sys.exit(status)
+"""
+
+
+def test_without_a_display_the_entry_point_says_so_and_how_to_get_one_before_qt_is_loaded() -> None:
+    done = subprocess.run(
+        [sys.executable, "-c", ENTRY_WITHOUT_DISPLAY],
+        cwd=ROOT,
+        env=_environ_for_xcb(),
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert done.returncode == system_check.EXIT_NO_DISPLAY
+    assert done.stdout.strip() == "NO QT"
+    assert done.stderr.strip() == no_display_message()
+    assert "there is no display" in done.stderr and "xvfb-run -a make run" in done.stderr
