@@ -21,6 +21,21 @@ $(STAMP): pyproject.toml $(LOCK)
 	$(PIP) check
 	touch $(STAMP)
 
+# The floors pyproject.toml declares, tested: the oldest runtime versions its ranges allow, with the locked
+# test tools and installers, and the whole suite on them (not part of `make test`: a second set of wheels).
+OLDEST := .venv-oldest
+LOCKED_TOOLS := pytest pytest-qt hypothesis ruff mypy pip setuptools wheel
+test-oldest: $(STAMP)
+	test -x $(OLDEST)/bin/python || $(PYTHON) -m venv $(OLDEST)
+	grep -E "^($$(echo $(LOCKED_TOOLS) | tr ' ' '|'))==" $(LOCK) > $(OLDEST)/locked-tools.txt
+	$(BIN)/uv pip compile pyproject.toml requirements/build.in --extra test --python-version 3.11 --quiet \
+		--resolution lowest-direct --no-header -c $(OLDEST)/locked-tools.txt -o $(OLDEST)/floors.txt
+	$(OLDEST)/bin/python -m pip --disable-pip-version-check install --quiet --no-deps -r $(OLDEST)/floors.txt
+	$(OLDEST)/bin/python -m pip --disable-pip-version-check install --quiet --no-deps --no-build-isolation -e .
+	$(OLDEST)/bin/python -m pip --disable-pip-version-check check
+	$(OLDEST)/bin/python -m pip --disable-pip-version-check list | grep -iE '^(numpy|pyside6|pyqtgraph|pillow|imageio)'
+	QT_QPA_PLATFORM=offscreen $(OLDEST)/bin/python -m pytest -p no:cacheprovider
+
 lock:
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(PIP) install --quiet --no-deps "$$(grep '^uv==' $(LOCK))"
@@ -53,4 +68,4 @@ bench: $(STAMP)
 	QT_QPA_PLATFORM=offscreen $(BIN)/python benchmarks/bench_envelope.py
 
 clean:
-	rm -rf $(VENV) build *.egg-info .pytest_cache .mypy_cache .ruff_cache
+	rm -rf $(VENV) $(OLDEST) build *.egg-info .pytest_cache .mypy_cache .ruff_cache

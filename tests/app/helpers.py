@@ -4,7 +4,18 @@ from __future__ import annotations
 
 from PySide6.QtCore import QEvent, QPoint, QPointF, Qt
 from PySide6.QtGui import QMouseEvent
-from PySide6.QtWidgets import QApplication, QFileDialog
+from PySide6.QtWidgets import QApplication, QFileDialog, QMenu
+
+
+def menu_bar_menus(window) -> dict[str, QMenu]:
+    """The menu bar's menus by their titles ("&File"), in order.
+
+    Found as the bar's QMenu children, not with ``QAction.menu()``: PySide6 6.8 hands out a wrapper from that
+    call whose C++ object is already gone when the test reads it.
+    """
+    bar = window.menuBar()
+    menus = {menu.menuAction(): menu for menu in bar.findChildren(QMenu)}
+    return {action.text(): menus[action] for action in bar.actions() if action in menus}
 
 
 class DrivenClock:

@@ -23,7 +23,7 @@ from app.animation.gif import GifStream
 from app.animation.settings import MAX_ANIMATION_FRAMES, AnimationFormat, AnimationSettings
 from app.frames_export import plan_frames
 from app.model.colours import link_colour, run_colour
-from tests.app.helpers import DrivenClock, SteppingClock, choose, run_given_at_once, tip_text
+from tests.app.helpers import DrivenClock, SteppingClock, choose, menu_bar_menus, run_given_at_once, tip_text
 
 OLD_BYTES = b"an earlier animation"
 
@@ -45,7 +45,7 @@ def save_as(monkeypatch):
 
 
 def file_menu_action(window, name: str):
-    file_menu = window.menuBar().actions()[0].menu()
+    file_menu = menu_bar_menus(window)["&File"]
     return file_menu, next(action for action in file_menu.actions() if action.objectName() == name)
 
 

@@ -160,7 +160,8 @@ def test_the_export_goes_on_from_the_event_loop_to_the_end(make_window, out, ans
     answer_folder(out)
     assert window.files.export_frames()
     assert window.long_work.exporting
-    qtbot.waitUntil(lambda: not window.long_work.exporting)  # the zero-interval timer writes the rest
+    # The zero-interval timer writes the rest; 29 PNG frames on a busy 2-core machine can take longer than 5 s.
+    qtbot.waitUntil(lambda: not window.long_work.exporting, timeout=30_000)
     assert len(os.listdir(out / "run1_frames")) == 29
 
 

@@ -15,7 +15,7 @@ import core
 import core.session
 from app.model import session_mapping
 from core import COLUMNS
-from tests.app.helpers import DrivenClock, choose, drag_to, press, release, save_to
+from tests.app.helpers import DrivenClock, choose, drag_to, menu_bar_menus, press, release, save_to
 
 FRAME = 1 / 60
 
@@ -360,7 +360,7 @@ def test_session_actions_have_their_shortcuts_and_wait_for_a_run_to_end(make_win
     window = make_window(DrivenClock())
     assert window.commands.save_session.shortcut().toString() == "Ctrl+S"
     assert window.commands.open_session.shortcut().toString() == "Ctrl+O"
-    file_menu = window.menuBar().actions()[0].menu()
+    file_menu = menu_bar_menus(window)["&File"]
     names = [action.objectName() for action in file_menu.actions()]
     assert names[:2] == ["openSessionAction", "saveSessionAction"]
     assert not window.commands.rerun_all.isEnabled()

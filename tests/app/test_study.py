@@ -20,7 +20,7 @@ from core.study import same_summary
 from core.summary import RunSummary as StudyLine
 from core.summary import summarize
 from core.vocabulary import RunStatus
-from tests.app.helpers import SteppingClock, choose, save_to
+from tests.app.helpers import SteppingClock, choose, menu_bar_menus, save_to
 from tests.app.test_sessions import open_from
 
 
@@ -43,7 +43,7 @@ def simulated_alone(record: RunRecord):
 
 def open_study_dialog(window, qtbot):
     """Simulation → Study… (the Simulation menu's own action, as a click on it triggers it)."""
-    menus = {action.text(): action.menu() for action in window.menuBar().actions()}
+    menus = menu_bar_menus(window)
     action = next(action for action in menus["&Simulation"].actions() if action.objectName() == "studyAction")
     assert action.text() == "Study…" and action.isEnabled()
     action.trigger()

@@ -16,7 +16,17 @@ from app.actions import CLEAR_TIP
 from app.controls import ControlsPanel
 from app.model.texts import wrap_tip
 from core import ERROR_CLASSES
-from tests.app.helpers import DrivenClock, choose, curve_length, drag_to, pixel_size, press, release, save_to
+from tests.app.helpers import (
+    DrivenClock,
+    choose,
+    curve_length,
+    drag_to,
+    menu_bar_menus,
+    pixel_size,
+    press,
+    release,
+    save_to,
+)
 
 CTRL = Qt.KeyboardModifier.ControlModifier
 SHIFT = Qt.KeyboardModifier.ShiftModifier
@@ -314,7 +324,7 @@ def test_clear_says_what_it_clears_and_that_ctrl_z_brings_it_back(window, qtbot)
 
 
 def test_edit_menu_has_undo_and_redo_with_the_standard_keys(window):
-    menus = {action.text(): action.menu() for action in window.menuBar().actions()}
+    menus = menu_bar_menus(window)
     edit = [action.objectName() for action in menus["&Edit"].actions()]
     assert edit == ["undoAction", "redoAction"]
     undo_keys = window.commands.undo.shortcuts()
@@ -352,7 +362,7 @@ def test_f1_shows_the_guide_with_every_error_code_and_the_shortcuts_of_the_actio
     window.guide.hide()
     qtbot.keyClick(window, Qt.Key.Key_F1)
     assert "F9" in window.guide.browser.toPlainText()
-    help_menu = next(action.menu() for action in window.menuBar().actions() if action.text() == "&Help")
+    help_menu = menu_bar_menus(window)["&Help"]
     assert [action.objectName() for action in help_menu.actions()] == ["guideAction", "aboutAction"]
     assert window.commands.guide.text() == "twolink guide"
     assert window.commands.guide.shortcuts()[0] == QKeySequence("F1")

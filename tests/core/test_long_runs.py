@@ -171,8 +171,9 @@ def test_nothing_of_a_run_stays_allocated_once_its_result_is_dropped() -> None:
     simulate(ARM, circle(1000), 100.0, solver="euler")
     reference = circle(50_000)
     _, _, kept = traced(lambda: len(simulate(ARM, reference, 100.0, solver="euler")))
-    # Before, the reference kept its samples as lists for the next run: 128 B a sample, 6.4 MB here.
-    assert kept < 10_000
+    # Before, the reference kept its samples as lists for the next run: 128 B a sample, 6.4 MB here. What numpy
+    # keeps of its own differs by version (10.6 kB with numpy 1.25): the bound sits 100x under the regression.
+    assert kept < 64_000
     assert not any(isinstance(value, list) for value in vars(reference).values())
 
 
