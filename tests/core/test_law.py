@@ -1,0 +1,217 @@
+"""The laws' specification (core/law.py) against closed forms, and the simulator's fast loops held to it."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import core.batch as batch_module
+from core import Arm, Reference, RunStatus, simulate, simulate_batch
+from core.errors import ArgError, SingularConfigurationError
+from core.law import (
+    DampedLeastSquares,
+    JacobianTranspose,
+    ResolvedRate,
+    arm_jacobian,
+    arm_tip,
+    command,
+    euler_step,
+    follow,
+    parse_law,
+    rk4_step,
+)
+
+ARM = Arm(1.0, 0.8)
+angles = st.floats(-math.pi, math.pi, allow_nan=False)
+# Poses whose |sin q2| is at least 1e-3: resolved rate is defined there and its rates stay below ~1e4 rad/s.
+regular_q2 = st.one_of(st.floats(-math.pi + 1e-3, -1e-3), st.floats(1e-3, math.pi - 1e-3))
+points = st.floats(-2.0, 2.0, allow_nan=False)
+speeds = st.floats(-3.0, 3.0, allow_nan=False)
+gains = st.floats(0.0, 100.0, allow_nan=False)
+
+
+def inverse_by_hand(arm: Arm, q1: float, q2: float) -> np.ndarray:
+    """J^-1 of the two-link arm written out: (1 / (l1 l2 sin q2)) [[l2 c12, l2 s12], [-(l1 c1 + l2 c12), -(l1 s1 + l2 s12)]]."""
+    l1, l2 = arm.l1, arm.l2
+    c1, s1, c12, s12 = math.cos(q1), math.sin(q1), math.cos(q1 + q2), math.sin(q1 + q2)
+    return np.array([[l2 * c12, l2 * s12], [-(l1 * c1 + l2 * c12), -(l1 * s1 + l2 * s12)]]) / (l1 * l2 * math.sin(q2))
+
+
+@settings(max_examples=200)
+@given(angles, regular_q2, points, points, speeds, speeds, gains)
+def test_resolved_rate_is_the_written_out_inverse_times_the_command(q1, q2, xr, yr, vx, vy, gain) -> None:
+    q, x_ref, v_ref = np.array([q1, q2]), np.array([xr, yr]), np.array([vx, vy])
+    u = v_ref - gain * (np.array(ARM.forward(q1, q2)) - x_ref)
+    rate = ResolvedRate().rate(ARM, q, x_ref, v_ref, gain)
+    expected = inverse_by_hand(ARM, q1, q2) @ u
+    assert np.allclose(rate, expected, rtol=1e-9, atol=1e-9 * np.abs(expected).max())
+    # So the tip moves exactly as commanded: J qdot = u, and the error obeys δ' = -K δ.
+    assert np.allclose(arm_jacobian(ARM, q) @ rate, u, rtol=1e-9, atol=1e-9 * (1.0 + np.abs(u).max()))
+
+
+@pytest.mark.parametrize("q2", [0.0, math.pi, -math.pi, 1e-12])
+def test_resolved_rate_is_undefined_and_nan_at_a_singular_pose(q2: float) -> None:
+    q = np.array([0.3, q2])
+    law = ResolvedRate()
+    assert not law.defined_at(ARM, q)
+    assert np.isnan(law.rate(ARM, q, np.array([1.0, 0.5]), np.array([0.1, 0.0]), 10.0)).all()
+
+
+@settings(max_examples=200)
+@given(angles, regular_q2, points, points, speeds, speeds, gains)
+def test_damped_least_squares_without_damping_is_resolved_rate(q1, q2, xr, yr, vx, vy, gain) -> None:
+    q, x_ref, v_ref = np.array([q1, q2]), np.array([xr, yr]), np.array([vx, vy])
+    resolved = ResolvedRate().rate(ARM, q, x_ref, v_ref, gain)
+    damped = DampedLeastSquares(0.0).rate(ARM, q, x_ref, v_ref, gain)
+    assert np.allclose(damped, resolved, rtol=1e-7, atol=1e-7 * np.abs(resolved).max())
+
+
+@settings(max_examples=200)
+@given(angles, angles, points, points, speeds, speeds, gains, st.floats(1e-3, 1.0))
+def test_damped_least_squares_is_the_normal_equations_solution_and_bounded_everywhere(
+    q1, q2, xr, yr, vx, vy, gain, damping
+) -> None:
+    q, x_ref, v_ref = np.array([q1, q2]), np.array([xr, yr]), np.array([vx, vy])
+    law = DampedLeastSquares(damping)
+    assert law.defined_at(ARM, q)
+    rate = law.rate(ARM, q, x_ref, v_ref, gain)
+    jacobian, u = ARM.jacobian(q1, q2), command(ARM, q, x_ref, v_ref, gain)
+    # The other way to write it: the minimiser of |J qdot - u|² + λ² |qdot|².
+    normal = np.linalg.solve(jacobian.T @ jacobian + damping**2 * np.eye(2), jacobian.T @ u)
+    # Both solve systems whose condition number grows as 1/λ²: the rounding allowed grows with it.
+    assert np.allclose(rate, normal, rtol=0.0, atol=1e-12 * (1.0 + np.linalg.norm(u) / damping**2))
+    # |J^T (J J^T + λ² I)^-1| <= 1 / (2 λ) at every pose, the singular ones included: bounded joint rates.
+    assert np.linalg.norm(rate) <= np.linalg.norm(u) / (2.0 * damping) * (1 + 1e-9)
+
+
+def test_damped_least_squares_keeps_going_where_resolved_rate_stops() -> None:
+    stretched = np.array([0.2, 0.0])
+    u_ref = np.array([1.5, 0.4])
+    assert np.isfinite(DampedLeastSquares(0.05).rate(ARM, stretched, u_ref, np.zeros(2), 10.0)).all()
+    assert np.isnan(DampedLeastSquares(0.0).rate(ARM, stretched, u_ref, np.zeros(2), 10.0)).all()
+
+
+@settings(max_examples=200)
+@given(angles, angles, points, points, gains, st.floats(1e-3, 100.0))
+def test_the_transpose_law_never_moves_the_tip_away_from_a_fixed_point(q1, q2, xr, yr, gain, alpha) -> None:
+    q, x_ref = np.array([q1, q2]), np.array([xr, yr])
+    law = JacobianTranspose(alpha)
+    rate = law.rate(ARM, q, x_ref, np.zeros(2), gain)
+    error = arm_tip(ARM, q) - x_ref
+    assert np.allclose(rate, alpha * ARM.jacobian(q1, q2).T @ (-gain * error), rtol=1e-12, atol=1e-12)
+    # d/dt |δ|²/2 = δ · J qdot = -α K |J^T δ|² <= 0.
+    assert error @ (ARM.jacobian(q1, q2) @ rate) <= 1e-12 * (1.0 + alpha * gain)
+
+
+@pytest.mark.parametrize(
+    ("text", "law"),
+    [
+        ("resolved-rate", ResolvedRate()),
+        (" Resolved-Rate ", ResolvedRate()),
+        ("dls:0.05", DampedLeastSquares(0.05)),
+        ("dls:0", DampedLeastSquares(0.0)),
+        ("transpose:20", JacobianTranspose(20.0)),
+        (None, ResolvedRate()),
+        (DampedLeastSquares(0.1), DampedLeastSquares(0.1)),
+    ],
+)
+def test_a_law_is_read_from_its_text_form_and_written_back_the_same(text, law) -> None:
+    assert parse_law(text) == law
+    assert parse_law(parse_law(text).spec) == law
+
+
+@pytest.mark.parametrize(
+    ("text", "said"),
+    [
+        ("dls", "law must be one of resolved-rate, dls:λ, transpose:α"),
+        ("dls:", "law must be one of"),
+        ("newton", "found the text 'newton'"),
+        ("resolved-rate:3", "law must be one of"),
+        ("dls:abc", "the parameter of law 'dls' must be a number, found the text 'abc'"),
+        ("dls:-1", "the damping λ must be at least 0 m, found -1"),
+        ("dls:inf", "the damping λ must be a finite number, found inf"),
+        ("transpose:0", "the transpose gain α must be greater than 0"),
+        ("transpose:1e999", "the transpose gain α must be a finite number"),
+        (3, "found 3"),
+    ],
+)
+def test_a_law_that_cannot_be_read_is_arg_error_naming_it(text, said: str) -> None:
+    with pytest.raises(ArgError) as raised:
+        parse_law(text)
+    assert said in str(raised.value)
+
+
+def test_one_euler_step_is_the_rate_times_h() -> None:
+    q, x_ref, v_ref = np.array([0.4, 1.2]), np.array([1.0, 0.6]), np.array([0.2, -0.1])
+    for law in (ResolvedRate(), DampedLeastSquares(0.05), JacobianTranspose(5.0)):
+        expected = q + 1e-3 * law.rate(ARM, q, x_ref, v_ref, 10.0)
+        assert np.array_equal(euler_step(law, ARM, q, 1e-3, x_ref, v_ref, 10.0), expected)
+
+
+def test_rk4_steps_of_resolved_rate_give_the_closed_form_decay_of_a_start_offset() -> None:
+    # A fixed reference point and a start 5 cm off it: the continuous law makes δ(t) = δ0 e^(-K t) exactly.
+    gain, h, target = 10.0, 1e-3, np.array([1.1, 0.5])
+    offset = np.array([0.03, -0.04])
+    q = np.array(ARM.inverse(*(target + offset)))
+    for step in range(1, 501):
+        q = rk4_step(ResolvedRate(), ARM, q, h, target, target, np.zeros(2), gain)
+        if step % 100 == 0:
+            expected = offset * math.exp(-gain * h * step)
+            assert np.allclose(arm_tip(ARM, q) - target, expected, rtol=0.0, atol=1e-9)
+
+
+def circle_reference(tmax: float = 0.6, h: float = 1e-3, centre_y: float = 0.01) -> Reference:
+    return Reference.from_expression("0.7*cos(10*t)", f"0.7*sin(10*t)+{centre_y}", 0.0, tmax, h)
+
+
+def specified_angles(law, reference: Reference, q_start, gain: float, solver: str, arm: Arm = ARM) -> np.ndarray:
+    points = np.column_stack((reference.x, reference.y))
+    velocities = np.column_stack((reference.vx, reference.vy))[: len(reference) - 1]
+    return follow(law, arm, np.asarray(q_start, dtype=float), points, velocities, reference.h, gain, solver)
+
+
+# The fast loops write J^-1 out by hand and group the arithmetic their own way, where the specification solves
+# with LAPACK: the angles agree to rounding, accumulated over the run's steps (a few 1e-16 rad were seen).
+ANGLE_BOUND = 1e-13
+
+
+@pytest.mark.parametrize("solver", ["euler", "rk4"])
+@pytest.mark.parametrize("start_offset", [None, (0.05, -0.03)])
+def test_simulate_follows_the_specified_resolved_rate_law(solver: str, start_offset) -> None:
+    reference = circle_reference()
+    run = simulate(ARM, reference, 100.0, 10.0, solver, start_offset=start_offset)
+    assert run.status is RunStatus.OK
+    expected = specified_angles(ResolvedRate(), reference, (run.q1[0], run.q2[0]), 10.0, solver)
+    assert expected.shape == (len(run), 2)
+    assert np.abs(np.column_stack((run.q1, run.q2)) - expected).max() < ANGLE_BOUND
+
+
+@pytest.mark.parametrize("solver", ["euler", "rk4"])
+def test_simulate_stops_at_the_sample_where_the_specified_law_stops_at_a_singular_pose(solver: str) -> None:
+    # Into the origin of an equal-link arm, and held there: folded flat (singular) in the middle of the run.
+    equal_links = Arm(1.0, 1.0)
+    inward = np.linspace(0.5, 1e-12, 100)
+    reference = Reference.from_samples(np.r_[inward, np.full(50, 1e-12)], np.zeros(150), h=0.01)
+    with pytest.raises(SingularConfigurationError) as raised:
+        simulate(equal_links, reference, 100.0, 150.0, solver)
+    run = raised.value.partial
+    assert run is not None and 1 < len(run) < len(reference)
+    expected = specified_angles(ResolvedRate(), reference, (run.q1[0], run.q2[0]), 150.0, solver, equal_links)
+    assert expected.shape == (len(run), 2)
+    assert np.abs(np.column_stack((run.q1, run.q2)) - expected).max() < ANGLE_BOUND
+
+
+@pytest.mark.parametrize("solver", ["euler", "rk4"])
+def test_a_vectorised_batch_follows_the_specified_law(monkeypatch: pytest.MonkeyPatch, solver: str) -> None:
+    monkeypatch.setattr(batch_module, "STEPPED_TOGETHER_FROM", dict.fromkeys(batch_module.STEPPED_TOGETHER_FROM, 1))
+    reference = circle_reference(tmax=0.3)
+    gains = [1.0, 10.0, 50.0]
+    runs = simulate_batch(ARM, reference, 100.0, gains, solver, start_offset=(0.02, 0.01))
+    for gain, run in zip(gains, runs, strict=True):
+        assert run.status is RunStatus.OK
+        expected = specified_angles(ResolvedRate(), reference, (run.q1[0], run.q2[0]), gain, solver)
+        assert np.abs(np.column_stack((run.q1, run.q2)) - expected).max() < ANGLE_BOUND
