@@ -200,6 +200,9 @@ class RunsTable(QTableView):
         self.setSelectionBehavior(QAbstractItemView.SelectionBehavior.SelectRows)
         self.setSelectionMode(QAbstractItemView.SelectionMode.ExtendedSelection)
         self.setEditTriggers(QAbstractItemView.EditTrigger.NoEditTriggers)
+        # Tab and Shift+Tab leave the table (arrows move within it): with Qt's default they moved cell by cell,
+        # wrapping, so focus never left, and each step selected the row it reached, collapsing a selection.
+        self.setTabKeyNavigation(False)
         self.setIconSize(QSize(SWATCH_SIZE, SWATCH_SIZE))
         self.verticalHeader().hide()
         header = self.horizontalHeader()
