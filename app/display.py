@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import numpy as np
+
 from app.canvas import ArmCanvas
 from app.controls import ControlsPanel
 from app.jobs import LiveJob
@@ -95,6 +97,12 @@ class RunDisplay:
     def _show_checks(self, checks: list[StrokeCheck], every: list[StrokeCheck | None]) -> list[str]:
         """Colour the flagged parts of the pending strokes; the lines of the check note that say what they are."""
         unreachable = [segment_curve(c.drawn, c.unreachable) for c in checks if c.unreachable.any()]
+        # A start pose that cannot be used: the way from the stroke's first point to where the tip was asked to start.
+        unreachable += [
+            (np.array([c.drawn.x[0], c.refused_start[0]]), np.array([c.drawn.y[0], c.refused_start[1]]))
+            for c in checks
+            if c.refused_start is not None
+        ]
         too_fast = [segment_curve(c.drawn, c.too_fast) for c in checks if c.too_fast.any() and not c.retimed]
         retimed = [segment_curve(c.drawn, c.too_fast) for c in checks if c.too_fast.any() and c.retimed]
         self.canvas.show_check_segments(unreachable, too_fast, retimed)

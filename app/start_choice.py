@@ -156,9 +156,28 @@ def _offset_problems(
     x0, y0 = float(reference.x[0]), float(reference.y[0])
     if not arm.reachable(x0, y0):
         return {}  # the reference's own first point is the problem, which its run reports
+    error = start_error(arm, x0, y0, elbow, pose)
+    return {} if error is None else dict.fromkeys(names, f"{error.code}: {error.message}")
+
+
+def start_error(arm: Arm, x0: float, y0: float, elbow: Elbow, pose: StartPose | None) -> SimulationError | None:
+    """Why a run whose first reference point is ``(x0, y0)`` cannot start at ``pose``, as its run would say it:
+    FIRST_POINT_NOT_REACHABLE_ERROR for an offset start point outside the ring, SINGULAR_CONFIGURATION_ERROR for a
+    singular pose; ``None`` when it can (or starts on its path)."""
+    if pose is None:
+        return None
     try:
         q = start_angles(arm, x0, y0, elbow, pose)
     except SimulationError as error:
-        return dict.fromkeys(names, f"{error.code}: {error.message}")
-    singular = singular_start(pose, q[1])
-    return {} if singular is None else dict.fromkeys(names, f"{singular.code}: {singular.message}")
+        return error
+    return singular_start(pose, q[1])
+
+
+def start_tip(arm: Arm, x0: float, y0: float, pose: StartPose) -> tuple[float, float]:
+    """Where the tip is asked to start for a first reference point ``(x0, y0)``: the point moved by the offset,
+    or the tip at the joint angles."""
+    if pose.offset is not None:
+        return x0 + pose.offset[0], y0 + pose.offset[1]
+    assert pose.q is not None
+    x, y = arm.forward(*pose.q)
+    return float(x), float(y)

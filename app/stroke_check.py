@@ -8,7 +8,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from core import Arm, Reference, SimulationError, Violation
+from app.start_choice import start_error, start_tip
+from core import Arm, Elbow, Reference, RunStatus, Violation
+from core.start import StartPose
 
 
 @dataclass(frozen=True)
@@ -20,6 +22,8 @@ class StrokeCheck:
     sample is outside the ring, ``too_fast`` where the segment to the next sample
     exceeds vmax on either axis (with retiming on, these are the parts that will be
     slowed down, and ``retimed`` is True). ``violation`` is where the run would stop.
+    ``refused_start`` is where the tip was asked to start when the start pose cannot be used (an offset start point
+    outside the ring, a singular pose): the run stops there before its first step, at ``violation``.
     """
 
     drawn: Reference
@@ -29,6 +33,7 @@ class StrokeCheck:
     retimed: bool
     violation: Violation | None
     note: str
+    refused_start: tuple[float, float] | None = None
 
     @property
     def ok(self) -> bool:
@@ -85,13 +90,29 @@ def _ring_note(drawn: Reference, unreachable: np.ndarray, arm: Arm, with_time: b
     return text + f", t = {drawn.t[k]:.2f} s" if with_time else text
 
 
+@dataclass(frozen=True)
+class Start:
+    """Where a run starts (``pose``: ``None`` on its path) and the elbow that places it, as the panel says."""
+
+    pose: StartPose | None = None
+    elbow: Elbow = Elbow.UP
+
+
 def check_stroke(
-    t: np.ndarray, x: np.ndarray, y: np.ndarray, arm: Arm, vmax: float, h: float, retime: bool = False
+    t: np.ndarray,
+    x: np.ndarray,
+    y: np.ndarray,
+    arm: Arm,
+    vmax: float,
+    h: float,
+    retime: bool = False,
+    start: Start = Start(),
 ) -> StrokeCheck:
-    """Check a stroke drawn at times ``t`` as Run would replay it; raises SimulationError for a stroke that cannot be a reference."""
+    """Check a stroke drawn at times ``t`` as Run would replay it, started at ``start``; raises SimulationError for a
+    stroke that cannot be a reference."""
     drawn = Reference.from_stroke(t, x, y, h)
     reference = Reference.from_stroke(t, x, y, h, retime_vmax=vmax) if retime else drawn
-    return check_path(drawn, reference, arm, vmax, retime)
+    return check_path(drawn, reference, arm, vmax, retime, start=start)
 
 
 def check_given(given: Reference, arm: Arm, vmax: float, retime: bool = False) -> StrokeCheck:
@@ -100,9 +121,16 @@ def check_given(given: Reference, arm: Arm, vmax: float, retime: bool = False) -
 
 
 def check_path(
-    drawn: Reference, reference: Reference, arm: Arm, vmax: float, retime: bool, as_made: str = "drawn"
+    drawn: Reference,
+    reference: Reference,
+    arm: Arm,
+    vmax: float,
+    retime: bool,
+    as_made: str = "drawn",
+    start: Start = Start(),
 ) -> StrokeCheck:
-    """Where ``drawn`` leaves the ring or is too fast, and where ``reference`` (what Run simulates) would stop.
+    """Where ``drawn`` leaves the ring or is too fast, and where ``reference`` (what Run simulates) would stop, started
+    at ``start``.
 
     ``as_made`` names ``drawn`` in the note of a retimed path ("drawn", "as given").
     """
@@ -111,7 +139,11 @@ def check_path(
     too_fast = drawn.too_fast_mask(vmax).copy()
     too_fast[-1] = False
     violation = reference.check(arm, vmax)
-    parts = []
+    parts, tip = [], None
+    refused = _refused_start(reference, arm, start, violation)
+    if refused is not None:
+        violation, words, tip = refused
+        parts.append(words)
     if too_fast.any():
         speed_note = _speed_note(drawn, too_fast, vmax)
         if retime:
@@ -126,14 +158,28 @@ def check_path(
         note += f" — Run will stop at t = {violation.t:.2f} s with {violation.code}"
         if violation.code == "MAX_SPEED_EXCEEDED_ERROR" and not retime:
             note += " (tick Retime to vmax to replay it slower)"
-    return StrokeCheck(drawn, reference, unreachable, too_fast, retime, violation, note)
+    return StrokeCheck(drawn, reference, unreachable, too_fast, retime, violation, note, tip)
 
 
-def safe_check_stroke(
-    t: np.ndarray, x: np.ndarray, y: np.ndarray, arm: Arm, vmax: float, h: float, retime: bool = False
-) -> StrokeCheck | None:
-    """:func:`check_stroke`, or ``None`` when the stroke cannot be made into a reference (Run reports why)."""
-    try:
-        return check_stroke(t, x, y, arm, vmax, h, retime)
-    except SimulationError:
+def _refused_start(
+    reference: Reference, arm: Arm, start: Start, violation: Violation | None
+) -> tuple[Violation, str, tuple[float, float]] | None:
+    """Where the run stops because ``start`` cannot be used, the note's words for it and the tip's start; ``None`` when
+    it can be. As in a run, a first point outside the ring is found first, and a start pose before any later point."""
+    pose = start.pose
+    if pose is None or (violation is not None and violation.code == RunStatus.FIRST_POINT_NOT_REACHABLE_ERROR):
         return None
+    x0, y0 = float(reference.x[0]), float(reference.y[0])
+    error = start_error(arm, x0, y0, start.elbow, pose)
+    if error is None:
+        return None
+    tip = start_tip(arm, x0, y0, pose)
+    r = float(np.hypot(*tip))
+    # Rounded before formatting so a coordinate a hair under zero does not read "-0.00".
+    place = f"({round(tip[0], 2) + 0.0:.2f}, {round(tip[1], 2) + 0.0:.2f})"
+    if error.code == RunStatus.FIRST_POINT_NOT_REACHABLE_ERROR:
+        words = f"starts at {place}, outside the ring ({pose.describe()})"
+    else:
+        words = f"starts at a singular pose at {place} ({pose.describe()})"
+    code = RunStatus(error.code)
+    return Violation(code, 0, float(reference.t[0]), x0, y0, r, error.message), words, tip

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 from app.model import session_mapping
 from app.parameters import Parameters
-from app.stroke_check import StrokeCheck, safe_check_stroke
+from app.stroke_check import Start, StrokeCheck, check_stroke
 from core import Arm, Reference, SimulationError
 from core.inputs import Stroke
 from core.session import RunRecord
@@ -19,7 +19,7 @@ class PendingStroke:
 
     stroke: Stroke
     check: StrokeCheck | None = None
-    key: tuple[float, ...] | None = None
+    key: tuple[object, ...] | None = None
 
 
 @dataclass(frozen=True)
@@ -72,14 +72,18 @@ class PendingStrokes:
             for item in self._items:
                 item.check, item.key = None, None
             return
-        key = (arm.l1, arm.l2, parameters.vmax, parameters.h, float(parameters.retime))
+        start = Start(parameters.start.pose(), parameters.elbow)
+        key = (arm.l1, arm.l2, parameters.vmax, parameters.h, parameters.retime, start)
         for item in self._items:
             # Kept while the stroke and these settings are: other fields changing need no new check.
             if item.key != key:
                 stroke = item.stroke
-                item.check = safe_check_stroke(
-                    stroke.times, stroke.xs, stroke.ys, arm, parameters.vmax, parameters.h, parameters.retime
-                )
+                try:
+                    item.check = check_stroke(
+                        stroke.times, stroke.xs, stroke.ys, arm, parameters.vmax, parameters.h, parameters.retime, start
+                    )
+                except SimulationError:
+                    item.check = None  # no reference can be made of it: its run will be a row saying why
                 item.key = key
 
     def queue(self, parameters: Parameters) -> tuple[list[QueuedRun], list[SimulationError]]:
