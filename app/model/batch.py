@@ -6,10 +6,12 @@ import math
 from dataclasses import dataclass, field
 
 from app.jobs import LiveJob, PlaybackJob
+from app.model import session_mapping
+from app.model.loaded_files import LoadedReference
 from app.model.runs import Path
-from app.model.strokes import QueuedRun
-from app.parameters import Parameters
-from core import Arm, LiveSimulator, Simulator
+from app.model.strokes import PendingStroke, PendingStrokes, QueuedRun
+from app.parameters import Parameters, Validation
+from core import Arm, LiveSimulator, RunResult, SimulationError, Simulator
 from core.session import RunRecord
 from core.vocabulary import PlotMode
 
@@ -47,18 +49,58 @@ class ActiveRun:
 
 @dataclass
 class Batch:
-    """The offline runs started by one Run (or one live press): their settings and the numbers they got."""
+    """The offline runs started by one Run (or one live press): their settings and the numbers they got.
+
+    A Run in Draw then simulate takes the pending strokes (``taken``, which Undo puts back); each becomes a run, and
+    ``errors`` holds the error each run that did not reach its end stopped with, by its number. A Stop puts back
+    the strokes not yet run (``left``).
+    """
 
     parameters: Parameters
     arm: Arm
     queue: list[QueuedRun] = field(default_factory=list)
     numbers: list[int] = field(default_factory=list)
+    taken: tuple[PendingStroke, ...] = ()
+    left: tuple[PendingStroke, ...] = ()
+    errors: dict[int, SimulationError] = field(default_factory=dict)
+
+    def take(self, pending: PendingStrokes) -> None:
+        """Queue every pending stroke as a run of this batch, in the order drawn; none is pending any more."""
+        self.taken = tuple(pending)
+        self.queue = pending.queue(self.parameters)
+        pending.replace(())
+
+    def cut_short(self) -> None:
+        """Stop: no more runs; the strokes of those not started are pending again, as they were."""
+        self.left += tuple(queued.stroke for queued in self.queue if queued.stroke is not None)
+        self.queue = []
+
+    def made(self, number: int, error: SimulationError | None) -> None:
+        """Run ``number`` of this batch is in the table, ended by ``error`` (``None``: it reached its end)."""
+        self.numbers.append(number)
+        if error is not None:
+            self.errors[number] = error
+
+    def report(self) -> SimulationError | None:
+        """Every error of a Run of several strokes in one, for the message path to show (one error alone was shown
+        as it happened): "2 of 3 strokes could not run to their end: stroke 1 (run 4) …; stroke 3 (run 6) …"."""
+        if len(self.numbers) < 2 or not self.errors:
+            return None
+        # The k-th run of the batch is its k-th stroke: each stroke becomes a run, in the order drawn.
+        failed = [(k, n, self.errors[n]) for k, n in enumerate(self.numbers, start=1) if n in self.errors]
+        parts = "; ".join(f"stroke {k} (run {n}) {error.code}: {error.message.rstrip('.')}" for k, n, error in failed)
+        # The first error's class gives the banner its code; the text names each one's.
+        return type(failed[0][2])(f"{len(failed)} of {len(self.numbers)} strokes could not run to the end: {parts}.")
 
     def playback(self, queued: QueuedRun) -> PlaybackJob:
         """The job of ``queued``'s run, played at the panel's speed (as fast as possible with no plot).
 
-        Raises the SimulationError found before the first step (FIRST_POINT_NOT_REACHABLE_ERROR, ...).
+        Raises the SimulationError found before the first step (FIRST_POINT_NOT_REACHABLE_ERROR, ...), or the one
+        that kept the stroke from being a reference.
         """
+        if queued.reference is None:
+            assert queued.problem is not None
+            raise queued.problem
         parameters = self.parameters
         simulator = Simulator(
             self.arm,
@@ -88,3 +130,24 @@ class Batch:
         job = LiveJob(simulator)
         job.begin(t, x, y)
         return job
+
+
+def given_run(parameters: Parameters, validation: Validation, loaded: LoadedReference | None) -> QueuedRun | None:
+    """The run of the given signal (``None`` while there is none); ``loaded`` is the loaded CSV the panel has chosen."""
+    reference = validation.reference
+    if reference is None:
+        return None
+    # The record holds the signal as given; with Retime to vmax its replay retimes it again.
+    check = validation.given_check
+    given = reference if check is None else check.drawn
+    name = loaded.name if loaded is not None and loaded.reference is given else None
+    return QueuedRun(reference, session_mapping.given_record(parameters, given, name))
+
+
+def failed_result(queued: QueuedRun, error: SimulationError) -> RunResult:
+    """What the table keeps of a run that could not start: the samples it has (none, or its first pose), with the
+    error as its status (a stroke that is no reference: none at all, with the settings of its record)."""
+    partial: RunResult | None = error.partial
+    if partial is not None:
+        return partial
+    return RunResult.empty(**queued.record.result_metadata(), status=error.code, message=error.message)

@@ -151,9 +151,10 @@ def restored_run(record: RunRecord, result: RunResult) -> RestoredRun | None:
     """The opened run of ``record`` replayed as ``result``, or ``None`` when it replayed to nothing (left out).
 
     A run whose replay differs from its saved summary is kept (a newer core may round a
-    last bit differently) and flagged.
+    last bit differently) and flagged. A run saved with no samples (a stroke that could not start,
+    kept as a row with its error) comes back as it was saved.
     """
-    if not len(result):
+    if not len(result) and (record.summary is None or not record.summary.matches(result)):
         return None
     try:
         path = reference_path(record)

@@ -6,6 +6,7 @@ from collections.abc import Iterable, Iterator
 from dataclasses import dataclass
 
 from app.model import session_mapping
+from app.model.runs import Path
 from app.parameters import Parameters
 from app.stroke_check import Start, StrokeCheck, check_stroke
 from core import Arm, Reference, SimulationError
@@ -24,10 +25,25 @@ class PendingStroke:
 
 @dataclass(frozen=True)
 class QueuedRun:
-    """An offline run waiting its turn: the reference it will follow and the record that rebuilds it."""
+    """An offline run waiting its turn: the reference it will follow, the record that rebuilds it, and the path drawn
+    for it; a stroke's run also keeps the pending stroke it was (a Stop puts back the strokes not yet run).
 
-    reference: Reference
+    ``reference`` is ``None`` when the stroke cannot be made into one; ``problem`` says why, and its run is a row
+    with that error and no samples.
+    """
+
+    reference: Reference | None
     record: RunRecord
+    stroke: PendingStroke | None = None
+    problem: SimulationError | None = None
+
+    @property
+    def path(self) -> Path:
+        """What the run is drawn following: its reference, or the stroke as drawn when it has none."""
+        if self.reference is not None:
+            return self.reference.x, self.reference.y
+        assert self.stroke is not None
+        return self.stroke.stroke.xs, self.stroke.stroke.ys
 
 
 class PendingStrokes:
@@ -86,15 +102,15 @@ class PendingStrokes:
                     item.check = None  # no reference can be made of it: its run will be a row saying why
                 item.key = key
 
-    def queue(self, parameters: Parameters) -> tuple[list[QueuedRun], list[SimulationError]]:
-        """Each stroke as a run to make, with the reference checked before Run (the one that runs), and why any
-        stroke cannot be one."""
-        queue, errors = [], []
+    def queue(self, parameters: Parameters) -> list[QueuedRun]:
+        """Each stroke as a run to make, with the reference checked before Run (the one that runs); a stroke that
+        cannot be a reference is queued too, with its problem, so that it becomes a row saying why."""
+        queue = []
         for item in self._items:
             record = session_mapping.stroke_record(parameters, item.stroke)
             reference = item.check.reference if item.check is not None else None
             try:
-                queue.append(QueuedRun(reference if reference is not None else record.reference(), record))
+                queue.append(QueuedRun(reference if reference is not None else record.reference(), record, item))
             except SimulationError as error:
-                errors.append(error)
-        return queue, errors
+                queue.append(QueuedRun(None, record, item, error))
+        return queue

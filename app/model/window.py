@@ -12,13 +12,13 @@ from dataclasses import dataclass, replace
 
 from app.jobs import LiveJob
 from app.model import loaded_files, session_mapping, texts
-from app.model.batch import ActiveRun, Batch
+from app.model.batch import ActiveRun, Batch, failed_result, given_run
 from app.model.events import Event
 from app.model.loaded_files import LoadedReference as LoadedReference  # also known here, as before
 from app.model.loaded_files import with_loaded_values
 from app.model.playhead import Playhead
 from app.model.runs import Path, Run, RunList
-from app.model.strokes import PendingStrokes, QueuedRun
+from app.model.strokes import PendingStrokes
 from app.model.ui_state import Activity, WindowState, Work, WorkKind
 from app.parameters import FILE_PRESET, Parameters, Validation, validate
 from core import Arm, Reference, RunResult, RunStatus, SimulationError
@@ -58,6 +58,8 @@ class WindowModel:
         self.queued: Event[list[Path]] = Event()
         self.selection_changed: Event[()] = Event()
         self.run_started: Event[ActiveRun] = Event()
+        #: A Run (or a live run) ended: the batch says which strokes it took and which runs it made of them.
+        self.batch_finished: Event[Batch] = Event()
         self.canvas_cleared: Event[()] = Event()
         self.state_changed: Event[()] = Event()
         #: The user changed what the next run would use (parameters, strokes): messages about the old may go.
@@ -161,22 +163,15 @@ class WindowModel:
         self.select(())
         batch = Batch(parameters, self.validation.arm)
         if parameters.mode is Mode.GIVEN:
-            reference = self.validation.reference
-            if reference is None:
+            given = given_run(parameters, self.validation, self.file_in_use)
+            if given is None:
                 return
-            # The record holds the signal as given; with Retime to vmax its replay retimes it again.
-            check = self.validation.given_check
-            given = reference if check is None else check.drawn
-            loaded = self.file_in_use
-            name = loaded.name if loaded is not None and loaded.reference is given else None
-            batch.queue.append(QueuedRun(reference, session_mapping.given_record(parameters, given, name)))
+            batch.queue.append(given)
         else:
-            batch.queue, errors = self.pending.queue(parameters)
-            for error in errors:
-                self.error.emit(error)
-            self.pending.replace(())
+            # Each stroke becomes a run, one that cannot run too (a row with its error); Undo puts the strokes back.
+            batch.take(self.pending)
             self.pending_changed.emit()
-            self.queued.emit([(queued.reference.x, queued.reference.y) for queued in batch.queue])
+            self.queued.emit([queued.path for queued in batch.queue])
         self._batch = batch
         self._start_next()
 
@@ -188,11 +183,9 @@ class WindowModel:
                 job = batch.playback(queued)
             except SimulationError as error:
                 self.error.emit(error)
-                if error.partial is not None and len(error.partial):
-                    self._record(error.partial, queued.record, (queued.reference.x, queued.reference.y))
+                self._record(failed_result(queued, error), queued.record, queued.path, error)
                 continue
-            path = (queued.reference.x, queued.reference.y)
-            active = ActiveRun(self.runs.next_number, job, batch.parameters, batch.arm, queued.record, path)
+            active = ActiveRun(self.runs.next_number, job, batch.parameters, batch.arm, queued.record, queued.path)
             self._start(active)
             self.info.emit(f"Run {active.number} running…")
             return
@@ -208,10 +201,15 @@ class WindowModel:
     def _finish_batch(self) -> None:
         batch, self._batch = self._batch, None
         self.running = None
+        if batch is not None:  # the strokes a Stop left are pending again, the very objects, with their checks
+            self.pending.restore((*batch.left, *self.pending))
         self.state_changed.emit()
         self.pending_changed.emit()
-        if batch is not None and batch.numbers:
+        if batch is not None:
             self.select(batch.numbers)
+            self.batch_finished.emit(batch)
+            if (report := batch.report()) is not None:
+                self.error.emit(report)
 
     def run_ended(self, result: RunResult, error: SimulationError | None) -> None:
         """The frame loop ended the running run with ``result`` (and the error that ended it, if one did)."""
@@ -225,7 +223,7 @@ class WindowModel:
             path = active.reference_path
             if isinstance(active.job, LiveJob):
                 record, path = session_mapping.live_record(active.job.simulator, result)
-            number = self._record(result, record, path)
+            number = self._record(result, record, path, error)
             if error is not None:
                 self.error.emit(error)
             else:
@@ -235,16 +233,18 @@ class WindowModel:
         elif error is not None:
             self.error.emit(error)
         if result.status is RunStatus.STOPPED and self._batch is not None:
-            self._batch.queue = []
+            self._batch.cut_short()
         self.running = None
         self._start_next()
 
-    def _record(self, result: RunResult, record: RunRecord | None, path: Path | None) -> int:
+    def _record(
+        self, result: RunResult, record: RunRecord | None, path: Path | None, error: SimulationError | None = None
+    ) -> int:
         if record is not None and record.summary is None:
             record = record.with_summary(result)
         run = self.runs.add(result, record, path)
         if self._batch is not None:
-            self._batch.numbers.append(run.number)
+            self._batch.made(run.number, error)
         return run.number
 
     def stop(self) -> bool:
@@ -255,7 +255,7 @@ class WindowModel:
         if self.running is None:
             return False
         if self._batch is not None:
-            self._batch.queue = []
+            self._batch.cut_short()
         return True
 
     def set_paused(self, paused: bool) -> None:
@@ -294,9 +294,8 @@ class WindowModel:
         if violation is not None:
             self.error.emit(violation.to_error())
             return False
-        if self.selection.numbers:
-            # New strokes are drawn on a clean canvas, not over the runs being looked at.
-            self.select(())
+        # New strokes are drawn on a clean canvas, not over the runs being looked at.
+        self.select(())
         return True
 
     def _start_live(self, t: float, x: float, y: float, arm: Arm) -> bool:
