@@ -4,8 +4,8 @@ What the stack keeps and when it forgets (see docs/ARCHITECTURE.md, *Undo*):
 
 - a drawn stroke, a deletion of runs and Clear are pushed as they are made; a new one drops
   what could be redone (Qt's rule);
-- Run in Draw then simulate takes the pending strokes: the stroke and Clear edits go (there is
-  nothing left for them to take back), the deletions made before stay, in their order;
+- Run in Draw then simulate is pushed once its runs are made: undoing it takes its runs out and
+  puts back the strokes it took, so the stroke, Clear and deletion edits before it apply again;
 - opening a session replaces every run and stroke: the stack is emptied;
 - while a run goes or runs are replayed, Undo and Redo are disabled (``UiState.undo_enabled``).
 """
@@ -95,19 +95,9 @@ class UndoHistory(QObject):
         commands = (self.stack.command(index) for index in range(self.stack.count()))
         return [command.edit for command in commands if isinstance(command, EditCommand)]
 
-    def _forget(self, every_edit: bool) -> None:
-        """Drop the edits that no longer apply: every one, or those on the pending strokes (and any undone one)."""
-        stack = self.stack
-        if every_edit:
-            stack.clear()
-            return
-        done = self.edits_on_stack()[: stack.index()]
-        kept = [edit for edit in done if not edit.touches_strokes]
-        if len(kept) == stack.count():
-            return
-        stack.clear()
-        for edit in kept:
-            stack.push(EditCommand(edit))
+    def _forget(self) -> None:
+        """Drop every edit: none applies to the runs and strokes of an opened session."""
+        self.stack.clear()
 
     def _update_actions(self, *_: object) -> None:
         stack, allowed = self.stack, self._allowed

@@ -1,17 +1,18 @@
-"""Edits the user can take back (no Qt): a drawn stroke, a deletion of runs, Clear; each undone and redone exactly.
+"""Edits the user can take back (no Qt): a drawn stroke, a deletion of runs, Clear, and what a Run did with the drawn
+strokes; each undone and redone exactly.
 
 :class:`Edits` gives the window the model's commands that make an edit — drawing a stroke
 (:meth:`Edits.draw`), :meth:`Edits.delete_selected` and :meth:`Edits.clear` — and reports each edit
-through ``made``; the window's undo stack (``app/undo.py``) keeps them and calls :meth:`Edit.undo` and
-:meth:`Edit.redo`. An edit holds the very objects it took out or put in — the pending strokes (with
-their checks), the runs (number, result, record, reference, exported flag) with their rows, the
-selection — so undoing puts back those objects, bit for bit, and redoing takes them out again.
-Neither calls a command of the model, so neither makes a new edit.
+through ``made``, with the edit of each Run in Draw then simulate once its runs are made; the window's
+undo stack (``app/undo.py``) keeps them and calls :meth:`Edit.undo` and :meth:`Edit.redo`. An edit
+holds the very objects it took out or put in — the pending strokes (with their checks), the runs
+(number, result, record, reference, exported flag) with their rows, the selection — so undoing puts
+back those objects, bit for bit, and redoing takes them out again. Neither calls a command of the
+model, so neither makes a new edit.
 
-An edit stays valid while only the undo stack changes what it refers to. Two things outside it
-do, and ``outdated`` says so: Run in Draw then simulate takes the pending strokes (``False``: the
-edits that :attr:`Edit.touches_strokes` no longer apply), and opening a session replaces every run
-and stroke (``True``: no edit applies).
+An edit stays valid while only the undo stack changes what it refers to. A Run takes the pending
+strokes, but it is an edit too: undoing it puts them back, so the edits before it apply again.
+Opening a session replaces every run and stroke: ``outdated`` says no edit applies any more.
 """
 
 from __future__ import annotations
@@ -19,6 +20,7 @@ from __future__ import annotations
 from abc import ABC, abstractmethod
 from collections.abc import Sequence
 
+from app.model.batch import Batch
 from app.model.events import Event
 from app.model.runs import Run
 from app.model.strokes import PendingStroke
@@ -35,10 +37,8 @@ SelectionState = tuple[tuple[int, ...], int | None]
 class Edit(ABC):
     """One edit, made already: :meth:`undo` reverses it exactly, :meth:`redo` makes it again."""
 
-    #: What the edit is, for "Undo …" and "Redo …": "Draw stroke", "Delete run 3", "Clear".
+    #: What the edit is, for "Undo …" and "Redo …": "Draw stroke", "Delete run 3", "Clear", "Run 2 strokes".
     text: str
-    #: True when it changes the pending strokes (Run taking them leaves it nothing to undo).
-    touches_strokes: bool
     #: What the status bar says once it is made ("Deleted run 3"); ``None``: the model's own message stays.
     made_text: str | None = None
 
@@ -53,8 +53,6 @@ class Edit(ABC):
 
 class StrokesEdit(Edit):
     """The pending strokes went from ``before`` to ``after``; Clear also took the ``selection``."""
-
-    touches_strokes = True
 
     def __init__(
         self,
@@ -73,29 +71,61 @@ class StrokesEdit(Edit):
             self.made_text = "Cleared the strokes not yet run and the canvas; the runs stay in the table"
 
     def undo(self) -> None:
-        self._show(self.before)
+        show_strokes(self.model, self.before)
         if self.selection is not None:
             self.model.select(*self.selection)
 
     def redo(self) -> None:
-        self._show(self.after)
+        show_strokes(self.model, self.after)
         if self.selection is not None:
             self.model.select(())
 
-    def _show(self, strokes: Sequence[PendingStroke]) -> None:
-        """Make ``strokes`` the pending strokes, checked for the panel's settings now, and show them."""
-        model = self.model
-        model.pending.restore(strokes)
-        model.pending.check(model.validation.arm if model.validation.ok else None, model.parameters)
-        model.inputs_changed.emit()
-        model.pending_changed.emit()
-        model.state_changed.emit()
+
+def show_strokes(model: WindowModel, strokes: Sequence[PendingStroke]) -> None:
+    """Make ``strokes`` the pending strokes, checked for the panel's settings now, and show them."""
+    model.pending.restore(strokes)
+    model.pending.check(model.validation.arm if model.validation.ok else None, model.parameters)
+    model.inputs_changed.emit()
+    model.pending_changed.emit()
+    model.state_changed.emit()
+
+
+class StrokesRun(Edit):
+    """A Run in Draw then simulate took the pending strokes ``before`` and made the runs in ``made`` (each with its
+    row) of them, leaving ``after`` pending (the strokes a Stop put back)."""
+
+    def __init__(
+        self,
+        model: WindowModel,
+        before: Sequence[PendingStroke],
+        after: Sequence[PendingStroke],
+        made: Sequence[tuple[int, Run]],
+    ) -> None:
+        self.model = model
+        self.before = tuple(before)
+        self.after = tuple(after)
+        self.made = tuple(sorted(made, key=lambda pair: pair[0]))
+        ran = len(self.before) - len(self.after)
+        self.text = f"Run {ran} stroke{'s' if ran != 1 else ''}"
+
+    @property
+    def numbers(self) -> tuple[int, ...]:
+        """The numbers of the runs the Run made, in table order."""
+        return tuple(run.number for _, run in self.made)
+
+    def undo(self) -> None:
+        self.model.select(())
+        self.model.runs.remove(self.numbers)
+        show_strokes(self.model, self.before)
+
+    def redo(self) -> None:
+        show_strokes(self.model, self.after)
+        self.model.runs.restore(self.made)
+        self.model.select(self.numbers)
 
 
 class RunsDeleted(Edit):
     """The runs in ``removed`` (each with the row it had) were deleted while selected, ``focus`` in focus."""
-
-    touches_strokes = False
 
     def __init__(self, model: WindowModel, removed: Sequence[tuple[int, Run]], focus: int | None) -> None:
         self.model = model
@@ -136,17 +166,15 @@ def deletion_text(numbers: Sequence[int], verb: str = "Delete") -> str:
 class Edits:
     """The window model's commands that make an edit the user can take back; ``made`` carries each edit made.
 
-    ``outdated`` says edits no longer apply: ``False`` those that touch the pending strokes
-    (Run took them), ``True`` every one (an opened session replaced the runs and strokes).
+    ``outdated`` says no edit applies any more (an opened session replaced the runs and strokes).
     """
 
     def __init__(self, model: WindowModel) -> None:
         self.model = model
         self.made: Event[Edit] = Event()
-        self.outdated: Event[bool] = Event()
-        # Run in Draw then simulate queues the pending strokes (and empties them); only opening a session resets runs.
-        model.queued.connect(lambda _paths: self.outdated.emit(False))
-        model.runs.reset.connect(lambda: self.outdated.emit(True))
+        self.outdated: Event[()] = Event()
+        model.batch_finished.connect(self._ran)
+        model.runs.reset.connect(self.outdated.emit)
 
     @property
     def allowed(self) -> bool:
@@ -162,6 +190,14 @@ class Edits:
             after = tuple(model.pending)
             self.made.emit(StrokesEdit(model, DRAW_TEXT, after[:-1], after))
         return answer
+
+    def _ran(self, batch: Batch) -> None:
+        """A Run took the pending strokes: once its runs are made, Undo takes them back and puts the strokes back."""
+        if not batch.taken:
+            return
+        numbers = set(batch.numbers)
+        made = [(row, run) for row, run in enumerate(self.model.runs) if run.number in numbers]
+        self.made.emit(StrokesRun(self.model, batch.taken, tuple(self.model.pending), made))
 
     def clear(self) -> None:
         """Clear (:meth:`WindowModel.clear`): the strokes and the selection it takes come back with Undo."""

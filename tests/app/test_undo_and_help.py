@@ -149,7 +149,7 @@ def test_ctrl_z_takes_back_the_last_stroke_and_ctrl_shift_z_puts_it_back_bit_for
     assert len(window.model.runs) == 2
 
 
-def test_run_takes_the_strokes_so_their_edits_go_but_an_earlier_deletion_can_still_be_undone(active_window, qtbot):
+def test_ctrl_z_after_run_takes_its_runs_out_and_brings_the_strokes_back_then_the_earlier_edits(active_window, qtbot):
     window, clock = active_window()
     run_at_once(window)
     run_at_once(window)
@@ -157,15 +157,31 @@ def test_run_takes_the_strokes_so_their_edits_go_but_an_earlier_deletion_can_sti
     window.commands.delete_runs.trigger()
     choose(window.controls.mode_combo, "OFFLINE_MANUAL")
     draw(window, clock, arc(1.2, 0.0, 0.8))
+    draw(window, clock, arc(1.0, 1.0, 2.0))
+    strokes = window.model.pending.strokes
     assert window.commands.undo.text() == "Undo Draw stroke"
 
     run_to_end(window)
     assert window.model.pending.strokes == ()
-    assert window.commands.undo.text() == "Undo Delete run 1"
-    assert [edit.text for edit in window.history.edits_on_stack()] == ["Delete run 1"]
+    assert table_numbers(window) == ["2", "3", "4"]
+    made = [window.model.runs.by_number(number) for number in (3, 4)]
+    assert window.commands.undo.text() == "Undo Run 2 strokes"
     undo(qtbot, window)
-    assert table_numbers(window) == ["1", "2", "3"]
-    assert window.model.pending.strokes == ()  # the stroke that ran is not drawn again
+    # The runs the strokes made are gone, the very strokes are pending again, drawn in red and checked.
+    assert table_numbers(window) == ["2"]
+    assert window.model.pending.strokes == strokes and window.model.pending.checks[0] is not None
+    assert curve_length(window.canvas.pending_references) > 0
+    assert window.commands.run.isEnabled()
+    redo(qtbot, window)
+    assert table_numbers(window) == ["2", "3", "4"] and window.model.pending.strokes == ()
+    assert [window.model.runs.by_number(number) for number in (3, 4)] == made  # the same runs, not new ones
+    assert window.model.selection.numbers == (3, 4)
+    undo(qtbot, window)
+    undo(qtbot, window)  # the second stroke
+    assert window.model.pending.strokes == strokes[:1]
+    undo(qtbot, window)
+    undo(qtbot, window)  # the deletion made before the strokes were drawn
+    assert table_numbers(window) == ["1", "2"] and window.model.pending.strokes == ()
 
 
 # ----------------------------------------------------------------------------------------------- runs
