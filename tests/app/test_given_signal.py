@@ -130,7 +130,10 @@ def test_a_first_point_outside_the_ring_is_reported_before_any_step(window, qtbo
     with qtbot.waitSignal(window.messages.error_reported) as reported:
         window.commands.run.trigger()
     assert reported.args[0] == "FIRST_POINT_NOT_REACHABLE_ERROR"
-    assert window.runs_table.table_model.rowCount() == 0
+    # The run is a row all the same, with no samples and the error as its status, as every run that cannot start.
+    table = window.runs_table.table_model
+    assert table.rowCount() == 1
+    assert len(table.run(0).result) == 0 and table.run(0).result.status == "FIRST_POINT_NOT_REACHABLE_ERROR"
     assert not window.runner.is_running
 
 
