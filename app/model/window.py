@@ -205,8 +205,9 @@ class WindowModel:
             self.pending.restore((*batch.left, *self.pending))
         self.state_changed.emit()
         self.pending_changed.emit()
-        if batch is not None:
-            self.select(batch.numbers)
+        if batch is not None:  # in focus: the last run with samples to show (a stroke that could not start has none)
+            shown = [n for n in batch.numbers if (run := self.runs.by_number(n)) is not None and len(run.result)]
+            self.select(batch.numbers, shown[-1] if shown else None)
             self.batch_finished.emit(batch)
             if (report := batch.report()) is not None:
                 self.error.emit(report)

@@ -89,6 +89,8 @@ def test_every_stroke_becomes_a_row_and_one_message_names_every_stroke_that_coul
     path_x, path_y = model.runs[0].path
     assert np.all(path_x == OUT[0][0]) and (path_y[0], path_y[-1]) == pytest.approx((OUT[0][1], OUT[-1][1]))
     assert model.selection.numbers == (1, 2, 3) and len(model.pending) == 0
+    # In focus (the time plots, the scrub bar): the last run with samples, not an empty row.
+    assert model.selection.focus == 2
     told = errors[-1]
     assert told.code == FIRST
     assert told.message.startswith(
