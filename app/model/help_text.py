@@ -3,7 +3,7 @@
 The error codes come from :data:`core.ERROR_CLASSES`, so a new code is never left out: one
 without an entry in :data:`ERROR_HELP` is still listed, with its class's description. The
 shortcuts are handed in by the window, read from its actions, so they cannot go stale.
-:data:`ERROR_HELP` is the README's "Error codes" table, word for word (a test keeps them equal).
+:data:`ERROR_HELP` is docs/file-formats.md's "Error codes" table, word for word (tests/test_docs.py keeps them equal).
 """
 
 from __future__ import annotations
@@ -40,7 +40,7 @@ MODES: tuple[tuple[Mode, str, str], ...] = (
     ),
 )
 
-#: code -> (what it means, what you can do), as README.md's "Error codes" table says.
+#: code -> (what it means, what you can do), as docs/file-formats.md's "Error codes" table says.
 ERROR_HELP: dict[str, tuple[str, str]] = {
     "ARG_ERROR": (
         "a parameter is missing, not a number, or out of range (e.g. vmax ≤ 0, h ≤ 0, tmax ≤ tmin, a link "
@@ -53,8 +53,8 @@ ERROR_HELP: dict[str, tuple[str, str]] = {
     ),
     "PLOT_MODE_ERROR": ("unknown plot mode", "use `NO_PLOT`, `PLOT_NO_LINKS` or `PLOT_WITH_LINKS`"),
     "FIRST_POINT_NOT_REACHABLE_ERROR": (
-        "the path starts outside the ring",
-        "start inside the ring, or change l1 and l2",
+        "the path starts outside the ring, or a start offset puts the arm outside it",
+        "start inside the ring, or change l1 and l2; choose a smaller `start_offset`",
     ),
     "POINT_NOT_REACHABLE_ERROR": (
         "the path leaves the ring during the run",
@@ -65,8 +65,9 @@ ERROR_HELP: dict[str, tuple[str, str]] = {
         "slow the path down, raise vmax, or retime the stroke",
     ),
     "SINGULAR_CONFIGURATION_ERROR": (
-        "the arm reached a singular pose (Jacobian not invertible) or a value stopped being finite",
-        "keep the path away from the ring's edges, lower the gain",
+        "the arm reached (or a start off the path puts it in) a singular pose (Jacobian not invertible) or a "
+        "value stopped being finite",
+        "keep the path and the start away from the ring's edges (q2 not 0 or ±π), lower the gain",
     ),
     "UNSTABLE_INTEGRATION_ERROR": (
         "gain × h is beyond the solver's stability limit (Euler 2, RK4 2.785) and the error grew past 0.1% of "
@@ -154,7 +155,7 @@ _EMPHASIS = re.compile(r"(?<![\w\u0300-\u036f])\*(?=\S)([^*]+?)(?<=\S)\*(?![\w\u
 
 
 def inline(text: str) -> str:
-    """``text`` as HTML: escaped, with the README's `code` and *emphasis* marks.
+    """``text`` as HTML: escaped, with the docs' `code` and *emphasis* marks.
 
     A star right after a letter is the reference's mark (x*, dx*/dt, ẋ*), never emphasis.
 
