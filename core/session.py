@@ -666,7 +666,13 @@ class Study:
         for index, value in enumerate(values):
             if isinstance(value, bool) or not isinstance(value, int | float | np.floating | np.integer):
                 raise InvalidField(f"values[{index}]", f"must be a number, found {shown(value)}.")
-            if not math.isfinite(value):
+            try:
+                finite = math.isfinite(value)
+            except OverflowError:  # an integer beyond the floats, as a hand-edited file may hold
+                raise InvalidField(
+                    f"values[{index}]", f"is too large to be a number, found {shown(value)}: give a value below 1e308."
+                ) from None
+            if not finite:
                 raise InvalidField(f"values[{index}]", f"must be finite, found {value!r}.")
         object.__setattr__(self, "values", tuple(float(value) for value in values))
         for index in range(len(values)):

@@ -16,7 +16,7 @@ import math
 import numpy as np
 
 from core.batch import release_spare_memory, simulate_batch
-from core.checks import shown
+from core.checks import number_problem, shown
 from core.errors import ArgError, SimulationError
 from core.inputs import ExpressionInput, SamplesInput
 from core.reference import Reference
@@ -39,12 +39,15 @@ def linear_values(start: float, stop: float, count: int) -> tuple[float, ...]:
         >>> linear_values(1, 2, 3)
         (1.0, 1.5, 2.0)
     """
+    ends = []
     for name, value in (("start", start), ("stop", stop)):
-        if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
-            raise ArgError(f"The study's {name} must be a finite number, found {shown(value)}.")
+        problem = number_problem(value)  # an integer too large for a float included
+        if problem is not None:
+            raise ArgError(f"The study's {name} {problem}")
+        ends.append(float(value))  # type: ignore[arg-type]  # number_problem made sure it is a real number
     if isinstance(count, bool) or not isinstance(count, int) or not 1 <= count <= MAX_STUDY_RUNS:
         raise ArgError(f"The study's count must be a whole number from 1 to {MAX_STUDY_RUNS:,}, found {shown(count)}.")
-    return tuple(float(value) for value in np.linspace(float(start), float(stop), count))
+    return tuple(float(value) for value in np.linspace(ends[0], ends[1], count))
 
 
 def failed_summary(status: RunStatus) -> RunSummary:

@@ -133,6 +133,8 @@ def test_a_reference_that_cannot_be_built_is_a_failed_summary() -> None:
         (lambda: Study(given(), "gain", 5.0), "values must be a list of numbers"),
         (lambda: linear_values(1, 2, 0), "count must be a whole number from 1 to 10,000"),
         (lambda: linear_values(1, math.inf, 3), "stop must be a finite number"),
+        (lambda: Study(given(), "gain", (10**400,)), "values[0] is too large to be a number"),  # was OverflowError
+        (lambda: linear_values(10**400, 2, 3), "start is too large to be a number"),  # was OverflowError
     ],
 )
 def test_bad_studies_are_refused_with_a_clear_message(make: object, message: str) -> None:

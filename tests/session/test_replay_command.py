@@ -175,3 +175,22 @@ def test_replay_of_absurd_values_is_one_line_naming_the_field(
     assert err.startswith("twolink: FILE_FORMAT_ERROR: ") and err.count("\n") == 1, err
     assert phrase in err and len(err) < 500 and "Traceback" not in err
     assert not (tmp_path / "out.csv").exists()
+
+
+def test_replay_of_a_study_value_beyond_the_floats_is_a_file_format_error(
+    tmp_path: Path, capsys: pytest.CaptureFixture
+) -> None:
+    import json
+
+    from core.session import session_document
+    from core.study import Study, StudyRecord
+
+    base = RunRecord.given("0.6*cos(t)", "0.6*sin(t)", 0, 0.1, l1=1.0, l2=0.8, vmax=1.0, h=0.01)
+    document = session_document(Session(studies=(StudyRecord(Study(base, "gain", (1.0,))),)))
+    document["studies"][0]["values"] = [10**400]  # Python's json reads it as an int: was OverflowError, exit 4
+    path = tmp_path / "study.json"
+    path.write_text(json.dumps(document), encoding="utf-8")
+    assert main(["replay", str(path), "--out", str(tmp_path / "out.csv")]) == 3
+    err = capsys.readouterr().err
+    assert err.startswith("twolink: FILE_FORMAT_ERROR: ") and "values[0] is too large to be a number" in err, err
+    assert err.count("\n") == 1 and len(err) < 500

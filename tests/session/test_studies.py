@@ -105,6 +105,7 @@ def _edit(change: Callable[[dict[str, Any]], object]) -> str:
         (lambda study: study.update(values="1,2"), "studies[0].values must be a list"),
         (lambda study: study["values"].__setitem__(2, -5), "studies[0].values[2] (-5.0) is not a valid gain"),
         (lambda study: study["values"].__setitem__(1, None), "studies[0].values[1] must be a number"),
+        (lambda study: study["values"].__setitem__(1, 10**400), "studies[0].values[1] is too large to be a number"),
         (lambda study: study.update(values=[]), "studies[0].values must hold 1 to 10,000 numbers"),
         (lambda study: study["base"].update(mode="ONLINE"), "studies[0].base.input of this ONLINE run must be"),
         (lambda study: study["base"]["parameters"].update(l1=-1), "studies[0].base.parameters.l1"),
