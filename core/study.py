@@ -47,7 +47,15 @@ def linear_values(start: float, stop: float, count: int) -> tuple[float, ...]:
         ends.append(float(value))  # type: ignore[arg-type]  # number_problem made sure it is a real number
     if isinstance(count, bool) or not isinstance(count, int) or not 1 <= count <= MAX_STUDY_RUNS:
         raise ArgError(f"The study's count must be a whole number from 1 to {MAX_STUDY_RUNS:,}, found {shown(count)}.")
-    return tuple(float(value) for value in np.linspace(ends[0], ends[1], count))
+    first, last = ends
+    try:
+        with np.errstate(over="raise", invalid="raise"):
+            return tuple(float(value) for value in np.linspace(first, last, count))
+    except FloatingPointError:
+        # Ends near the float range: their difference (or a multiple of the step) overflows, so each end is
+        # weighted instead, which stays between them.
+        share = np.arange(count) / max(count - 1, 1)
+        return tuple(float(value) for value in first * (1.0 - share) + last * share)
 
 
 def failed_summary(status: RunStatus) -> RunSummary:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import warnings
 
 import pytest
 
@@ -175,3 +176,11 @@ def test_a_finished_study_keeps_no_batch_table() -> None:
     assert batch._SPARE._spare is not None  # kept for the next slice
     run.step(size)
     assert run.done and batch._SPARE._spare is None
+
+
+def test_linear_values_between_the_ends_of_the_float_range_are_finite() -> None:
+    # The difference of the ends overflows: numpy's linspace gave (nan, -inf, -1e308) with warnings.
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert linear_values(1e308, -1e308, 3) == (1e308, 0.0, -1e308)
+        assert linear_values(-1.7e308, 1.7e308, 2) == (-1.7e308, 1.7e308)
