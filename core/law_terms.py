@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from core.arm import Arm
-from core.checks import finite_number, positive_number, whole_number
+from core.checks import finite_number, positive_number, shown, whole_number
 from core.errors import ArgError
 from core.reference import Reference
 from core.results import RunResult
@@ -27,6 +27,8 @@ from core.vocabulary import EdgePolicy, FloatArray, Mode
 
 #: Points of the closed polyline :meth:`LawTerms.ellipse` returns (the first repeated at the end).
 ELLIPSE_POINTS = 97
+#: The most points :meth:`LawTerms.ellipse` draws: far more than a screen shows, and a few megabytes.
+MAX_ELLIPSE_POINTS = 100_000
 #: The window draws each velocity as where it would move the tip in this time: 1 m/s is 0.5 m, under a
 #: third of the default reach, and the 0.6 m/s of the report's circle still reads at a glance.
 ARROW_SECONDS = 0.5
@@ -64,6 +66,8 @@ class LawTerms:
         """
         radians = finite_number("radians", radians)
         count = whole_number("points", points, at_least=3)
+        if count > MAX_ELLIPSE_POINTS:  # each point costs memory: a huge count would allocate terabytes
+            raise ArgError(f"points must be at most {MAX_ELLIPSE_POINTS:,}, found {shown(count)}: draw fewer points.")
         angle = np.linspace(0.0, 2.0 * math.pi, count)
         major = radians * self.semi_axes[0] * np.cos(angle)
         minor = radians * self.semi_axes[1] * np.sin(angle)

@@ -10,7 +10,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from core import ArgError, Arm, EdgePolicy, LiveSimulator, Reference, RunResult, Simulator, simulate
-from core.law_terms import latest_law_terms, law_terms, law_terms_at
+from core.law_terms import MAX_ELLIPSE_POINTS, latest_law_terms, law_terms, law_terms_at
 from core.reference import forward_difference
 from core.simulator import nearest_reachable
 
@@ -189,3 +189,11 @@ def test_bad_runs_and_indices_say_what_is_wrong():
     with pytest.raises(ArgError, match="needs a Simulator or a LiveSimulator"):
         latest_law_terms(result)  # type: ignore[arg-type]
     assert latest_law_terms(LiveSimulator(Arm(1.0, 0.8), vmax=1.0, h=0.001)) is None
+
+
+@pytest.mark.parametrize("points", [10**12, 10**400, MAX_ELLIPSE_POINTS + 1])
+def test_an_ellipse_of_too_many_points_is_refused_before_allocating(points: int) -> None:
+    terms = law_terms(Arm(1.0, 0.8), 0.0, 1.0, 1.0, 0.5, 0.0, 0.0, gain=1.0)
+    with pytest.raises(ArgError, match=f"points must be at most {MAX_ELLIPSE_POINTS:,}"):
+        terms.ellipse(0.2, points)  # 10**12 tried to allocate 7.28 TiB, 10**400 raised ValueError
+    assert len(terms.ellipse(0.2, MAX_ELLIPSE_POINTS)[0]) == MAX_ELLIPSE_POINTS
