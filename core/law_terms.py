@@ -113,11 +113,14 @@ def law_terms(
 
 def _run_parameters(result: RunResult) -> tuple[Arm, float, float]:
     """The arm, gain and step ``result`` was computed with; ARG_ERROR when it does not record them."""
-    values = (result.l1, result.l2, result.gain, result.h)
-    if not all(math.isfinite(value) and value > 0.0 for value in values):
+    # RunResult checked each (core.checks): a number is the simulator's value, NaN one the run does not record.
+    live = result.mode is Mode.LIVE  # a live run's feed-forward is clipped to ±vmax
+    values = (result.l1, result.l2, result.gain, result.h) + ((result.vmax,) if live else ())
+    if any(math.isnan(value) for value in values):
+        vmax = f", vmax={result.vmax:g}" if live else ""
         raise ArgError(
-            "The law's terms need the run's l1, l2, gain and h, and this run does not record them all "
-            f"(l1={result.l1:g}, l2={result.l2:g}, gain={result.gain:g}, h={result.h:g}): "
+            f"The law's terms need the run's l1, l2, gain, h{' and vmax' if live else ''}, and this run does not "
+            f"record them all (l1={result.l1:g}, l2={result.l2:g}, gain={result.gain:g}, h={result.h:g}{vmax}): "
             "a results CSV keeps the samples only; open the session it came from, or run it again."
         )
     return Arm(result.l1, result.l2), result.gain, result.h

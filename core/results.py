@@ -10,7 +10,7 @@ from typing import Any
 
 import numpy as np
 
-from core.checks import checked_choice, number_array, shown
+from core.checks import checked_choice, link_length, number_array, positive_number, real_number, shown
 from core.errors import ArgError, ArgValueError
 from core.vocabulary import EdgePolicy, Elbow, FloatArray, Mode, RunStatus, Solver
 
@@ -18,6 +18,21 @@ COLUMNS: tuple[str, ...] = ("t", "q1", "q2", "x", "y", "dx", "dy")
 #: The O(samples) summaries of a run: each is computed on first use and kept with the run.
 SUMMARIES: tuple[str, ...] = ("max_error", "max_abs_dx", "max_abs_dy")
 _CHOICES = (("mode", Mode), ("status", RunStatus), ("solver", Solver), ("elbow", Elbow), ("edge", EdgePolicy))
+#: The parameters a run records, with their units: each NaN (not recorded: a results CSV) or the simulator's value.
+_PARAMETER_UNITS = (("l1", "m"), ("l2", "m"), ("vmax", "m/s"), ("h", "s"), ("gain", "1/s"))
+
+
+def recorded_parameter(name: str, value: object, unit: str) -> float:
+    """A parameter as a run records it: NaN when not recorded, else what the simulator accepts (ARG_ERROR otherwise).
+
+    Example:
+        >>> recorded_parameter("l1", 1, "m"), recorded_parameter("h", math.nan, "s")
+        (1.0, nan)
+    """
+    number = real_number(name, value)  # text, None, a bool, an integer beyond the floats: ARG_ERROR
+    if math.isnan(number):
+        return math.nan
+    return link_length(name, number) if unit == "m" else positive_number(name, number, unit)
 
 
 _FLOAT64 = np.dtype(np.float64)  # numpy's own float64 arrays share it: an identity test, before comparing
@@ -124,6 +139,10 @@ class RunResult(_Columns):
             if value is not None and not isinstance(value, kind):
                 empty = isinstance(value, str) and not value
                 object.__setattr__(self, name, None if empty else checked_choice(name, value, kind))
+        for name, unit in _PARAMETER_UNITS:
+            value = getattr(self, name)
+            if type(value) is not float or not math.isnan(value):  # NaN, the default, needs no check
+                object.__setattr__(self, name, recorded_parameter(name, value, unit))
         if not isinstance(self.message, str):
             raise ArgError(f"message must be text, found {shown(self.message)}.")
 

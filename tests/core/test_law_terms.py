@@ -191,6 +191,31 @@ def test_bad_runs_and_indices_say_what_is_wrong():
     assert latest_law_terms(LiveSimulator(Arm(1.0, 0.8), vmax=1.0, h=0.001)) is None
 
 
+@pytest.mark.parametrize(
+    ("parameters", "message"),
+    [
+        ({"l1": "abc"}, "l1 must be a number, found the text 'abc'"),  # was TypeError in law_terms_at
+        ({"l1": 10**400}, "l1 is too large to be a number"),  # was OverflowError
+        ({"vmax": "x"}, "vmax must be a number"),  # was TypeError in the live clip
+        ({"h": -0.001}, "h must be greater than 0 s"),
+        ({"l2": 1e9}, "l2 must be at most 1e+06 m"),
+        ({"gain": None}, "gain must be a number, found null"),
+    ],
+)
+def test_a_run_takes_only_the_parameters_the_simulator_takes(parameters: dict[str, object], message: str) -> None:
+    settings: dict[str, object] = {"l1": 1.0, "l2": 0.8, "vmax": 1.0, "h": 0.001, "gain": 10.0}
+    settings.update(parameters)
+    with pytest.raises(ArgError) as caught:
+        RunResult.from_columns([np.zeros(2)] * 7, mode="ONLINE", **settings)
+    assert message in caught.value.message
+
+
+def test_a_live_run_without_its_vmax_has_no_law_terms() -> None:
+    run = RunResult.from_columns([np.ones(2)] * 7, mode="ONLINE", l1=1.0, l2=0.8, h=0.001, gain=10.0)
+    with pytest.raises(ArgError, match="and vmax, and this run does not record them all"):
+        law_terms_at(run, 0)
+
+
 @pytest.mark.parametrize("points", [10**12, 10**400, MAX_ELLIPSE_POINTS + 1])
 def test_an_ellipse_of_too_many_points_is_refused_before_allocating(points: int) -> None:
     terms = law_terms(Arm(1.0, 0.8), 0.0, 1.0, 1.0, 0.5, 0.0, 0.0, gain=1.0)
