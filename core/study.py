@@ -44,7 +44,7 @@ def linear_values(start: float, stop: float, count: int) -> tuple[float, ...]:
         problem = number_problem(value)  # an integer too large for a float included
         if problem is not None:
             raise ArgError(f"The study's {name} {problem}")
-        ends.append(float(value))  # type: ignore[arg-type]  # number_problem made sure it is a real number
+        ends.append(float(value))  # number_problem made sure it is a real number
     if isinstance(count, bool) or not isinstance(count, int) or not 1 <= count <= MAX_STUDY_RUNS:
         raise ArgError(f"The study's count must be a whole number from 1 to {MAX_STUDY_RUNS:,}, found {shown(count)}.")
     first, last = ends
