@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import csv
 import math
+import sys
 from collections.abc import Iterable, Iterator, Sequence
+from decimal import Decimal
 from pathlib import Path
 
 import numpy as np
@@ -17,6 +19,8 @@ from core.results import COLUMNS, RunResult
 CSV_HEADER: tuple[str, ...] = ("run", *COLUMNS)
 # Rows formatted by one %-operation: a few thousand keeps the text small and the call count low.
 _CSV_BLOCK_ROWS = 2048
+# Why the writer refuses what the reader would: every file write_csv makes reads back.
+_UNREADABLE = "a results CSV of it could not be read back, so nothing was written; rescale or drop these samples."
 #: Run numbers a results CSV holds: what numpy's int64 (the reader's grouping) can.
 _RUN_NUMBER_LIMIT = 2**63
 
@@ -27,6 +31,25 @@ def _run_number(value: object) -> int:
     if not -_RUN_NUMBER_LIMIT <= number < _RUN_NUMBER_LIMIT:
         raise ArgError(f"run number must fit 64 bits, found {shown(number)}.")
     return number
+
+
+def _beyond_the_floats(t_first: float, t_last: float, dx: np.ndarray, dy: np.ndarray) -> str | None:
+    """Why samples of one run are beyond any run (a span or a |δ| past the largest float), or ``None``.
+
+    The figures are worked out without overflow (the span in decimal, |δ| halved first), so a message
+    never says inf for numbers that are all finite.
+    """
+    with np.errstate(over="ignore"):
+        span_overflows = not math.isfinite(t_last - t_first)
+        norm_overflows = dx.size > 0 and not np.all(np.isfinite(np.hypot(dx, dy)))
+    parts = []
+    if span_overflows:
+        parts.append(f"spans {Decimal(t_last) - Decimal(t_first):.6g} s")
+    if norm_overflows:
+        parts.append(f"reaches a |δ| of {2 * Decimal(float(np.max(np.hypot(0.5 * dx, 0.5 * dy)))):.6g} m")
+    if not parts:
+        return None
+    return f"{' and '.join(parts)}, beyond the largest float ({sys.float_info.max:.6g})"
 
 
 def write_csv(path: str | Path, runs: Iterable[RunResult], numbers: Sequence[int] | None = None) -> Path:
@@ -85,6 +108,8 @@ class CsvWriter:
         self._file = AtomicTextFile(path)
         self.path = self._file.path
         self.rows_written = 0
+        # The first and the last t of each run so far: commit refuses a span the reader would refuse.
+        self._times: dict[int, tuple[float, float]] = {}
         self._file.write(",".join(CSV_HEADER) + "\n")
 
     @property
@@ -102,6 +127,9 @@ class CsvWriter:
             raise ArgError(f"table must be an (n, {len(COLUMNS)}) array of samples, found shape {table.shape}.")
         if not np.all(np.isfinite(table)):  # the reader refuses them: never write a file it cannot read back
             raise ArgError("table must hold finite numbers only.")
+        problem = _beyond_the_floats(0.0, 0.0, table[:, 5], table[:, 6])
+        if problem is not None:
+            raise ArgError(f"run {number} {problem}: {_UNREADABLE}")
         # %r is repr(): the shortest text that reads back to the identical float.
         row_format = f"{number}," + ",".join(["%r"] * len(COLUMNS)) + "\n"
         block_format = row_format * _CSV_BLOCK_ROWS
@@ -117,11 +145,19 @@ class CsvWriter:
         except BaseException:
             self._file.abort()
             raise
+        if len(table):
+            first, _ = self._times.get(number, (float(table[0, 0]), 0.0))
+            self._times[number] = (first, float(table[-1, 0]))
 
     def commit(self) -> Path:
         """Finish the file and put it at ``path`` (keeping an old file's permissions); returns ``path``."""
         if not self._file.open:
             raise ArgValueError("This CSV writer is closed.")
+        for number, (first, last) in self._times.items():  # a run's span is known once all its rows are
+            problem = _beyond_the_floats(first, last, np.empty(0), np.empty(0))
+            if problem is not None:
+                self._file.abort()
+                raise ArgError(f"run {number} {problem}: {_UNREADABLE}")
         return self._file.commit()
 
     def abort(self) -> None:
@@ -189,9 +225,9 @@ def read_numbered_csv(path: str | Path) -> list[tuple[int, RunResult]]:
         run = RunResult.from_columns([block[:, i] for i in range(len(COLUMNS))])
         # Finite values whose span or |δ| is beyond the floats (t from -1e308 to 1e308): no run made them.
         if not (math.isfinite(run.duration) and math.isfinite(run.max_error)):
+            problem = _beyond_the_floats(float(run.t[0]), float(run.t[-1]), run.dx, run.dy)
             raise FileFormatError(
-                f"{str(path)!r}: run {number} spans {run.duration:g} s with a largest |δ| of {run.max_error:g} m: "
-                "values beyond any run (is the file corrupted?)."
+                f"{str(path)!r}: run {number} {problem}: values beyond any run (is the file corrupted?)."
             )
         runs.append((number, run))
     return runs

@@ -301,5 +301,27 @@ def test_a_run_whose_span_or_error_is_beyond_the_floats_is_a_file_format_error(t
     for rows in ([f"3,{huge},0,0,1,0,0,0", f"3,-{huge},0,0,1,0,0,0"], [f"3,0,0,0,1,0,{huge},{huge}"]):
         path.write_text(",".join(CSV_HEADER) + "\n" + "\n".join(rows) + "\n", encoding="utf-8")
         # The run read, with a duration of -inf or a |δ| of inf (and a RuntimeWarning from numpy).
-        with pytest.raises(FileFormatError, match="run 3 spans"):
+        with pytest.raises(FileFormatError, match="run 3 (spans|reaches)") as caught:
             read_csv(path)
+        assert "inf" not in caught.value.message  # the figures are finite: 3.59539e+308 s, 2.54232e+308 m
+
+
+def test_write_csv_refuses_what_read_csv_would_so_every_file_reads_back(tmp_path: Path) -> None:
+    huge = 1.7976931348623157e308
+    path = tmp_path / "runs.csv"
+    path.write_text(OLD_CONTENT, encoding="utf-8")
+    zeros = np.zeros(2)
+    spanning = RunResult.from_columns([np.array([-huge, huge]), zeros, zeros, zeros + 1, zeros, zeros, zeros])
+    far = RunResult.from_columns([np.array([0.0, 1.0]), zeros, zeros, zeros, zeros, zeros + huge, zeros + huge])
+    # Both were written, and read_csv refused the file: "values beyond any run (is the file corrupted?)".
+    for run, figure in ((spanning, "spans 3.59539e+308 s"), (far, "reaches a |δ| of 2.54232e+308 m")):
+        with pytest.raises(ArgError) as caught:
+            write_csv(path, [run])
+        assert figure in caught.value.message and "inf" not in caught.value.message
+        assert "could not be read back, so nothing was written" in caught.value.message
+    # One run in two numbers' worth of rows: the span is the number's, as the reader groups it.
+    first, last = (RunResult.from_columns([np.array([t]), *[np.zeros(1)] * 6]) for t in (-huge, huge))
+    with pytest.raises(ArgError, match="run 4 spans 3.59539e"):
+        write_csv(path, [first, last], [4, 4])
+    assert path.read_text(encoding="utf-8") == OLD_CONTENT
+    assert sorted(item.name for item in tmp_path.iterdir()) == ["runs.csv"]
