@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import io
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -12,6 +13,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from core.arm import Arm
+from core.bounded import read_bounded
 from core.checks import file_path, finite_number, number_array, positive_number, run_size_problem, shown
 from core.errors import (
     ERROR_CLASSES,
@@ -33,6 +35,10 @@ if TYPE_CHECKING:  # pragma: no cover - typing only
 
 Samples = Sequence[float] | FloatArray
 
+#: The largest reference CSV read (bytes): 10,000,000 samples, the most a run may hold, take under 800 MB
+#: at full precision. A larger file (or a device, an endless pipe) is refused before it is read whole.
+MAX_REFERENCE_CSV_BYTES = 1 << 30
+_REFERENCE_ADVICE = "resample the reference at a larger step, or cut it into shorter files."
 # Strokes are resampled on 0, h, 2h, ...: their last sample within this (relative) of a step is kept.
 _GRID_TOLERANCE = 1e-9
 # Retimed strokes aim just under vmax so rounding never tips a sample over it.
@@ -315,13 +321,13 @@ class Reference:
         """A reference stored as CSV with header ``t,x,y`` and uniformly spaced ``t``."""
         path = file_path(path, "reference CSV")
         try:
+            raw = read_bounded(path, MAX_REFERENCE_CSV_BYTES, "reference CSV", _REFERENCE_ADVICE)
             # utf-8-sig: spreadsheet programs often start "CSV UTF-8" files with a byte-order mark.
-            with path.open(newline="", encoding="utf-8-sig") as handle:
-                reader = csv.reader(handle)
-                try:
-                    rows = list(reader)
-                except csv.Error as exc:  # a field over the csv module's limit, a NUL byte, ...
-                    raise FileFormatError(f"{str(path)!r} line {reader.line_num}: not valid CSV: {exc}.") from None
+            reader = csv.reader(io.StringIO(raw.decode("utf-8-sig"), newline=""))
+            try:
+                rows = list(reader)
+            except csv.Error as exc:  # a field over the csv module's limit, a NUL byte, ...
+                raise FileFormatError(f"{str(path)!r} line {reader.line_num}: not valid CSV: {exc}.") from None
         except FileNotFoundError:
             raise FileError(f"Reference file {str(path)!r} does not exist.") from None
         except UnicodeDecodeError:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import io
 import math
 import sys
 from collections.abc import Iterable, Iterator, Sequence
@@ -12,6 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from core.atomic import AtomicTextFile
+from core.bounded import read_bounded
 from core.checks import file_path, number_array, shown, whole_number
 from core.errors import ArgError, ArgValueError, FileError, FileFormatError
 from core.results import COLUMNS, RunResult
@@ -19,6 +21,10 @@ from core.results import COLUMNS, RunResult
 CSV_HEADER: tuple[str, ...] = ("run", *COLUMNS)
 # Rows formatted by one %-operation: a few thousand keeps the text small and the call count low.
 _CSV_BLOCK_ROWS = 2048
+#: The largest results CSV read (bytes): one run of 10,000,000 samples, the most a run may hold, takes under
+#: 1.8 GB at full precision. A larger file (or a device, an endless pipe) is refused before it is read whole.
+MAX_RESULTS_CSV_BYTES = 2 << 30
+_RESULTS_ADVICE = "export fewer or shorter runs per file."
 # Why the writer refuses what the reader would: every file write_csv makes reads back.
 _UNREADABLE = "a results CSV of it could not be read back, so nothing was written; rescale or drop these samples."
 #: Run numbers a results CSV holds: what numpy's int64 (the reader's grouping) can.
@@ -203,14 +209,14 @@ def read_numbered_csv(path: str | Path) -> list[tuple[int, RunResult]]:
     """
     path = file_path(path, "results CSV")
     try:
+        raw = read_bounded(path, MAX_RESULTS_CSV_BYTES, "results CSV", _RESULTS_ADVICE)
         # utf-8-sig: spreadsheet programs often start "CSV UTF-8" files with a byte-order mark.
-        with path.open(newline="", encoding="utf-8-sig") as handle:
-            reader = csv.reader(handle)
-            try:
-                run_numbers, rows = _numbered_rows(reader, path)
-            except csv.Error as exc:  # a field over the csv module's limit, a NUL byte, ...
-                line = reader.line_num
-                raise FileFormatError(f"{str(path)!r} is not a results CSV: line {line}: {exc}.") from None
+        reader = csv.reader(io.StringIO(raw.decode("utf-8-sig"), newline=""))
+        try:
+            run_numbers, rows = _numbered_rows(reader, path)
+        except csv.Error as exc:  # a field over the csv module's limit, a NUL byte, ...
+            line = reader.line_num
+            raise FileFormatError(f"{str(path)!r} is not a results CSV: line {line}: {exc}.") from None
     except FileNotFoundError:
         raise FileError(f"Results file {str(path)!r} does not exist.") from None
     except UnicodeDecodeError:

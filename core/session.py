@@ -15,6 +15,7 @@ import numpy as np
 from core import fields as check
 from core.arm import Arm
 from core.atomic import AtomicTextFile
+from core.bounded import read_bounded
 from core.checks import file_path, shown
 from core.errors import ArgError, FileError, FileFormatError, FirstPointNotReachableError, SimulationError
 from core.fields import InvalidField, within
@@ -42,6 +43,10 @@ CHANGES_SINCE: Mapping[int, str] = MappingProxyType(
     }
 )
 READABLE_VERSIONS = (1, FORMAT_VERSION, STUDIES_VERSION)
+#: The largest session file read (bytes): a reference or a live run of 10,000,000 samples, the most a run may
+#: hold, takes under 700 MB. A larger file (or a device, an endless pipe) is refused before it is read whole.
+MAX_SESSION_BYTES = 1 << 30
+_SESSION_ADVICE = "it is not a session twolink saved; choose the session file itself."
 
 #: The window's parameters a session stores, with the value used when the GUI leaves one out.
 #: ``speed`` is the playback speed factor, ``math.inf`` meaning "as fast as possible" (``None``
@@ -1181,7 +1186,7 @@ def load_session(path: str | Path) -> Session:
     """Read a session file; FILE_ERROR if it cannot be read, FILE_FORMAT_ERROR (with the reason) if it is malformed."""
     path = file_path(path, "session")
     try:
-        raw = path.read_bytes()
+        raw = read_bounded(path, MAX_SESSION_BYTES, "session file", _SESSION_ADVICE)
     except FileNotFoundError:
         raise FileError(f"Session file {str(path)!r} does not exist.") from None
     except IsADirectoryError:
