@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 import io
+import itertools
 import math
 import sys
 from collections.abc import Iterable, Iterator, Sequence
@@ -196,6 +197,25 @@ def _numbered_rows(reader: Iterator[list[str]], path: Path) -> tuple[list[int], 
     return run_numbers, rows
 
 
+def _run_blocks(numbers: np.ndarray) -> tuple[np.ndarray | None, np.ndarray]:
+    """How the rows group into runs: an order of the rows (``None``: as they are) and where each run starts in it.
+
+    The runs come in the order their numbers first appear, each with its rows in file order. Work
+    linear in the rows when each run's rows are consecutive, as :func:`write_csv` writes them; a
+    number that comes back later (a file edited by hand) costs one stable sort.
+    """
+    starts = np.flatnonzero(np.diff(numbers)) + 1 if numbers.size else np.empty(0, dtype=np.int64)
+    starts = np.concatenate(([0], starts)) if numbers.size else starts
+    if np.unique(numbers[starts]).size == starts.size:
+        return None, starts
+    _, first, group = np.unique(numbers, return_index=True, return_inverse=True)
+    rank = np.empty_like(first)
+    rank[np.argsort(first, kind="stable")] = np.arange(first.size)  # each number's place by first appearance
+    order = np.argsort(rank[group], kind="stable")
+    ranked = rank[group][order]
+    return order, np.concatenate(([0], np.flatnonzero(np.diff(ranked)) + 1))
+
+
 def read_csv(path: str | Path) -> list[RunResult]:
     """Read a results CSV written by :func:`write_csv` back into runs, in file order (metadata is not stored there)."""
     return [run for _, run in read_numbered_csv(path)]
@@ -223,12 +243,16 @@ def read_numbered_csv(path: str | Path) -> list[tuple[int, RunResult]]:
         raise FileFormatError(f"{str(path)!r} is not a text CSV file.") from None
     except OSError as exc:
         raise FileError(f"Cannot read {str(path)!r}: {exc.strerror or exc}.") from None
-    numbers = np.asarray(run_numbers, dtype=int)
+    numbers = np.asarray(run_numbers, dtype=np.int64)
     table = np.asarray(rows, dtype=float).reshape(-1, len(COLUMNS))
+    order, starts = _run_blocks(numbers)
+    # Columns of every run at once, read-only: each run's columns are slices of them, shared and not copied.
+    columns = np.ascontiguousarray(table[order].T if order is not None else table.T)
+    columns.setflags(write=False)
     runs: list[tuple[int, RunResult]] = []
-    for number in dict.fromkeys(run_numbers):
-        block = table[numbers == number]
-        run = RunResult.from_columns([block[:, i] for i in range(len(COLUMNS))])
+    for start, stop in itertools.pairwise([*starts.tolist(), len(numbers)]):
+        number = run_numbers[int(order[start]) if order is not None else start]
+        run = RunResult.from_columns(list(columns[:, start:stop]))
         # Finite values whose span or |δ| is beyond the floats (t from -1e308 to 1e308): no run made them.
         if not (math.isfinite(run.duration) and math.isfinite(run.max_error)):
             problem = _beyond_the_floats(float(run.t[0]), float(run.t[-1]), run.dx, run.dy)

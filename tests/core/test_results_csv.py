@@ -325,3 +325,28 @@ def test_write_csv_refuses_what_read_csv_would_so_every_file_reads_back(tmp_path
         write_csv(path, [first, last], [4, 4])
     assert path.read_text(encoding="utf-8") == OLD_CONTENT
     assert sorted(item.name for item in tmp_path.iterdir()) == ["runs.csv"]
+
+
+def test_rows_group_by_run_number_in_the_order_numbers_first_appear(tmp_path: Path) -> None:
+    # Rows of one number need not be consecutive (a file edited by hand): each run keeps its rows in file order.
+    numbers = [5, 5, 2, 5, 2, 9, -1, 9]
+    lines = [f"{number},{row},0,0,1,0,0,0" for row, number in enumerate(numbers)]
+    path = tmp_path / "runs.csv"
+    path.write_text(",".join(CSV_HEADER) + "\n" + "\n".join(lines) + "\n", encoding="utf-8")
+    read = read_numbered_csv(path)
+    assert [(number, run.t.tolist()) for number, run in read] == [
+        (5, [0.0, 1.0, 3.0]),
+        (2, [2.0, 4.0]),
+        (9, [5.0, 7.0]),
+        (-1, [6.0]),
+    ]
+    assert all(not run.t.flags.writeable for _, run in read)
+
+
+def test_many_one_sample_runs_read_in_one_pass(tmp_path: Path) -> None:
+    # 20,000 runs took 1.76 s, 50,000 16.2 s: each run scanned every row. The scaling is in bench_files.py.
+    path = tmp_path / "many.csv"
+    runs = [RunResult.from_columns([np.array([float(k)])] * 7) for k in range(3000)]
+    write_csv(path, runs)
+    read = read_csv(path)
+    assert len(read) == 3000 and all(run.t[0] == k for k, run in enumerate(read))
