@@ -343,10 +343,40 @@ def test_rows_group_by_run_number_in_the_order_numbers_first_appear(tmp_path: Pa
     assert all(not run.t.flags.writeable for _, run in read)
 
 
-def test_many_one_sample_runs_read_in_one_pass(tmp_path: Path) -> None:
-    # 20,000 runs took 1.76 s, 50,000 16.2 s: each run scanned every row. The scaling is in bench_files.py.
-    path = tmp_path / "many.csv"
-    runs = [RunResult.from_columns([np.array([float(k)])] * 7) for k in range(3000)]
-    write_csv(path, runs)
-    read = read_csv(path)
-    assert len(read) == 3000 and all(run.t[0] == k for k, run in enumerate(read))
+class _Counted(np.ndarray):
+    """The run numbers the reader groups, counting every element a numpy operation visits."""
+
+    visited = 0
+
+    def __array_ufunc__(self, ufunc: np.ufunc, method: str, *inputs: object, **kwargs: object) -> object:
+        _Counted.visited += sum(item.size for item in inputs if isinstance(item, _Counted))
+        plain = [np.asarray(item) if isinstance(item, _Counted) else item for item in inputs]
+        return getattr(ufunc, method)(*plain, **kwargs)
+
+
+class _CountingNumpy:
+    """numpy, but the integer arrays the reader makes (its run numbers) count the work done on them."""
+
+    def __getattr__(self, name: str) -> object:
+        return getattr(np, name)
+
+    @staticmethod
+    def asarray(values: object, dtype: object = None) -> np.ndarray:
+        array = np.asarray(values, dtype=dtype)
+        return array.view(_Counted) if array.dtype.kind == "i" else array
+
+
+def test_grouping_the_rows_into_runs_visits_each_row_a_few_times(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    # Each run scanned every row (table[numbers == number]): 50,000 runs took 16.2 s. Timings: bench_files.py.
+    import core.results_csv
+
+    monkeypatch.setattr(core.results_csv, "np", _CountingNumpy())
+    for runs in (500, 1000):
+        path = tmp_path / f"many-{runs}.csv"
+        write_csv(path, [RunResult.from_columns([np.array([float(k)])] * 7) for k in range(runs)])
+        _Counted.visited = 0
+        read = read_csv(path)
+        assert len(read) == runs and all(run.t[0] == k for k, run in enumerate(read))
+        assert _Counted.visited <= 4 * runs, (runs, _Counted.visited)  # was runs * runs
