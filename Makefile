@@ -51,6 +51,7 @@ bench: $(STAMP)
 	@if [ -f benchmarks/bench_gui.py ]; then QT_QPA_PLATFORM=offscreen $(BIN)/python benchmarks/bench_gui.py; fi
 	QT_QPA_PLATFORM=offscreen $(BIN)/python benchmarks/bench_law.py
 	QT_QPA_PLATFORM=offscreen $(BIN)/python benchmarks/bench_envelope.py
+	$(BIN)/python benchmarks/bench_files.py
 
 clean:
 	rm -rf $(VENV) build *.egg-info .pytest_cache .mypy_cache .ruff_cache

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import csv
-import io
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -28,6 +26,7 @@ from core.errors import (
     SimulationError,
 )
 from core.expression import evaluate_expression
+from core.reference_csv import reference_rows
 from core.vocabulary import BoolArray, FloatArray, RunStatus
 
 if TYPE_CHECKING:  # pragma: no cover - typing only
@@ -323,44 +322,17 @@ class Reference:
         try:
             raw = read_bounded(path, MAX_REFERENCE_CSV_BYTES, "reference CSV", _REFERENCE_ADVICE)
             # utf-8-sig: spreadsheet programs often start "CSV UTF-8" files with a byte-order mark.
-            reader = csv.reader(io.StringIO(raw.decode("utf-8-sig"), newline=""))
-            try:
-                rows = list(reader)
-            except csv.Error as exc:  # a field over the csv module's limit, a NUL byte, ...
-                raise FileFormatError(f"{str(path)!r} line {reader.line_num}: not valid CSV: {exc}.") from None
+            text = raw.decode("utf-8-sig")
         except FileNotFoundError:
             raise FileError(f"Reference file {str(path)!r} does not exist.") from None
         except UnicodeDecodeError:
             raise FileFormatError(f"{str(path)!r} is not a text CSV file.") from None
         except OSError as exc:
             raise FileError(f"Cannot read reference file {str(path)!r}: {exc.strerror or exc}.") from None
-        if not rows:
-            raise FileFormatError(f"{str(path)!r} is empty: expected a header line t,x,y.")
-        header = [cell.strip().lower() for cell in rows[0]]
-        if header != ["t", "x", "y"]:
-            raise FileFormatError(f"{str(path)!r} line 1: expected the header t,x,y, found {','.join(rows[0])[:80]!r}.")
-        values = np.empty((len(rows) - 1, 3))
+        del raw  # the file's bytes: the text and its values are enough
         # The file line of each value row: blank lines are skipped, so they need not be row + 2.
-        line_numbers = np.empty(len(rows) - 1, dtype=int)
-        count = 0
-        for line_number, row in enumerate(rows[1:], start=2):
-            if not row or all(not cell.strip() for cell in row):
-                continue
-            if len(row) != 3:
-                raise FileFormatError(f"{str(path)!r} line {line_number}: expected 3 values t,x,y, found {len(row)}.")
-            try:
-                values[count] = [float(cell) for cell in row]
-            except ValueError:
-                raise FileFormatError(
-                    f"{str(path)!r} line {line_number}: {','.join(row)[:80]!r} is not three numbers."
-                ) from None
-            if not np.all(np.isfinite(values[count])):
-                raise FileFormatError(
-                    f"{str(path)!r} line {line_number}: values must be finite, found {','.join(row)[:80]!r}."
-                )
-            line_numbers[count] = line_number
-            count += 1
-        values = values[:count]
+        values, line_numbers = reference_rows(text, repr(str(path)))
+        count = len(values)
         if count < 2:
             raise FileFormatError(f"{str(path)!r} has {count} sample(s): at least 2 are needed to know the step h.")
         t = values[:, 0]

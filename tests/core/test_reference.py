@@ -445,3 +445,37 @@ def test_strokes_at_the_ends_of_the_float_range_are_arg_error_without_a_warning(
     with pytest.raises(ArgError, match="describes a run of inf samples"):  # "overflow in scalar divide"
         Reference.from_stroke([0.0, 0.002], [1.0, 1.1], [0.0, 0.0], 5e-324)
     assert Stroke([0.0, 1.0], [-huge, huge], [0.0, 0.0]).duration_bound(1.0) == math.inf
+
+
+def _long_reference(path: Path, rows: int, bad_line: int | None = None) -> Path:
+    lines = [f"{k * 1e-3!r},{0.5 + 1e-4 * k!r},0.25\n" for k in range(rows)]
+    if bad_line is not None:
+        lines[bad_line - 2] = "0.001,abc,0.0\n"
+    return write(path, "t,x,y\n" + "".join(lines))
+
+
+def test_a_long_csv_is_parsed_in_bulk_and_a_bad_line_found_in_its_part(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    # 1,000,000 rows read at 75,000 a second, and a bad line 3 was reported only after 12.1 s: every line
+    # went through the csv module, float() and numpy one by one. Now numpy parses the file in parts, and a
+    # part it refuses is read line by line to name the line. Work is counted here; timings: bench_files.py.
+    import core.reference_csv
+
+    rows_line_by_line: list[int] = []
+    checked = core.reference_csv._checked_rows
+
+    def counted(rows, first_line, where, values, lines):  # type: ignore[no-untyped-def]
+        rows = list(rows)
+        rows_line_by_line.append(len(rows))
+        return checked(rows, first_line, where, values, lines)
+
+    monkeypatch.setattr(core.reference_csv, "_checked_rows", counted)
+    good = Reference.from_csv(_long_reference(tmp_path / "good.csv", 200_000))
+    assert len(good) == 200_000 and good.x[-1] == 0.5 + 1e-4 * 199_999 and rows_line_by_line == []
+    for bad_line in (3, 150_000):
+        with pytest.raises(FileFormatError, match=f"line {bad_line}: '0.001,abc,0.0' is not three numbers"):
+            Reference.from_csv(_long_reference(tmp_path / "bad.csv", 200_000, bad_line))
+        part_rows = core.reference_csv._PART_CHARACTERS // 20  # the lines are over 20 characters long
+        assert len(rows_line_by_line) == 1 and rows_line_by_line[0] <= part_rows, rows_line_by_line
+        rows_line_by_line.clear()
