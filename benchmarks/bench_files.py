@@ -5,7 +5,7 @@ rows ``repr`` writes). ``Reference.from_csv`` (the whole reader: the file read w
 every check, the reference built) and ``numpy.loadtxt(path, delimiter=",", skiprows=1)``
 take turns in one process; the medians of their wall times are compared. A malformed line
 is timed near the start and near the end. Results CSVs of 5,000, 20,000 and 50,000
-one-sample runs show how ``read_csv`` grows with the runs: the time per run should stay flat.
+one-sample runs, read in turns, show how ``read_csv`` grows with the runs: the time per run should stay flat.
 """
 
 from __future__ import annotations
@@ -74,13 +74,16 @@ def reference_figures(folder: Path) -> bool:
 
 
 def results_figures(folder: Path) -> bool:
-    per_run = []
-    for count in RUN_COUNTS:
-        path = folder / f"runs-{count}.csv"
+    paths = {count: folder / f"runs-{count}.csv" for count in RUN_COUNTS}
+    for count, path in paths.items():
         write_csv(path, [RunResult.from_columns([np.array([float(k)])] * 7) for k in range(count)])
-        best = min(seconds(lambda: read_csv(path)) for _ in range(3))  # noqa: B023  (called at once)
-        per_run.append(best / count)
-        print(f"  results CSV of {count:,} one-sample runs: read_csv {best:.3f} s, {best / count * 1e6:.1f} µs a run")
+    times: dict[int, list[float]] = {count: [] for count in RUN_COUNTS}
+    for _ in range(3):  # the sizes take turns: the machine's load falls on all alike
+        for count, path in paths.items():
+            times[count].append(seconds(lambda: read_csv(path)))  # noqa: B023  (called at once)
+    per_run = [statistics.median(times[count]) / count for count in RUN_COUNTS]
+    for count, each in zip(RUN_COUNTS, per_run, strict=True):
+        print(f"  results CSV of {count:,} one-sample runs: read_csv {each * count:.3f} s, {each * 1e6:.1f} µs a run")
     growth = per_run[-1] / per_run[0]
     print(
         f"  time per run, {RUN_COUNTS[-1]:,} runs against {RUN_COUNTS[0]:,}: {growth:.2f}x "
