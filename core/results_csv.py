@@ -3,13 +3,18 @@
 from __future__ import annotations
 
 import csv
+import io
+import itertools
 import math
+import sys
 from collections.abc import Iterable, Iterator, Sequence
+from decimal import Decimal
 from pathlib import Path
 
 import numpy as np
 
 from core.atomic import AtomicTextFile
+from core.bounded import read_bounded
 from core.checks import file_path, number_array, shown, whole_number
 from core.errors import ArgError, ArgValueError, FileError, FileFormatError
 from core.results import COLUMNS, RunResult
@@ -17,6 +22,12 @@ from core.results import COLUMNS, RunResult
 CSV_HEADER: tuple[str, ...] = ("run", *COLUMNS)
 # Rows formatted by one %-operation: a few thousand keeps the text small and the call count low.
 _CSV_BLOCK_ROWS = 2048
+#: The largest results CSV read (bytes): one run of 10,000,000 samples, the most a run may hold, takes under
+#: 1.8 GB at full precision. A larger file (or a device, an endless pipe) is refused before it is read whole.
+MAX_RESULTS_CSV_BYTES = 2 << 30
+_RESULTS_ADVICE = "export fewer or shorter runs per file."
+# Why the writer refuses what the reader would: every file write_csv makes reads back.
+_UNREADABLE = "a results CSV of it could not be read back, so nothing was written; rescale or drop these samples."
 #: Run numbers a results CSV holds: what numpy's int64 (the reader's grouping) can.
 _RUN_NUMBER_LIMIT = 2**63
 
@@ -27,6 +38,25 @@ def _run_number(value: object) -> int:
     if not -_RUN_NUMBER_LIMIT <= number < _RUN_NUMBER_LIMIT:
         raise ArgError(f"run number must fit 64 bits, found {shown(number)}.")
     return number
+
+
+def _beyond_the_floats(t_first: float, t_last: float, dx: np.ndarray, dy: np.ndarray) -> str | None:
+    """Why samples of one run are beyond any run (a span or a |δ| past the largest float), or ``None``.
+
+    The figures are worked out without overflow (the span in decimal, |δ| halved first), so a message
+    never says inf for numbers that are all finite.
+    """
+    with np.errstate(over="ignore"):
+        span_overflows = not math.isfinite(t_last - t_first)
+        norm_overflows = dx.size > 0 and not np.all(np.isfinite(np.hypot(dx, dy)))
+    parts = []
+    if span_overflows:
+        parts.append(f"spans {Decimal(t_last) - Decimal(t_first):.6g} s")
+    if norm_overflows:
+        parts.append(f"reaches a |δ| of {2 * Decimal(float(np.max(np.hypot(0.5 * dx, 0.5 * dy)))):.6g} m")
+    if not parts:
+        return None
+    return f"{' and '.join(parts)}, beyond the largest float ({sys.float_info.max:.6g})"
 
 
 def write_csv(path: str | Path, runs: Iterable[RunResult], numbers: Sequence[int] | None = None) -> Path:
@@ -85,6 +115,8 @@ class CsvWriter:
         self._file = AtomicTextFile(path)
         self.path = self._file.path
         self.rows_written = 0
+        # The first and the last t of each run so far: commit refuses a span the reader would refuse.
+        self._times: dict[int, tuple[float, float]] = {}
         self._file.write(",".join(CSV_HEADER) + "\n")
 
     @property
@@ -102,6 +134,9 @@ class CsvWriter:
             raise ArgError(f"table must be an (n, {len(COLUMNS)}) array of samples, found shape {table.shape}.")
         if not np.all(np.isfinite(table)):  # the reader refuses them: never write a file it cannot read back
             raise ArgError("table must hold finite numbers only.")
+        problem = _beyond_the_floats(0.0, 0.0, table[:, 5], table[:, 6])
+        if problem is not None:
+            raise ArgError(f"run {number} {problem}: {_UNREADABLE}")
         # %r is repr(): the shortest text that reads back to the identical float.
         row_format = f"{number}," + ",".join(["%r"] * len(COLUMNS)) + "\n"
         block_format = row_format * _CSV_BLOCK_ROWS
@@ -117,11 +152,19 @@ class CsvWriter:
         except BaseException:
             self._file.abort()
             raise
+        if len(table):
+            first, _ = self._times.get(number, (float(table[0, 0]), 0.0))
+            self._times[number] = (first, float(table[-1, 0]))
 
     def commit(self) -> Path:
         """Finish the file and put it at ``path`` (keeping an old file's permissions); returns ``path``."""
         if not self._file.open:
             raise ArgValueError("This CSV writer is closed.")
+        for number, (first, last) in self._times.items():  # a run's span is known once all its rows are
+            problem = _beyond_the_floats(first, last, np.empty(0), np.empty(0))
+            if problem is not None:
+                self._file.abort()
+                raise ArgError(f"run {number} {problem}: {_UNREADABLE}")
         return self._file.commit()
 
     def abort(self) -> None:
@@ -154,6 +197,25 @@ def _numbered_rows(reader: Iterator[list[str]], path: Path) -> tuple[list[int], 
     return run_numbers, rows
 
 
+def _run_blocks(numbers: np.ndarray) -> tuple[np.ndarray | None, np.ndarray]:
+    """How the rows group into runs: an order of the rows (``None``: as they are) and where each run starts in it.
+
+    The runs come in the order their numbers first appear, each with its rows in file order. Work
+    linear in the rows when each run's rows are consecutive, as :func:`write_csv` writes them; a
+    number that comes back later (a file edited by hand) costs one stable sort.
+    """
+    starts = np.flatnonzero(np.diff(numbers)) + 1 if numbers.size else np.empty(0, dtype=np.int64)
+    starts = np.concatenate(([0], starts)) if numbers.size else starts
+    if np.unique(numbers[starts]).size == starts.size:
+        return None, starts
+    _, first, group = np.unique(numbers, return_index=True, return_inverse=True)
+    rank = np.empty_like(first)
+    rank[np.argsort(first, kind="stable")] = np.arange(first.size)  # each number's place by first appearance
+    order = np.argsort(rank[group], kind="stable")
+    ranked = rank[group][order]
+    return order, np.concatenate(([0], np.flatnonzero(np.diff(ranked)) + 1))
+
+
 def read_csv(path: str | Path) -> list[RunResult]:
     """Read a results CSV written by :func:`write_csv` back into runs, in file order (metadata is not stored there)."""
     return [run for _, run in read_numbered_csv(path)]
@@ -167,31 +229,35 @@ def read_numbered_csv(path: str | Path) -> list[tuple[int, RunResult]]:
     """
     path = file_path(path, "results CSV")
     try:
+        raw = read_bounded(path, MAX_RESULTS_CSV_BYTES, "results CSV", _RESULTS_ADVICE)
         # utf-8-sig: spreadsheet programs often start "CSV UTF-8" files with a byte-order mark.
-        with path.open(newline="", encoding="utf-8-sig") as handle:
-            reader = csv.reader(handle)
-            try:
-                run_numbers, rows = _numbered_rows(reader, path)
-            except csv.Error as exc:  # a field over the csv module's limit, a NUL byte, ...
-                line = reader.line_num
-                raise FileFormatError(f"{str(path)!r} is not a results CSV: line {line}: {exc}.") from None
+        reader = csv.reader(io.StringIO(raw.decode("utf-8-sig"), newline=""))
+        try:
+            run_numbers, rows = _numbered_rows(reader, path)
+        except csv.Error as exc:  # a field over the csv module's limit, a NUL byte, ...
+            line = reader.line_num
+            raise FileFormatError(f"{str(path)!r} is not a results CSV: line {line}: {exc}.") from None
     except FileNotFoundError:
         raise FileError(f"Results file {str(path)!r} does not exist.") from None
     except UnicodeDecodeError:
         raise FileFormatError(f"{str(path)!r} is not a text CSV file.") from None
     except OSError as exc:
         raise FileError(f"Cannot read {str(path)!r}: {exc.strerror or exc}.") from None
-    numbers = np.asarray(run_numbers, dtype=int)
+    numbers = np.asarray(run_numbers, dtype=np.int64)
     table = np.asarray(rows, dtype=float).reshape(-1, len(COLUMNS))
+    order, starts = _run_blocks(numbers)
+    # Columns of every run at once, read-only: each run's columns are slices of them, shared and not copied.
+    columns = np.ascontiguousarray(table[order].T if order is not None else table.T)
+    columns.setflags(write=False)
     runs: list[tuple[int, RunResult]] = []
-    for number in dict.fromkeys(run_numbers):
-        block = table[numbers == number]
-        run = RunResult.from_columns([block[:, i] for i in range(len(COLUMNS))])
+    for start, stop in itertools.pairwise([*starts.tolist(), len(numbers)]):
+        number = run_numbers[int(order[start]) if order is not None else start]
+        run = RunResult.from_columns(list(columns[:, start:stop]))
         # Finite values whose span or |δ| is beyond the floats (t from -1e308 to 1e308): no run made them.
         if not (math.isfinite(run.duration) and math.isfinite(run.max_error)):
+            problem = _beyond_the_floats(float(run.t[0]), float(run.t[-1]), run.dx, run.dy)
             raise FileFormatError(
-                f"{str(path)!r}: run {number} spans {run.duration:g} s with a largest |δ| of {run.max_error:g} m: "
-                "values beyond any run (is the file corrupted?)."
+                f"{str(path)!r}: run {number} {problem}: values beyond any run (is the file corrupted?)."
             )
         runs.append((number, run))
     return runs

@@ -301,5 +301,82 @@ def test_a_run_whose_span_or_error_is_beyond_the_floats_is_a_file_format_error(t
     for rows in ([f"3,{huge},0,0,1,0,0,0", f"3,-{huge},0,0,1,0,0,0"], [f"3,0,0,0,1,0,{huge},{huge}"]):
         path.write_text(",".join(CSV_HEADER) + "\n" + "\n".join(rows) + "\n", encoding="utf-8")
         # The run read, with a duration of -inf or a |δ| of inf (and a RuntimeWarning from numpy).
-        with pytest.raises(FileFormatError, match="run 3 spans"):
+        with pytest.raises(FileFormatError, match="run 3 (spans|reaches)") as caught:
             read_csv(path)
+        assert "inf" not in caught.value.message  # the figures are finite: 3.59539e+308 s, 2.54232e+308 m
+
+
+def test_write_csv_refuses_what_read_csv_would_so_every_file_reads_back(tmp_path: Path) -> None:
+    huge = 1.7976931348623157e308
+    path = tmp_path / "runs.csv"
+    path.write_text(OLD_CONTENT, encoding="utf-8")
+    zeros = np.zeros(2)
+    spanning = RunResult.from_columns([np.array([-huge, huge]), zeros, zeros, zeros + 1, zeros, zeros, zeros])
+    far = RunResult.from_columns([np.array([0.0, 1.0]), zeros, zeros, zeros, zeros, zeros + huge, zeros + huge])
+    # Both were written, and read_csv refused the file: "values beyond any run (is the file corrupted?)".
+    for run, figure in ((spanning, "spans 3.59539e+308 s"), (far, "reaches a |δ| of 2.54232e+308 m")):
+        with pytest.raises(ArgError) as caught:
+            write_csv(path, [run])
+        assert figure in caught.value.message and "inf" not in caught.value.message
+        assert "could not be read back, so nothing was written" in caught.value.message
+    # One run in two numbers' worth of rows: the span is the number's, as the reader groups it.
+    first, last = (RunResult.from_columns([np.array([t]), *[np.zeros(1)] * 6]) for t in (-huge, huge))
+    with pytest.raises(ArgError, match="run 4 spans 3.59539e"):
+        write_csv(path, [first, last], [4, 4])
+    assert path.read_text(encoding="utf-8") == OLD_CONTENT
+    assert sorted(item.name for item in tmp_path.iterdir()) == ["runs.csv"]
+
+
+def test_rows_group_by_run_number_in_the_order_numbers_first_appear(tmp_path: Path) -> None:
+    # Rows of one number need not be consecutive (a file edited by hand): each run keeps its rows in file order.
+    numbers = [5, 5, 2, 5, 2, 9, -1, 9]
+    lines = [f"{number},{row},0,0,1,0,0,0" for row, number in enumerate(numbers)]
+    path = tmp_path / "runs.csv"
+    path.write_text(",".join(CSV_HEADER) + "\n" + "\n".join(lines) + "\n", encoding="utf-8")
+    read = read_numbered_csv(path)
+    assert [(number, run.t.tolist()) for number, run in read] == [
+        (5, [0.0, 1.0, 3.0]),
+        (2, [2.0, 4.0]),
+        (9, [5.0, 7.0]),
+        (-1, [6.0]),
+    ]
+    assert all(not run.t.flags.writeable for _, run in read)
+
+
+class _Counted(np.ndarray):
+    """The run numbers the reader groups, counting every element a numpy operation visits."""
+
+    visited = 0
+
+    def __array_ufunc__(self, ufunc: np.ufunc, method: str, *inputs: object, **kwargs: object) -> object:
+        _Counted.visited += sum(item.size for item in inputs if isinstance(item, _Counted))
+        plain = [np.asarray(item) if isinstance(item, _Counted) else item for item in inputs]
+        return getattr(ufunc, method)(*plain, **kwargs)
+
+
+class _CountingNumpy:
+    """numpy, but the integer arrays the reader makes (its run numbers) count the work done on them."""
+
+    def __getattr__(self, name: str) -> object:
+        return getattr(np, name)
+
+    @staticmethod
+    def asarray(values: object, dtype: object = None) -> np.ndarray:
+        array = np.asarray(values, dtype=dtype)
+        return array.view(_Counted) if array.dtype.kind == "i" else array
+
+
+def test_grouping_the_rows_into_runs_visits_each_row_a_few_times(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    # Each run scanned every row (table[numbers == number]): 50,000 runs took 16.2 s. Timings: bench_files.py.
+    import core.results_csv
+
+    monkeypatch.setattr(core.results_csv, "np", _CountingNumpy())
+    for runs in (500, 1000):
+        path = tmp_path / f"many-{runs}.csv"
+        write_csv(path, [RunResult.from_columns([np.array([float(k)])] * 7) for k in range(runs)])
+        _Counted.visited = 0
+        read = read_csv(path)
+        assert len(read) == runs and all(run.t[0] == k for k, run in enumerate(read))
+        assert _Counted.visited <= 4 * runs, (runs, _Counted.visited)  # was runs * runs

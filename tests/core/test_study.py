@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import warnings
 
 import pytest
 
@@ -133,6 +134,8 @@ def test_a_reference_that_cannot_be_built_is_a_failed_summary() -> None:
         (lambda: Study(given(), "gain", 5.0), "values must be a list of numbers"),
         (lambda: linear_values(1, 2, 0), "count must be a whole number from 1 to 10,000"),
         (lambda: linear_values(1, math.inf, 3), "stop must be a finite number"),
+        (lambda: Study(given(), "gain", (10**400,)), "values[0] is too large to be a number"),  # was OverflowError
+        (lambda: linear_values(10**400, 2, 3), "start is too large to be a number"),  # was OverflowError
     ],
 )
 def test_bad_studies_are_refused_with_a_clear_message(make: object, message: str) -> None:
@@ -173,3 +176,11 @@ def test_a_finished_study_keeps_no_batch_table() -> None:
     assert batch._SPARE._spare is not None  # kept for the next slice
     run.step(size)
     assert run.done and batch._SPARE._spare is None
+
+
+def test_linear_values_between_the_ends_of_the_float_range_are_finite() -> None:
+    # The difference of the ends overflows: numpy's linspace gave (nan, -inf, -1e308) with warnings.
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert linear_values(1e308, -1e308, 3) == (1e308, 0.0, -1e308)
+        assert linear_values(-1.7e308, 1.7e308, 2) == (-1.7e308, 1.7e308)
