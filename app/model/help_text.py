@@ -91,8 +91,9 @@ ERROR_HELP: dict[str, tuple[str, str]] = {
         "the message points at the offending part",
     ),
     "FILE_FORMAT_ERROR": (
-        "a file was read but is not in the expected format",
-        "the message names the line or field",
+        "a file was read but is not in the expected format, or holds more than its reader's bound (1 GiB for a "
+        "reference CSV or a session, 2 GiB for a results CSV: a device or an endless pipe)",
+        "the message names the line or field, or the bound and what to do",
     ),
     "FILE_ERROR": (
         "a file could not be read or written (missing, permission, disk full)",
