@@ -274,7 +274,10 @@ class RunRecord:
             elif isinstance(self.input, Stroke):
                 check.run_length(self.input.duration_bound(self.parameters.retime_vmax) / h + 1, "")
             else:
-                check.run_length((float(self.input.t[-1]) - float(self.input.t[0])) / h + 1, "")
+                # The last cursor sample may be the one the sample cap refused, which ended the run
+                # (LiveSimulator.push): the replay is refused there too. The samples before it are the run.
+                last = self.input.t[-2] if self.input.t.size > 1 else self.input.t[-1]
+                check.run_length((float(last) - float(self.input.t[0])) / h + 1, "")
 
     __eq__ = check.equal_fields
     __hash__ = None  # type: ignore[assignment]

@@ -770,6 +770,21 @@ def _finite_cursor_sample(t: float, x: float, y: float) -> tuple[float, float, f
     return t, x, y
 
 
+def _cursor_path_at(cursor: Table, times: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """``x*, y*`` of a live run at ``times``: its cursor samples ``(t, x, y)``, linear between them.
+
+    Interpolated in the few cursor samples around these times only: the whole history grows
+    with the run, and interp over all of it would make long runs ever slower. The samples
+    bracketing each time are the same, so the values are identical. Cursor samples near the
+    ends of the float range overflow the interpolation (to inf or NaN): such targets are
+    outside the ring, where edge "stop" ends the run and the rest is not used.
+    """
+    first, last = np.searchsorted(cursor[:, 0], (times[0], times[-1]))
+    window = cursor[max(0, int(first) - 1) : int(last) + 1]
+    with np.errstate(over="ignore", invalid="ignore"):
+        return np.interp(times, window[:, 0], window[:, 1]), np.interp(times, window[:, 0], window[:, 2])
+
+
 class LiveSimulator:
     """A live run (mode 3), driven by the caller: ``start``, then ``push`` cursor samples and ``advance_to`` a time.
 
@@ -857,7 +872,7 @@ class LiveSimulator:
 
     @property
     def cursor_samples(self) -> np.ndarray:
-        """Every pushed ``(t, x, y)`` sample so far, the first being the start point (a read-only view)."""
+        """Every pushed ``(t, x, y)`` sample so far (a read-only view): the first the start, the last one the cap refused if any."""
         view = self._cursor.view
         view = view.view()
         view.setflags(write=False)
@@ -914,7 +929,8 @@ class LiveSimulator:
         """Add a cursor sample; times must not decrease, and a sample at the previous sample's time is ignored.
 
         Ignoring (rather than replacing) keeps every pushed sample that the run may already
-        have used unchanged, so :attr:`cursor_samples` replays the run exactly.
+        have used unchanged, so :attr:`cursor_samples` replays the run exactly. A sample beyond
+        :data:`core.checks.MAX_RUN_SAMPLES` ends the run with ARG_ERROR (:meth:`_end_at_cap`).
         """
         if not self.started:
             raise ArgError("Call start() with the first point before pushing cursor samples.")
@@ -928,9 +944,19 @@ class LiveSimulator:
             return
         too_long = run_size_problem((t - self._t0) / self.h + 1.0)
         if too_long is not None:
-            # The run ends here, as at any error: what it made so far is kept.
-            self._fail(ArgError(f"A cursor sample at t = {t - self._t0:g} s into the run would make {too_long}."))
+            self._end_at_cap(t, x, y, too_long)
         self._cursor.append(t, x, y)
+
+    def _end_at_cap(self, t: float, x: float, y: float, too_long: str) -> NoReturn:
+        """End the run at a sample the cap refuses: stepped to the sample before as :meth:`finish` would (not to
+        wherever ``advance_to`` got), then ARG_ERROR; the refused sample is recorded, so a replay pushes it and ends
+        the same. An error on the way there ends the run first, as at the next ``advance_to``."""
+        with contextlib.suppress(SimulationError):
+            self._advance(float(self._cursor.view[-1, 0]), final=True)
+        if self.error is None:
+            self._cursor.append(t, x, y)
+            self._fail(ArgError(f"A cursor sample at t = {t - self._t0:g} s into the run would make {too_long}."))
+        raise self.error
 
     def advance_to(self, t: float) -> int:
         """Step at ``h`` up to time ``t`` (never past the last pushed sample); returns the sample count.
@@ -1000,16 +1026,8 @@ class LiveSimulator:
         if last_index < count:
             return count
         times = self._t0 + np.arange(count - 1, last_index + 1) * self.h
-        # Interpolate in the few cursor samples around these times only: the whole history
-        # grows with the run, and interp over all of it would make long runs ever slower.
-        # The samples bracketing each time are the same, so the values are identical.
-        first, last = np.searchsorted(cursor[:, 0], (times[0], times[-1]))
-        window = cursor[max(0, int(first) - 1) : int(last) + 1]
-        # Cursor samples near the ends of the float range overflow the interpolation (to inf or NaN): such
-        # targets are outside the ring, where edge "stop" ends the run and the rest is not used.
-        with np.errstate(over="ignore", invalid="ignore"):
-            x_ref = np.interp(times, window[:, 0], window[:, 1])
-            y_ref = np.interp(times, window[:, 0], window[:, 2])
+        x_ref, y_ref = _cursor_path_at(cursor, times)
+        with np.errstate(over="ignore", invalid="ignore"):  # targets beyond the float range: outside the ring
             if self.edge is EdgePolicy.FOLLOW:
                 x_goal, y_goal = nearest_reachable(self.arm, x_ref, y_ref)
                 unreachable = np.empty(0, dtype=int)
