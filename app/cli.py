@@ -9,6 +9,7 @@ from collections.abc import Sequence
 
 from app.cli_sweep import add_sweep_parser, run_sweep
 from core import DEFAULT_GAIN, Arm, Elbow, Reference, RunResult, SimulationError, Solver, simulate, write_csv
+from core.checks import shown
 
 EXIT_OK = 0
 EXIT_USAGE = 2
@@ -108,7 +109,7 @@ def _run_replay(args: argparse.Namespace) -> int:
         elapsed = time.perf_counter() - started
         replayed.append(run_result)
         print(
-            f"run {number}: {record.mode}, {len(run_result)} samples, {run_result.duration:.6g} s, "
+            f"run {shown(number)}: {record.mode}, {len(run_result)} samples, {run_result.duration:.6g} s, "
             f"max |d| {run_result.max_error:.3g} m, status {run_result.status}, {elapsed * 1e3:.1f} ms"
         )
         # A replay that differs from the recorded run means it no longer reproduces: say so loudly.
@@ -116,7 +117,7 @@ def _run_replay(args: argparse.Namespace) -> int:
             recorded = record.summary
             why = f": {CHANGES_SINCE[session.version]}" if session.version in CHANGES_SINCE else ""
             print(
-                f"twolink: warning: run {number} differs from the recorded run ({recorded.samples} samples, "
+                f"twolink: warning: run {shown(number)} differs from the recorded run ({shown(recorded.samples)} samples, "
                 f"max |d| {recorded.max_error!r} m, status {recorded.status}){why}.",
                 file=sys.stderr,
             )

@@ -184,9 +184,9 @@ class SimulationDescription:
         switch, plot_number = sim["sw"], sim["plot_mode_num"]
         for name, value in (("sw", switch), ("plot_mode_num", plot_number)):
             if not isinstance(value, (int, np.integer)) or isinstance(value, (bool, np.bool_)):
-                raise InvalidStructError(f"Field {name!r} of sim_struct must be a whole number, got {value!r}.")
+                raise InvalidStructError(f"Field {name!r} of sim_struct must be a whole number, got {shown(value)}.")
         if switch not in MODE_BY_SWITCH:
-            raise ModeError(f"Given mode is not valid: sw = {switch!r} (use 1, 2 or -1).")
+            raise ModeError(f"Given mode is not valid: sw = {shown(switch)} (use 1, 2 or -1).")
         if plot_number not in (0, 1, 2):
             raise PlotModeError(f"Given plot mode is not valid: plot_mode_num = {shown(plot_number)} (use 0, 1 or 2).")
         check_mode_pair(MODE_BY_SWITCH[int(switch)], int(plot_number))
@@ -201,7 +201,7 @@ def _struct_extras(sim: Mapping[str, Any]) -> dict[str, Any]:
     extras: dict[str, Any] = {}
     if "gain" in sim:
         if not _is_number(sim["gain"]):
-            raise InvalidStructError(f"Field 'gain' of sim_struct must be a number, got {sim['gain']!r}.")
+            raise InvalidStructError(f"Field 'gain' of sim_struct must be a number, got {shown(sim['gain'])}.")
         extras["gain"] = positive_number("gain", sim["gain"], "1/s")
     choices: tuple[tuple[str, type[Solver] | type[Elbow] | type[EdgePolicy]], ...] = (
         ("solver", Solver),
@@ -245,10 +245,10 @@ def _per_run_numbers(sim: Mapping[str, Any], name: str, runs: int) -> tuple[floa
         values = values.reshape(-1).tolist()
     if not isinstance(values, Sequence) or isinstance(values, str) or len(values) != runs:
         raise InvalidStructError(
-            f"Field {name!r} of sim_struct must hold {runs} number(s), one per run; got {value!r}."
+            f"Field {name!r} of sim_struct must hold {runs} number(s), one per run; got {shown(value)}."
         )
     if not all(_is_number(item) for item in values):
-        raise InvalidStructError(f"Field {name!r} of sim_struct must hold numbers; got {value!r}.")
+        raise InvalidStructError(f"Field {name!r} of sim_struct must hold numbers; got {shown(value)}.")
     return tuple(float(item) for item in values)
 
 
@@ -276,9 +276,9 @@ def _per_run_tables(sim: Mapping[str, Any], name: str, runs: int) -> tuple[np.nd
 def _struct_runs(sim: Mapping[str, Any]) -> dict[str, Any]:
     runs = sim["n"]
     if not isinstance(runs, (int, np.integer)) or isinstance(runs, (bool, np.bool_)):
-        raise InvalidStructError(f"Field 'n' of sim_struct must be a whole number of runs, got {runs!r}.")
+        raise InvalidStructError(f"Field 'n' of sim_struct must be a whole number of runs, got {shown(runs)}.")
     if runs < 1:
-        raise ArgError(f"Field 'n' of sim_struct must be at least 1 run, got {runs!r}.")
+        raise ArgError(f"Field 'n' of sim_struct must be at least 1 run, got {shown(runs)}.")
     runs = int(runs)
     fields_by_run: dict[str, Any] = {"n": runs}
     for name in ("tmin", "tmax", "q1_initial", "q2_initial"):

@@ -12,6 +12,7 @@ from app.plots import TimePlots
 from app.readouts import CheckNote, ReadoutPanel
 from app.stroke_check import StrokeCheck, segment_curve
 from core import Mode, PlotMode, SampleBlock
+from core.checks import shown
 from core.law_terms import latest_law_terms, law_terms_at
 
 # The status bar shows the running time every this many frames (about 6 times a second).
@@ -145,7 +146,7 @@ class RunDisplay:
         if self._frames_since_status >= STATUS_EVERY_FRAMES:
             self._frames_since_status = 0
             behind = " (computing slower than the playback speed)" if getattr(active.job, "fell_behind", False) else ""
-            self.messages.info(f"Run {active.number}: t = {float(samples.t[-1]):.3f} s{behind}")
+            self.messages.info(f"Run {active.number}: t = {shown(float(samples.t[-1]), 3)} s{behind}")
 
     # ------------------------------------------------------------ finished runs
     def show_selection(self) -> None:

@@ -12,6 +12,7 @@ from PySide6.QtWidgets import QFrame, QHBoxLayout, QLabel, QSizePolicy, QWidget
 from app.canvas import ArmCanvas
 from app.model.texts import wrap_tip
 from core import Arm
+from core.checks import shown
 
 # Below this |sin q2| the arm is near a singular pose: the readout turns orange (as the canvas bands).
 POOR_CONDITIONING = 0.2
@@ -100,15 +101,15 @@ class ReadoutPanel(QFrame):
         error = math.hypot(dx, dy)
         self.values = {"t": t, "q1": q1, "q2": q2, "error": error, "conditioning": conditioning}
         labels = self.value_labels
-        labels["t"].setText(f"{t:.3f} s")
+        labels["t"].setText(f"{shown(t, 3)} s")
         if self._degrees:
-            labels["q1"].setText(f"{math.degrees(q1):.2f}°")
-            labels["q2"].setText(f"{math.degrees(q2):.2f}°")
+            labels["q1"].setText(f"{shown(math.degrees(q1), 2)}°")
+            labels["q2"].setText(f"{shown(math.degrees(q2), 2)}°")
         else:
-            labels["q1"].setText(f"{q1:.3f} rad")
-            labels["q2"].setText(f"{q2:.3f} rad")
+            labels["q1"].setText(f"{shown(q1, 3)} rad")
+            labels["q2"].setText(f"{shown(q2, 3)} rad")
         labels["error"].setText(f"{error:.2e} m")
-        labels["conditioning"].setText(f"{conditioning:.3f}")
+        labels["conditioning"].setText(shown(conditioning, 3))
         poor = conditioning < POOR_CONDITIONING
         if poor != self._poor:
             self._poor = poor
@@ -124,9 +125,9 @@ class ReadoutPanel(QFrame):
         """The pointer is over the canvas at ``(x, y)`` (m)."""
         self.pointer = (x, y)
         labels = self.pointer_labels
-        labels["x"].setText(f"{x:.3f}")
-        labels["y"].setText(f"{y:.3f}")
-        labels["r"].setText(f"{math.hypot(x, y):.3f}")
+        labels["x"].setText(shown(x, 3))
+        labels["y"].setText(shown(y, 3))
+        labels["r"].setText(shown(math.hypot(x, y), 3))
 
     def clear_pointer(self) -> None:
         """The pointer left the canvas."""

@@ -10,6 +10,7 @@ from PySide6.QtWidgets import QComboBox, QHBoxLayout, QLabel, QSlider, QStyle, Q
 
 from app.model.playhead import SPEEDS, Playhead
 from app.model.texts import wrap_tip
+from core.checks import shown
 
 #: The slider's resolution: a run of any length is this many slider steps (the step buttons go one sample).
 SLIDER_STEPS = 10_000
@@ -172,5 +173,5 @@ class ScrubBar(QWidget):
         self.slider.blockSignals(False)
         end = playhead.span[1]
         # The time of the sample shown (the readouts' and the CSV row's), not the time the slider asked for.
-        shown = float(playhead.run.result.t[playhead.index])
-        self.time_label.setText(f"t = {shown:.3f} / {end:.3f} s  #{playhead.index + 1}")
+        at = float(playhead.run.result.t[playhead.index])
+        self.time_label.setText(f"t = {shown(at, 3)} / {shown(end, 3)} s  #{playhead.index + 1}")

@@ -9,6 +9,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from core import Arm, Reference, SimulationError, Violation
+from core.checks import shown
 
 
 @dataclass(frozen=True)
@@ -66,7 +67,7 @@ def _speed_note(drawn: Reference, too_fast: np.ndarray, vmax: float) -> str:
     # The segment from sample `last` ends at the next sample's time.
     end = min(last + 1, len(drawn) - 1)
     peak = float(np.max(speed[first : last + 1]))
-    text = f"too fast {drawn.t[first]:.2f} s–{drawn.t[end]:.2f} s at up to {peak:.3g} m/s over vmax {vmax:g} m/s"
+    text = f"too fast {shown(drawn.t[first], 2)} s–{shown(drawn.t[end], 2)} s at up to {peak:.3g} m/s over vmax {vmax:g} m/s"
     if len(stretches) > 1:
         text += f" (and {len(stretches) - 1} more stretch{'es' if len(stretches) > 2 else ''})"
     return text
@@ -80,9 +81,9 @@ def _ring_note(drawn: Reference, unreachable: np.ndarray, arm: Arm, with_time: b
     k = int(np.argmax(outside))
     # Rounded before formatting so a coordinate a hair under zero does not read "-0.00".
     x, y = round(float(drawn.x[k]), 2) + 0.0, round(float(drawn.y[k]), 2) + 0.0
-    text = f"leaves the ring by {max(float(outside[k]), 0.0):.2f} m at ({x:.2f}, {y:.2f})"
+    text = f"leaves the ring by {shown(max(float(outside[k]), 0.0), 2)} m at ({shown(x, 2)}, {shown(y, 2)})"
     # A retimed stroke reaches that point later than it was drawn: the place says enough.
-    return text + f", t = {drawn.t[k]:.2f} s" if with_time else text
+    return text + f", t = {shown(drawn.t[k], 2)} s" if with_time else text
 
 
 def check_stroke(
@@ -123,7 +124,7 @@ def check_path(
         parts.append(_ring_note(drawn, unreachable, arm, with_time=reference is drawn))
     note = "; ".join(parts)
     if violation is not None:
-        note += f" — Run will stop at t = {violation.t:.2f} s with {violation.code}"
+        note += f" — Run will stop at t = {shown(violation.t, 2)} s with {violation.code}"
         if violation.code == "MAX_SPEED_EXCEEDED_ERROR" and not retime:
             note += " (tick Retime to vmax to replay it slower)"
     return StrokeCheck(drawn, reference, unreachable, too_fast, retime, violation, note)

@@ -8,7 +8,7 @@ from typing import overload
 
 import numpy as np
 
-from core.checks import checked_choice, finite_number, link_length, number_array, real_number
+from core.checks import checked_choice, finite_number, link_length, number_array, real_number, shown
 from core.errors import ArgError, PointNotReachableError
 from core.vocabulary import BoolArray, Elbow, FloatArray
 
@@ -189,7 +189,7 @@ class Arm:
 
     def describe_ring(self) -> str:
         """The reachable ring as a phrase for messages, e.g. ``0.20 < r < 1.80``."""
-        return f"{self.inner_radius:.2f} < r < {self.outer_radius:.2f}"
+        return f"{shown(self.inner_radius, 2)} < r < {shown(self.outer_radius, 2)}"
 
     def inverse(self, x: float, y: float, elbow: Elbow | str = Elbow.UP) -> tuple[float, float]:
         """Joint angles ``(q1, q2)`` that put the tip at ``(x, y)``, closed form.

@@ -21,6 +21,8 @@ from core.errors import ArgError, FileError, SimulationError
 Choice = TypeVar("Choice", bound=StrEnum)
 # Longer integers are described, not printed: a message must stay a sentence.
 _LONGEST_SHOWN_INTEGER = 15
+# Numbers shown with a fixed count of decimals up to this size (a dozen characters); larger ones with %g.
+_LARGEST_FIXED = 1e6
 #: Link lengths the kinematics handle without overflow or loss of every digit (metres).
 MIN_LENGTH, MAX_LENGTH = 1e-6, 1e6
 #: The most samples one run may hold, wherever it is made (window, API, CLI, session, live):
@@ -28,12 +30,15 @@ MIN_LENGTH, MAX_LENGTH = 1e-6, 1e6
 MAX_RUN_SAMPLES = 10_000_000
 
 
-def shown(value: object) -> str:
-    """``value`` as a message shows it: short, whatever its size; numbers with ``%g``.
+def shown(value: object, places: int | None = None) -> str:
+    """``value`` as a message or a label shows it: short, whatever its size; numbers with ``%g``.
+
+    With ``places``, a real number gets that many decimals (a coordinate, ``2.10``) while it
+    is below a million in size, and ``%g`` beyond: every value a user can give stays short.
 
     Example:
-        >>> shown(-1.0), shown(1e200), shown(10**400), shown("one")
-        ('-1', '1e+200', 'an integer of 401 digits', "the text 'one'")
+        >>> shown(-1.0), shown(1e200), shown(10**400), shown("one"), shown(2.1, places=2), shown(1e300, places=2)
+        ('-1', '1e+200', 'an integer of 401 digits', "the text 'one'", '2.10', '1e+300')
     """
     if isinstance(value, bool):
         return "true" if value else "false"
@@ -41,7 +46,13 @@ def shown(value: object) -> str:
         digits = str(abs(int(value)))
         return str(int(value)) if len(digits) <= _LONGEST_SHOWN_INTEGER else f"an integer of {len(digits)} digits"
     if isinstance(value, numbers.Real):
-        return f"{float(value):g}"
+        try:
+            number = float(value)
+        except OverflowError:  # a fraction or decimal beyond the floats
+            return "a number too large for a float"
+        if places is not None and abs(number) < _LARGEST_FIXED:
+            return f"{number:.{places}f}"
+        return f"{number:g}"
     if isinstance(value, str):
         return f"the text {value[:40]!r}"
     if value is None:

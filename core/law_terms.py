@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from core.arm import Arm
-from core.checks import finite_number, positive_number, whole_number
+from core.checks import finite_number, positive_number, shown, whole_number
 from core.errors import ArgError
 from core.reference import Reference
 from core.results import RunResult
@@ -125,7 +125,7 @@ def _sample_index(index: object, count: int) -> int:
     if count == 0:
         raise ArgError("This run has no samples: there are no law's terms to show.")
     if not -count <= number < count:
-        raise ArgError(f"index must be a sample of the run, -{count} to {count - 1}, found {number}.")
+        raise ArgError(f"index must be a sample of the run, -{count} to {count - 1}, found {shown(number)}.")
     return number % count
 
 

@@ -183,7 +183,7 @@ def first_point_violation(arm: Arm, x: float, y: float, t: float = 0.0) -> Viola
         x,
         y,
         r,
-        f"First point ({x:.2f}, {y:.2f}) is outside the reachable ring {arm.describe_ring()} (r = {r:.3f} m): "
+        f"First point ({shown(x, 2)}, {shown(y, 2)}) is outside the reachable ring {arm.describe_ring()} (r = {shown(r, 3)} m): "
         "move the curve inside the ring or change l1 and l2.",
     )
 
@@ -507,8 +507,8 @@ class Reference:
                 x,
                 y,
                 r,
-                f"Point ({x:.3f}, {y:.3f}) at t = {t:.4g} s (sample {k + 1}) is outside the "
-                f"reachable ring {arm.describe_ring()} (r = {r:.3f} m): keep the curve inside the ring.",
+                f"Point ({shown(x, 3)}, {shown(y, 3)}) at t = {t:.4g} s (sample {k + 1}) is outside the "
+                f"reachable ring {arm.describe_ring()} (r = {shown(r, 3)} m): keep the curve inside the ring.",
             )
         speed = max(abs(float(self.vx[k])), abs(float(self.vy[k])))
         axis = "x" if abs(float(self.vx[k])) >= abs(float(self.vy[k])) else "y"

@@ -251,7 +251,7 @@ class RunRecord:
         if self.number is not None:
             object.__setattr__(self, "number", check.count(self.number, "number"))
             if self.number < 1:
-                raise InvalidField("number", f"must be at least 1, found {self.number}.")
+                raise InvalidField("number", f"must be at least 1, found {shown(self.number)}.")
         object.__setattr__(self, "catch_up", check.flag(self.catch_up, "catch_up"))
         if self.catch_up and self.mode is not Mode.LIVE:
             raise InvalidField("catch_up", f"can be true for a live run only, not for this {self.mode} run.")
@@ -261,7 +261,7 @@ class RunRecord:
                 raise InvalidField(
                     "stopped_after",
                     "must be null for a live run without catch_up and at least 1 otherwise, "
-                    f"found {self.stopped_after!r}.",
+                    f"found {shown(self.stopped_after)}.",
                 )
         h = self.parameters.h
         if isinstance(self.input, SamplesInput) and self.input.h != h:
@@ -791,7 +791,7 @@ class Session:
             if record.number is not None:
                 if record.number in numbers:
                     raise InvalidField(
-                        f"runs[{index}].number", f"repeats the number {record.number} of an earlier run."
+                        f"runs[{index}].number", f"repeats the number {shown(record.number)} of an earlier run."
                     )
                 numbers.add(record.number)
         for index, stroke in enumerate(self.pending_strokes):

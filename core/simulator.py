@@ -907,8 +907,8 @@ class LiveSimulator:
             if not self.arm.reachable(x, y):
                 r = math.hypot(x, y)
                 raise FirstPointNotReachableError(
-                    f"First point ({x:.2f}, {y:.2f}) is outside the reachable ring {self.arm.describe_ring()} "
-                    f"(r = {r:.3f} m): start inside the ring."
+                    f"First point ({shown(x, 2)}, {shown(y, 2)}) is outside the reachable ring {self.arm.describe_ring()} "
+                    f"(r = {shown(r, 3)} m): start inside the ring."
                 )
             q1, q2 = start_angles(self.arm, x, y, self.elbow, self.start_pose)
         except FirstPointNotReachableError as error:
@@ -1096,8 +1096,8 @@ class LiveSimulator:
             r = math.hypot(x_ref[k], y_ref[k])
             self._fail(
                 PointNotReachableError(
-                    f"The cursor left the reachable ring {self.arm.describe_ring()} at ({x_ref[k]:.3f}, "
-                    f"{y_ref[k]:.3f}), r = {r:.3f} m, {times[k] - self._t0:.3g} s into the run. "
+                    f"The cursor left the reachable ring {self.arm.describe_ring()} at ({shown(x_ref[k], 3)}, "
+                    f"{shown(y_ref[k], 3)}), r = {shown(r, 3)} m, {times[k] - self._t0:.3g} s into the run. "
                     "The run up to there is kept."
                 )
             )
