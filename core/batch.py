@@ -59,6 +59,30 @@ class _BatchRun(Simulator):
 STEPPED_TOGETHER_FROM: dict[Solver, int] = {Solver.EULER: 16, Solver.RK4: 24}
 
 
+#: The largest table a batch may need (bytes): 48 B per run and sample of its longest reference (q1, q2, x, y, dx,
+#: dy), whether it steps together or run by run (then each run keeps its own columns). A larger batch is refused
+#: before anything is allocated, as numpy would fail to allocate it or the machine start swapping.
+MAX_BATCH_BYTES = 2 * 1024**3
+_BYTES_PER_SAMPLE = 48
+
+
+def batch_size_problem(runs: int, longest: int) -> str | None:
+    """Why ``runs`` runs of up to ``longest`` samples pass :data:`MAX_BATCH_BYTES`, or ``None`` when they fit.
+
+    Example:
+        >>> batch_size_problem(64, 2_000_001)[:62]
+        'A batch of 64 runs of up to 2,000,001 samples needs a 5.72 GiB'
+    """
+    table = runs * longest * _BYTES_PER_SAMPLE
+    if table <= MAX_BATCH_BYTES:
+        return None
+    return (
+        f"A batch of {runs:,} runs of up to {longest:,} samples needs a {table / 2**30:.3g} GiB table "
+        f"({_BYTES_PER_SAMPLE} B per run and sample), more than the {MAX_BATCH_BYTES / 2**30:g} GiB simulate_batch "
+        "allows: give fewer runs at a time, a larger h or a shorter tmax (a study or twolink sweep goes in slices)."
+    )
+
+
 def _is_many(value: object) -> bool:
     """True for a list, a tuple or an array of values (one per run); anything else is one value, checked as ``simulate`` checks it."""
     return isinstance(value, list | tuple) or (isinstance(value, np.ndarray) and value.ndim >= 1)
@@ -111,6 +135,11 @@ def _made_runs(
             "start_offset": (start_offset, start_offset is None or _is_pair(start_offset)),
         }
     )
+    # Before any run is made: a plain Simulator allocates its columns as it is made, the batch its table after.
+    longest = max((len(reference) for reference in runs["references"] if isinstance(reference, Reference)), default=0)
+    too_large = batch_size_problem(count, longest)
+    if too_large is not None:
+        raise ArgError(too_large)
     kind = _BatchRun if count >= STEPPED_TOGETHER_FROM[solver] else Simulator
     made: list[Simulator | RunResult] = []
     for k in range(count):
@@ -602,7 +631,9 @@ def simulate_batch(
     ``simulate``'s for the same inputs (Euler bit for bit, RK4 within 1e-12); a run that
     fails does not raise: its result carries the error in ``status`` and ``message`` and
     the samples up to the failure, as ``simulate``'s ``error.partial``. Bad arguments
-    raise the error ``simulate`` would (ARG_ERROR, ...), naming the run. Fewer runs than
+    raise the error ``simulate`` would (ARG_ERROR, ...), naming the run; a batch whose runs
+    times its longest reference would need more than :data:`MAX_BATCH_BYTES` of samples is
+    ARG_ERROR before anything is allocated. Fewer runs than
     :data:`STEPPED_TOGETHER_FROM` (16 Euler, 24 RK4) go one by one through ``simulate``'s own
     loop, which is faster for so few.
 
