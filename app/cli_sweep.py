@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 import sys
 import time
 from collections.abc import Sequence
@@ -17,8 +18,9 @@ from typing import TextIO
 import numpy as np
 
 from core import DEFAULT_GAIN, Arm, CsvWriter, Elbow, Reference, RunResult, SimulationError, Solver, simulate_batch
-from core.atomic import AtomicTextFile
+from core.atomic import AtomicTextFile, commit_together
 from core.batch import release_spare_memory
+from core.checks import file_path
 from core.summary import SUMMARY_COLUMNS, RunSummary, summarize
 
 #: The parameters a sweep can vary, as their options name them.
@@ -120,6 +122,8 @@ def _plan(args: argparse.Namespace, parser: argparse.ArgumentParser) -> _Plan:
         parser.error("give --x, --y and --tmax (or --reference FILE)")
     if args.reference and args.h is not None:
         parser.error("--h comes from the reference file: sweep h with --x/--y/--tmax")
+    if args.runs and os.path.abspath(file_path(args.runs)) == os.path.abspath(file_path(args.out)):
+        parser.error("--out and --runs name the same file: give each its own")
     given = {name: getattr(args, name) for name in SWEPT if getattr(args, name) is not None}
     given.setdefault("h", [0.001])
     swept = [name for name, values in given.items() if len(values) > 1]
@@ -194,36 +198,38 @@ def _run_slices(plan: _Plan, solver: str, runs_csv: CsvWriter | None, progress: 
     return summaries
 
 
-def _write_summary(path: str, plan: _Plan, summaries: Sequence[RunSummary]) -> None:
-    """The summary CSV, atomically: ``run``, the swept parameter, then :data:`SUMMARY_COLUMNS`."""
+def _write_summary(target: AtomicTextFile, plan: _Plan, summaries: Sequence[RunSummary]) -> None:
+    """The summary CSV into ``target``: ``run``, the swept parameter, then :data:`SUMMARY_COLUMNS`."""
     header = ["run", *([plan.parameter] if plan.parameter else []), *SUMMARY_COLUMNS]
-    target = AtomicTextFile(path, "summary CSV")
-    try:
-        target.write(",".join(header) + "\n")
-        for k, summary in enumerate(summaries):
-            value = [str(plan.values[k]) if plan.parameter == "elbow" else repr(plan.values[k])] if plan.values else []
-            target.write(",".join([str(k + 1), *value, *summary.row()]) + "\n")
-        target.commit()
-    except BaseException:
-        target.abort()
-        raise
+    target.write(",".join(header) + "\n")
+    for k, summary in enumerate(summaries):
+        value = [str(plan.values[k]) if plan.parameter == "elbow" else repr(plan.values[k])] if plan.values else []
+        target.write(",".join([str(k + 1), *value, *summary.row()]) + "\n")
 
 
 def run_sweep(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
-    """`twolink sweep`: 0 when every run ends ok, 3 when one failed or a value is refused (as `simulate`)."""
+    """`twolink sweep`: 0 when every run ends ok, 3 when one failed or a value is refused (as `simulate`).
+
+    The summary and the runs CSV are committed together (:func:`core.atomic.commit_together`):
+    both files, or neither when anything fails before both are complete.
+    Their targets are checked before any run.
+    """
     started = time.perf_counter()
     try:
         plan = _plan(args, parser)
-        runs_csv = CsvWriter(args.runs) if args.runs else None
+        summary_file = AtomicTextFile(args.out, "summary CSV")
+        files = [summary_file]
         try:
+            runs_csv = CsvWriter(args.runs) if args.runs else None
+            if runs_csv is not None:
+                files.append(runs_csv.file)
             progress = sys.stderr if sys.stderr.isatty() else None
             summaries = _run_slices(plan, args.solver, runs_csv, progress)
-            _write_summary(args.out, plan, summaries)
-            if runs_csv is not None:
-                runs_csv.commit()
+            _write_summary(summary_file, plan, summaries)
+            commit_together(files)
         finally:
-            if runs_csv is not None and runs_csv.open:
-                runs_csv.abort()
+            for file in files:
+                file.abort()  # nothing once committed; a failed sweep leaves no temporary file
     except SimulationError as error:
         print(f"twolink: {error.code}: {error.message}", file=sys.stderr)
         return 3

@@ -92,6 +92,11 @@ class CsvWriter:
         """True until :meth:`commit` or :meth:`abort`."""
         return self._file.open
 
+    @property
+    def file(self) -> AtomicTextFile:
+        """The file being written, to commit with others (:func:`core.atomic.commit_together`)."""
+        return self._file
+
     def write_rows(self, run_number: int, table: np.ndarray) -> None:
         """Append ``table`` (an ``(n, 7)`` array in :data:`COLUMNS` order) as rows of run ``run_number``."""
         if not self._file.open:
