@@ -192,8 +192,9 @@ CORRUPT_FILES: dict[str, tuple[str | bytes, str]] = {
         "runs[0].input.tmax must be greater than tmin",
     ),
     "absurdly long run": (mutated(lambda d: d["runs"][0]["input"].update(tmax=1e300)), "runs[0].input describes a run"),
+    # Beyond the last sample too: that one alone may be the sample the cap refused, which ended the run.
     "absurdly long live run": (
-        mutated(lambda d: d["runs"][3]["input"]["t"].__setitem__(2, 1e200)),
+        mutated(lambda d: d["runs"][3]["input"]["t"].__setitem__(slice(1, None), [1e200, 2e200])),
         "runs[3].input describes a run",
     ),
     "catch-up on an offline run": (
