@@ -11,7 +11,7 @@ import math
 import os
 import sys
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import TextIO
 
@@ -21,12 +21,15 @@ from core import DEFAULT_GAIN, Arm, CsvWriter, Elbow, Reference, RunResult, Simu
 from core.atomic import AtomicTextFile, commit_together
 from core.batch import release_spare_memory
 from core.checks import file_path
+from core.reference import sample_count
 from core.summary import SUMMARY_COLUMNS, RunSummary, summarize
 
 #: The parameters a sweep can vary, as their options name them.
 SWEPT = ("gain", "vmax", "h", "l1", "l2", "elbow", "dx0", "dy0")
-#: A slice of the sweep holds at most this many bytes of samples (48 B a sample: q1, q2, x, y, dx, dy).
+#: A slice of the sweep holds at most this many bytes of samples: 48 B a sample (q1, q2, x, y, dx, dy), and 88 B
+#: more when each run has its own reference (a sweep of h): its t, x, y, vx, vy and the batch's copies of them.
 SLICE_BYTES = 256_000_000
+_TABLE_BYTES, _OWN_REFERENCE_BYTES = 48, 88
 # On a terminal the progress line moves at least every twentieth of the runs.
 PROGRESS_SLICES = 20
 _VALUES_HELP = "start:stop:count (count values evenly spaced from start to stop, e.g. 1:100:50) or a list 1,2,5"
@@ -102,16 +105,33 @@ def add_sweep_parser(commands: argparse._SubParsersAction[argparse.ArgumentParse
 
 @dataclass(frozen=True)
 class _Plan:
-    """The runs of a sweep: the swept parameter (or None), its values, and per run what simulate_batch takes."""
+    """The runs of a sweep: the swept parameter (or None), its values, and per run what simulate_batch takes.
+
+    The references are not kept: a sweep of many values of h would hold them all (exit 4 for
+    a MemoryError). Each run has its step and its sample count; :meth:`references` builds a
+    slice's references when the slice comes, and only ``built`` (the first one, which also
+    checked the formulas) stays for the whole sweep.
+    """
 
     parameter: str | None
     values: list[object]
     arms: list[Arm]
-    references: list[Reference]
+    steps: list[float]
+    lengths: list[int]
     vmax: list[float]
     gains: list[float]
     elbows: list[str]
     offsets: list[tuple[float, float]] | None
+    build: Callable[[float], Reference]
+    built: dict[float, Reference]
+
+    def references(self, part: range) -> list[Reference]:
+        """The references of the runs in ``part``: one per step h, shared by the runs with that step."""
+        made = dict(self.built)
+        for k in part:
+            if self.steps[k] not in made:
+                made[self.steps[k]] = self.build(self.steps[k])
+        return [made[self.steps[k]] for k in part]
 
 
 def _plan(args: argparse.Namespace, parser: argparse.ArgumentParser) -> _Plan:
@@ -139,10 +159,19 @@ def _plan(args: argparse.Namespace, parser: argparse.ArgumentParser) -> _Plan:
         return values * count if len(values) == 1 else values
 
     if args.reference:
-        references = [Reference.from_csv(args.reference)] * count
+        loaded = Reference.from_csv(args.reference)
+        steps, lengths = [loaded.h] * count, [len(loaded)] * count
+        built, build = {loaded.h: loaded}, (lambda h: loaded)
     else:
-        made = {h: Reference.from_expression(args.x, args.y, args.tmin, args.tmax, float(h)) for h in set(each("h"))}  # type: ignore[arg-type]
-        references = [made[h] for h in each("h")]
+        steps = [float(h) for h in each("h")]  # type: ignore[arg-type]
+        # Every step checked (and counted) before any run; the first reference checks the formulas.
+        counts = {h: sample_count(args.tmin, args.tmax, h) for h in steps}
+        lengths = [counts[h] for h in steps]
+
+        def build(h: float) -> Reference:
+            return Reference.from_expression(args.x, args.y, args.tmin, args.tmax, h)
+
+        built = {steps[0]: build(steps[0])}
     offsets = None
     if "dx0" in given or "dy0" in given:
         given.setdefault("dx0", [0.0])
@@ -152,43 +181,67 @@ def _plan(args: argparse.Namespace, parser: argparse.ArgumentParser) -> _Plan:
         parameter,
         given[parameter] if parameter else [],
         [Arm(l1, l2) for l1, l2 in zip(each("l1"), each("l2"), strict=True)],  # type: ignore[arg-type]
-        references,
+        steps,
+        lengths,
         each("vmax"),  # type: ignore[arg-type]
         each("gain"),  # type: ignore[arg-type]
         each("elbow"),  # type: ignore[arg-type]
         offsets,  # type: ignore[arg-type]
+        build,
+        built,
     )
 
 
 def _slices(plan: _Plan, on_terminal: bool) -> list[range]:
-    """Runs in slices of at most :data:`SLICE_BYTES` of samples (and twentieths of the runs on a terminal)."""
-    count = len(plan.references)
-    longest = max(len(reference) for reference in plan.references)
-    size = max(1, SLICE_BYTES // (48 * longest))
-    if on_terminal:
-        size = min(size, max(1, math.ceil(count / PROGRESS_SLICES)))
-    return [range(start, min(count, start + size)) for start in range(0, count, size)]
+    """Runs in slices of at most :data:`SLICE_BYTES` of samples (and twentieths of the runs on a terminal).
+
+    A slice is as many consecutive runs as fit, at the longest run among them: a sweep of h
+    from small to large goes in slices of few long runs, then of many short ones.
+    """
+    count = len(plan.lengths)
+    per_sample = _TABLE_BYTES + (_OWN_REFERENCE_BYTES if len(set(plan.steps)) > 1 else 0)
+    most = max(1, math.ceil(count / PROGRESS_SLICES)) if on_terminal else count
+    slices: list[range] = []
+    start, longest = 0, 0
+    for k, length in enumerate(plan.lengths):
+        longest = max(longest, length)
+        if k > start and ((k - start + 1) * longest * per_sample > SLICE_BYTES or k - start == most):
+            slices.append(range(start, k))
+            start, longest = k, length
+    slices.append(range(start, count))
+    return slices
+
+
+def _run_slice(plan: _Plan, part: range, solver: str, runs_csv: CsvWriter | None) -> list[RunSummary]:
+    """The runs of one slice: their summaries (and their samples to ``runs_csv``).
+
+    A function of its own so that the slice's references and results are gone when it
+    returns, before the next slice builds its own (and reuses the batch's table).
+    """
+    offsets = None if plan.offsets is None else [plan.offsets[k] for k in part]
+    results: list[RunResult] = simulate_batch(
+        [plan.arms[k] for k in part],
+        plan.references(part),
+        [plan.vmax[k] for k in part],
+        [plan.gains[k] for k in part],
+        solver,
+        [plan.elbows[k] for k in part],
+        offsets,
+    )
+    summaries = []
+    for k, result in zip(part, results, strict=True):
+        summaries.append(summarize(result))
+        if runs_csv is not None:
+            runs_csv.write_rows(k + 1, result.columns())
+    return summaries
 
 
 def _run_slices(plan: _Plan, solver: str, runs_csv: CsvWriter | None, progress: TextIO | None) -> list[RunSummary]:
     """Every run of the plan, slice by slice: their summaries (and their samples to ``runs_csv``)."""
     summaries: list[RunSummary] = []
-    count = len(plan.references)
+    count = len(plan.lengths)
     for part in _slices(plan, progress is not None):
-        offsets = None if plan.offsets is None else [plan.offsets[k] for k in part]
-        results: list[RunResult] = simulate_batch(
-            [plan.arms[k] for k in part],
-            [plan.references[k] for k in part],
-            [plan.vmax[k] for k in part],
-            [plan.gains[k] for k in part],
-            solver,
-            [plan.elbows[k] for k in part],
-            offsets,
-        )
-        for k, result in zip(part, results, strict=True):
-            summaries.append(summarize(result))
-            if runs_csv is not None:
-                runs_csv.write_rows(k + 1, result.columns())
+        summaries.extend(_run_slice(plan, part, solver, runs_csv))
         if progress is not None:
             progress.write(f"\rtwolink sweep: {len(summaries):,} of {count:,} runs")
             progress.flush()
