@@ -12,8 +12,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Dispatch: a headless subcommand runs without importing Qt; anything else opens the window."""
     arguments = list(sys.argv[1:] if argv is None else argv)
     if arguments and arguments[0] in HEADLESS_COMMANDS:
-        from app.cli import main as cli_main
+        from app.interrupt import EXIT_INTERRUPTED, interrupted_line
 
+        try:
+            from app.cli import main as cli_main
+        except KeyboardInterrupt:  # Ctrl-C while numpy loads: answered as cli_main answers it later
+            print(interrupted_line(), file=sys.stderr)
+            return EXIT_INTERRUPTED
         return cli_main(arguments)
     from app.system_check import EXIT_MISSING_LIBRARIES, report_missing_libraries
 

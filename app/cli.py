@@ -6,8 +6,10 @@ import argparse
 import sys
 import time
 from collections.abc import Sequence
+from pathlib import Path
 
 from app.cli_sweep import add_sweep_parser, run_sweep
+from app.interrupt import EXIT_INTERRUPTED, interrupted_line
 from core import DEFAULT_GAIN, Arm, Elbow, Reference, RunResult, SimulationError, Solver, simulate, write_csv
 from core.checks import shown
 
@@ -89,7 +91,7 @@ def _add_start_options(run: argparse.ArgumentParser) -> None:
     )
 
 
-def _run_replay(args: argparse.Namespace) -> int:
+def _run_replay(args: argparse.Namespace, written: list[Path]) -> int:
     # Imported here so `twolink simulate` does not pay for the session module.
     from core.session import CHANGES_SINCE, load_session, replay_run
 
@@ -125,14 +127,14 @@ def _run_replay(args: argparse.Namespace) -> int:
         print("The session holds no runs.")
     if args.out:
         try:
-            write_csv(args.out, replayed, numbers)
+            written.append(write_csv(args.out, replayed, numbers))
         except SimulationError as error:
             print(f"twolink: {error.code}: {error.message}", file=sys.stderr)
             return EXIT_SIMULATION_ERROR
     return EXIT_OK
 
 
-def _run_simulate(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
+def _run_simulate(args: argparse.Namespace, parser: argparse.ArgumentParser, written: list[Path]) -> int:
     if args.reference and (args.x or args.y):
         parser.error("give either --reference or --x/--y, not both")
     if not args.reference and not (args.x and args.y and args.tmax is not None):
@@ -173,7 +175,7 @@ def _run_simulate(args: argparse.Namespace, parser: argparse.ArgumentParser) -> 
         )
         if args.out:
             try:
-                write_csv(args.out, [run_result])
+                written.append(write_csv(args.out, [run_result]))
             except SimulationError as error:
                 print(f"twolink: {error.code}: {error.message}", file=sys.stderr)
                 return EXIT_SIMULATION_ERROR
@@ -214,7 +216,20 @@ def _is_negative_number(text: str) -> bool:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run a headless subcommand; returns the process exit code. Never a traceback: every problem is a line."""
+    """Run a headless subcommand; returns the process exit code. Never a traceback: every problem is a line.
+
+    Ctrl-C stops it with :data:`EXIT_INTERRUPTED` and one line saying what was written: files
+    are replaced only when complete, so an interrupted command leaves every earlier file intact.
+    """
+    written: list[Path] = []
+    try:
+        return _main(argv, written)
+    except KeyboardInterrupt:
+        print(interrupted_line(written), file=sys.stderr)
+        return EXIT_INTERRUPTED
+
+
+def _main(argv: Sequence[str] | None, written: list[Path]) -> int:
     parser = build_parser()
     try:
         args = parser.parse_args(_joined_negative_numbers(sys.argv[1:] if argv is None else argv))
@@ -222,11 +237,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         return int(exit_request.code or 0)
     try:
         if args.command == "simulate":
-            return _run_simulate(args, parser)
+            return _run_simulate(args, parser, written)
         if args.command == "replay":
-            return _run_replay(args)
+            return _run_replay(args, written)
         if args.command == "sweep":
-            return run_sweep(args, parser)
+            return run_sweep(args, parser, written)
     except SystemExit as exit_request:  # parser.error() on a bad combination of options
         return int(exit_request.code or 0)
     except SimulationError as error:

@@ -13,6 +13,7 @@ import sys
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from pathlib import Path
 from typing import TextIO
 
 import numpy as np
@@ -240,14 +241,16 @@ def _run_slices(plan: _Plan, solver: str, runs_csv: CsvWriter | None, progress: 
     """Every run of the plan, slice by slice: their summaries (and their samples to ``runs_csv``)."""
     summaries: list[RunSummary] = []
     count = len(plan.lengths)
-    for part in _slices(plan, progress is not None):
-        summaries.extend(_run_slice(plan, part, solver, runs_csv))
+    try:
+        for part in _slices(plan, progress is not None):
+            summaries.extend(_run_slice(plan, part, solver, runs_csv))
+            if progress is not None:
+                progress.write(f"\rtwolink sweep: {len(summaries):,} of {count:,} runs")
+                progress.flush()
+    finally:
         if progress is not None:
-            progress.write(f"\rtwolink sweep: {len(summaries):,} of {count:,} runs")
-            progress.flush()
-    if progress is not None:
-        progress.write("\n")
-    release_spare_memory()  # the slices' shared table: nothing stays once the sweep is written
+            progress.write("\n")  # an interrupted sweep's message goes below the progress line too
+        release_spare_memory()  # the slices' shared table: nothing stays once the sweep is written
     return summaries
 
 
@@ -260,12 +263,12 @@ def _write_summary(target: AtomicTextFile, plan: _Plan, summaries: Sequence[RunS
         target.write(",".join([str(k + 1), *value, *summary.row()]) + "\n")
 
 
-def run_sweep(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
+def run_sweep(args: argparse.Namespace, parser: argparse.ArgumentParser, written: list[Path] | None = None) -> int:
     """`twolink sweep`: 0 when every run ends ok, 3 when one failed or a value is refused (as `simulate`).
 
     The summary and the runs CSV are committed together (:func:`core.atomic.commit_together`):
-    both files, or neither when anything fails before both are complete.
-    Their targets are checked before any run.
+    both files, or neither when anything fails (or Ctrl-C comes) before both are complete.
+    Their targets are checked before any run. ``written`` gets the paths written.
     """
     started = time.perf_counter()
     try:
@@ -279,7 +282,9 @@ def run_sweep(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
             progress = sys.stderr if sys.stderr.isatty() else None
             summaries = _run_slices(plan, args.solver, runs_csv, progress)
             _write_summary(summary_file, plan, summaries)
-            commit_together(files)
+            paths = commit_together(files)
+            if written is not None:
+                written.extend(paths)
         finally:
             for file in files:
                 file.abort()  # nothing once committed; a failed sweep leaves no temporary file

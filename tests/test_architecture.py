@@ -18,6 +18,7 @@ QT_FREE_APP = (
     "app.animation.settings",
     "app.cli",
     "app.description",
+    "app.interrupt",
     "app.jobs",
     "app.parameters",
     "app.start_choice",
