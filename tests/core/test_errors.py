@@ -111,4 +111,5 @@ def test_session_records_of_absurd_size_are_arg_error() -> None:
     assert caught.value.code == "ARG_ERROR"
     huge = 1.7976931348623157e308
     with pytest.raises(SimulationError, match="inf samples"):
-        RunRecord.live([[-huge, 1.0, 0.0], [huge, 1.0, 0.0]], l1=1.0, l2=0.8, vmax=1.0, h=0.01)
+        # Three samples: the last alone may lie beyond the cap (the sample that ended a live run there).
+        RunRecord.live([[-huge, 1.0, 0.0], [0.0, 1.0, 0.0], [huge, 1.0, 0.0]], l1=1.0, l2=0.8, vmax=1.0, h=0.01)
