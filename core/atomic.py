@@ -48,7 +48,9 @@ class AtomicTextFile:
             problem = "is not a folder" if folder.exists() else "does not exist"
             raise FileError(f"Cannot save {self._label}{str(self.path)!r}: {str(folder)!r} {problem}.")
         if self.path.is_dir():  # refused before anything is written, not at the rename that would fail
-            raise FileError(f"Cannot save {self._label}{str(self.path)!r}: it is a folder; name a file in it.")
+            raise FileError(
+                f"Cannot save {self._label}{str(self.path)!r}: it is a folder; name a file in it. Nothing was overwritten."
+            )
         try:
             descriptor, self._temporary = tempfile.mkstemp(prefix=f".{self.path.name}.", suffix=".tmp", dir=folder)
         except OSError as exc:
