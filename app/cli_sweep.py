@@ -8,23 +8,29 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 import sys
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from pathlib import Path
 from typing import TextIO
 
 import numpy as np
 
 from core import DEFAULT_GAIN, Arm, CsvWriter, Elbow, Reference, RunResult, SimulationError, Solver, simulate_batch
-from core.atomic import AtomicTextFile
+from core.atomic import AtomicTextFile, commit_together
 from core.batch import release_spare_memory
+from core.checks import file_path
+from core.reference import sample_count
 from core.summary import SUMMARY_COLUMNS, RunSummary, summarize
 
 #: The parameters a sweep can vary, as their options name them.
 SWEPT = ("gain", "vmax", "h", "l1", "l2", "elbow", "dx0", "dy0")
-#: A slice of the sweep holds at most this many bytes of samples (48 B a sample: q1, q2, x, y, dx, dy).
+#: A slice of the sweep holds at most this many bytes of samples: 48 B a sample (q1, q2, x, y, dx, dy), and 88 B
+#: more when each run has its own reference (a sweep of h): its t, x, y, vx, vy and the batch's copies of them.
 SLICE_BYTES = 256_000_000
+_TABLE_BYTES, _OWN_REFERENCE_BYTES = 48, 88
 # On a terminal the progress line moves at least every twentieth of the runs.
 PROGRESS_SLICES = 20
 _VALUES_HELP = "start:stop:count (count values evenly spaced from start to stop, e.g. 1:100:50) or a list 1,2,5"
@@ -100,16 +106,33 @@ def add_sweep_parser(commands: argparse._SubParsersAction[argparse.ArgumentParse
 
 @dataclass(frozen=True)
 class _Plan:
-    """The runs of a sweep: the swept parameter (or None), its values, and per run what simulate_batch takes."""
+    """The runs of a sweep: the swept parameter (or None), its values, and per run what simulate_batch takes.
+
+    The references are not kept: a sweep of many values of h would hold them all (exit 4 for
+    a MemoryError). Each run has its step and its sample count; :meth:`references` builds a
+    slice's references when the slice comes, and only ``built`` (the first one, which also
+    checked the formulas) stays for the whole sweep.
+    """
 
     parameter: str | None
     values: list[object]
     arms: list[Arm]
-    references: list[Reference]
+    steps: list[float]
+    lengths: list[int]
     vmax: list[float]
     gains: list[float]
     elbows: list[str]
     offsets: list[tuple[float, float]] | None
+    build: Callable[[float], Reference]
+    built: dict[float, Reference]
+
+    def references(self, part: range) -> list[Reference]:
+        """The references of the runs in ``part``: one per step h, shared by the runs with that step."""
+        made = dict(self.built)
+        for k in part:
+            if self.steps[k] not in made:
+                made[self.steps[k]] = self.build(self.steps[k])
+        return [made[self.steps[k]] for k in part]
 
 
 def _plan(args: argparse.Namespace, parser: argparse.ArgumentParser) -> _Plan:
@@ -120,6 +143,8 @@ def _plan(args: argparse.Namespace, parser: argparse.ArgumentParser) -> _Plan:
         parser.error("give --x, --y and --tmax (or --reference FILE)")
     if args.reference and args.h is not None:
         parser.error("--h comes from the reference file: sweep h with --x/--y/--tmax")
+    if args.runs and os.path.abspath(file_path(args.runs)) == os.path.abspath(file_path(args.out)):
+        parser.error("--out and --runs name the same file: give each its own")
     given = {name: getattr(args, name) for name in SWEPT if getattr(args, name) is not None}
     given.setdefault("h", [0.001])
     swept = [name for name, values in given.items() if len(values) > 1]
@@ -135,10 +160,19 @@ def _plan(args: argparse.Namespace, parser: argparse.ArgumentParser) -> _Plan:
         return values * count if len(values) == 1 else values
 
     if args.reference:
-        references = [Reference.from_csv(args.reference)] * count
+        loaded = Reference.from_csv(args.reference)
+        steps, lengths = [loaded.h] * count, [len(loaded)] * count
+        built, build = {loaded.h: loaded}, (lambda h: loaded)
     else:
-        made = {h: Reference.from_expression(args.x, args.y, args.tmin, args.tmax, float(h)) for h in set(each("h"))}  # type: ignore[arg-type]
-        references = [made[h] for h in each("h")]
+        steps = [float(h) for h in each("h")]  # type: ignore[arg-type]
+        # Every step checked (and counted) before any run; the first reference checks the formulas.
+        counts = {h: sample_count(args.tmin, args.tmax, h) for h in steps}
+        lengths = [counts[h] for h in steps]
+
+        def build(h: float) -> Reference:
+            return Reference.from_expression(args.x, args.y, args.tmin, args.tmax, h)
+
+        built = {steps[0]: build(steps[0])}
     offsets = None
     if "dx0" in given or "dy0" in given:
         given.setdefault("dx0", [0.0])
@@ -148,82 +182,112 @@ def _plan(args: argparse.Namespace, parser: argparse.ArgumentParser) -> _Plan:
         parameter,
         given[parameter] if parameter else [],
         [Arm(l1, l2) for l1, l2 in zip(each("l1"), each("l2"), strict=True)],  # type: ignore[arg-type]
-        references,
+        steps,
+        lengths,
         each("vmax"),  # type: ignore[arg-type]
         each("gain"),  # type: ignore[arg-type]
         each("elbow"),  # type: ignore[arg-type]
         offsets,  # type: ignore[arg-type]
+        build,
+        built,
     )
 
 
 def _slices(plan: _Plan, on_terminal: bool) -> list[range]:
-    """Runs in slices of at most :data:`SLICE_BYTES` of samples (and twentieths of the runs on a terminal)."""
-    count = len(plan.references)
-    longest = max(len(reference) for reference in plan.references)
-    size = max(1, SLICE_BYTES // (48 * longest))
-    if on_terminal:
-        size = min(size, max(1, math.ceil(count / PROGRESS_SLICES)))
-    return [range(start, min(count, start + size)) for start in range(0, count, size)]
+    """Runs in slices of at most :data:`SLICE_BYTES` of samples (and twentieths of the runs on a terminal).
+
+    A slice is as many consecutive runs as fit, at the longest run among them: a sweep of h
+    from small to large goes in slices of few long runs, then of many short ones.
+    """
+    count = len(plan.lengths)
+    per_sample = _TABLE_BYTES + (_OWN_REFERENCE_BYTES if len(set(plan.steps)) > 1 else 0)
+    most = max(1, math.ceil(count / PROGRESS_SLICES)) if on_terminal else count
+    slices: list[range] = []
+    start, longest = 0, 0
+    for k, length in enumerate(plan.lengths):
+        longest = max(longest, length)
+        if k > start and ((k - start + 1) * longest * per_sample > SLICE_BYTES or k - start == most):
+            slices.append(range(start, k))
+            start, longest = k, length
+    slices.append(range(start, count))
+    return slices
+
+
+def _run_slice(plan: _Plan, part: range, solver: str, runs_csv: CsvWriter | None) -> list[RunSummary]:
+    """The runs of one slice: their summaries (and their samples to ``runs_csv``).
+
+    A function of its own so that the slice's references and results are gone when it
+    returns, before the next slice builds its own (and reuses the batch's table).
+    """
+    offsets = None if plan.offsets is None else [plan.offsets[k] for k in part]
+    results: list[RunResult] = simulate_batch(
+        [plan.arms[k] for k in part],
+        plan.references(part),
+        [plan.vmax[k] for k in part],
+        [plan.gains[k] for k in part],
+        solver,
+        [plan.elbows[k] for k in part],
+        offsets,
+    )
+    summaries = []
+    for k, result in zip(part, results, strict=True):
+        summaries.append(summarize(result))
+        if runs_csv is not None:
+            runs_csv.write_rows(k + 1, result.columns())
+    return summaries
 
 
 def _run_slices(plan: _Plan, solver: str, runs_csv: CsvWriter | None, progress: TextIO | None) -> list[RunSummary]:
     """Every run of the plan, slice by slice: their summaries (and their samples to ``runs_csv``)."""
     summaries: list[RunSummary] = []
-    count = len(plan.references)
-    for part in _slices(plan, progress is not None):
-        offsets = None if plan.offsets is None else [plan.offsets[k] for k in part]
-        results: list[RunResult] = simulate_batch(
-            [plan.arms[k] for k in part],
-            [plan.references[k] for k in part],
-            [plan.vmax[k] for k in part],
-            [plan.gains[k] for k in part],
-            solver,
-            [plan.elbows[k] for k in part],
-            offsets,
-        )
-        for k, result in zip(part, results, strict=True):
-            summaries.append(summarize(result))
-            if runs_csv is not None:
-                runs_csv.write_rows(k + 1, result.columns())
+    count = len(plan.lengths)
+    try:
+        for part in _slices(plan, progress is not None):
+            summaries.extend(_run_slice(plan, part, solver, runs_csv))
+            if progress is not None:
+                progress.write(f"\rtwolink sweep: {len(summaries):,} of {count:,} runs")
+                progress.flush()
+    finally:
         if progress is not None:
-            progress.write(f"\rtwolink sweep: {len(summaries):,} of {count:,} runs")
-            progress.flush()
-    if progress is not None:
-        progress.write("\n")
-    release_spare_memory()  # the slices' shared table: nothing stays once the sweep is written
+            progress.write("\n")  # an interrupted sweep's message goes below the progress line too
+        release_spare_memory()  # the slices' shared table: nothing stays once the sweep is written
     return summaries
 
 
-def _write_summary(path: str, plan: _Plan, summaries: Sequence[RunSummary]) -> None:
-    """The summary CSV, atomically: ``run``, the swept parameter, then :data:`SUMMARY_COLUMNS`."""
+def _write_summary(target: AtomicTextFile, plan: _Plan, summaries: Sequence[RunSummary]) -> None:
+    """The summary CSV into ``target``: ``run``, the swept parameter, then :data:`SUMMARY_COLUMNS`."""
     header = ["run", *([plan.parameter] if plan.parameter else []), *SUMMARY_COLUMNS]
-    target = AtomicTextFile(path, "summary CSV")
-    try:
-        target.write(",".join(header) + "\n")
-        for k, summary in enumerate(summaries):
-            value = [str(plan.values[k]) if plan.parameter == "elbow" else repr(plan.values[k])] if plan.values else []
-            target.write(",".join([str(k + 1), *value, *summary.row()]) + "\n")
-        target.commit()
-    except BaseException:
-        target.abort()
-        raise
+    target.write(",".join(header) + "\n")
+    for k, summary in enumerate(summaries):
+        value = [str(plan.values[k]) if plan.parameter == "elbow" else repr(plan.values[k])] if plan.values else []
+        target.write(",".join([str(k + 1), *value, *summary.row()]) + "\n")
 
 
-def run_sweep(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
-    """`twolink sweep`: 0 when every run ends ok, 3 when one failed or a value is refused (as `simulate`)."""
+def run_sweep(args: argparse.Namespace, parser: argparse.ArgumentParser, written: list[Path] | None = None) -> int:
+    """`twolink sweep`: 0 when every run ends ok, 3 when one failed or a value is refused (as `simulate`).
+
+    The summary and the runs CSV are committed together (:func:`core.atomic.commit_together`):
+    both files, or neither when anything fails (or Ctrl-C comes) before both are complete.
+    Their targets are checked before any run. ``written`` gets the paths written.
+    """
     started = time.perf_counter()
     try:
         plan = _plan(args, parser)
-        runs_csv = CsvWriter(args.runs) if args.runs else None
+        summary_file = AtomicTextFile(args.out, "summary CSV")
+        files = [summary_file]
         try:
+            runs_csv = CsvWriter(args.runs) if args.runs else None
+            if runs_csv is not None:
+                files.append(runs_csv.file)
             progress = sys.stderr if sys.stderr.isatty() else None
             summaries = _run_slices(plan, args.solver, runs_csv, progress)
-            _write_summary(args.out, plan, summaries)
-            if runs_csv is not None:
-                runs_csv.commit()
+            _write_summary(summary_file, plan, summaries)
+            paths = commit_together(files)
+            if written is not None:
+                written.extend(paths)
         finally:
-            if runs_csv is not None and runs_csv.open:
-                runs_csv.abort()
+            for file in files:
+                file.abort()  # nothing once committed; a failed sweep leaves no temporary file
     except SimulationError as error:
         print(f"twolink: {error.code}: {error.message}", file=sys.stderr)
         return 3

@@ -132,7 +132,7 @@ def _sample_index(index: object, count: int) -> int:
     if count == 0:
         raise ArgError("This run has no samples: there are no law's terms to show.")
     if not -count <= number < count:
-        raise ArgError(f"index must be a sample of the run, -{count} to {count - 1}, found {number}.")
+        raise ArgError(f"index must be a sample of the run, -{count} to {count - 1}, found {shown(number)}.")
     return number % count
 
 
