@@ -44,7 +44,7 @@ MODES: tuple[tuple[Mode, str, str], ...] = (
 ERROR_HELP: dict[str, tuple[str, str]] = {
     "ARG_ERROR": (
         "a parameter is missing, not a number, or out of range (e.g. vmax ≤ 0, h ≤ 0, tmax ≤ tmin, a link "
-        "length outside 1e-6 m to 1e6 m, a run of more than 10,000,000 samples)",
+        "length outside 1e-6 m to 1e6 m, a run of more than 10,000,000 samples, a batch whose table would pass 2 GiB)",
         "correct the parameter the message names",
     ),
     "MODE_ERROR": (
