@@ -58,7 +58,7 @@ from core import (
 from core.checks import checked_choice, finite_number, link_length, number_array, positive_number
 from core.reference import colon
 from core.simulator import singular_start, start_angles
-from core.start import Pair
+from core.start import Pair, StartKeywords
 from core.vocabulary import FloatArray
 
 #: The original clamps a larger step to this, with a warning.
@@ -270,7 +270,7 @@ def start_simulation(sim: SimulationDescription | Mapping[str, Any]) -> Outputs:
 def _run_headless(description: SimulationDescription) -> list[RunResult]:
     arm = description.arm()
     start = description.start
-    keywords = {} if start is None else start.keywords()
+    keywords: StartKeywords = {} if start is None else start.keywords()
     return [
         simulate(
             arm,

@@ -57,6 +57,13 @@ def build_parser() -> argparse.ArgumentParser:
         default=Elbow.UP.value,
         help="start pose branch (default up)",
     )
+    arm.add_argument(
+        "--law",
+        default="resolved-rate",
+        metavar="LAW",
+        help="control law: resolved-rate (default, J^-1), dls:LAMBDA (damped least squares, LAMBDA in m) "
+        "or transpose:ALPHA (Jacobian transpose)",
+    )
     _add_start_options(run)
     run.add_argument("--out", metavar="CSV", help="write the results here (run,t,q1,q2,x,y,dx,dy)")
     replay = commands.add_parser(
@@ -161,6 +168,7 @@ def _run_simulate(args: argparse.Namespace, parser: argparse.ArgumentParser, wri
             args.elbow,
             start_offset=args.start_offset,
             start_q=args.start_q,
+            law=args.law,
         )
     except SimulationError as error:
         print(f"twolink: {error.code}: {error.message}", file=sys.stderr)

@@ -27,6 +27,7 @@ from core import (
     StartPose,
 )
 from core.checks import checked_choice, positive_number, shown
+from core.start import StartKeywords
 from core.vocabulary import FloatArray
 
 #: The original's ``plot_mode_num``: 0, 1, 2.
@@ -229,7 +230,7 @@ def _is_pair(value: object) -> bool:
     return isinstance(value, (list, tuple)) and len(value) == 2 and all(_is_number(item) for item in value)
 
 
-def start_fields(start: StartPose | None) -> dict[str, tuple[float, float]]:
+def start_fields(start: StartPose | None) -> StartKeywords:
     """The description's ``start_offset`` or ``start_q`` field for ``start`` (none for a start on the path).
 
     Every mode takes it: headless runs pass it to core, the window shows it as its start pose.

@@ -18,7 +18,7 @@ import numpy as np
 from core import Arm, Elbow, Reference, SimulationError
 from core.expression import evaluate_expression
 from core.simulator import singular_start, start_angles
-from core.start import StartPose
+from core.start import StartKeywords, StartPose
 
 
 class StartKind(StrEnum):
@@ -84,7 +84,7 @@ class StartChoice:
         pair = (float(values[0]), float(values[1]))  # type: ignore[arg-type]  # None excluded above
         return StartPose(offset=pair) if self.kind is StartKind.OFFSET else StartPose(q=pair)
 
-    def keywords(self) -> dict[str, tuple[float, float]]:
+    def keywords(self) -> StartKeywords:
         """``start_offset`` or ``start_q`` for core's simulators; none on the path."""
         pose = self.pose()
         return {} if pose is None else pose.keywords()

@@ -22,9 +22,10 @@ import numpy as np
 from core.arm import Arm
 from core.checks import checked_choice
 from core.errors import ArgError, SimulationError
+from core.law import SINGULAR_TOLERANCE, Law, ResolvedRate, parse_law
 from core.reference import Reference
 from core.results import RunResult
-from core.simulator import DEFAULT_GAIN, SINGULAR_TOLERANCE, Simulator, _empty_block
+from core.simulator import DEFAULT_GAIN, Simulator, _empty_block
 from core.start import Pair
 from core.vocabulary import BoolArray, Elbow, FloatArray, Solver
 
@@ -122,6 +123,7 @@ def _made_runs(
     solver: Solver,
     elbow: object,
     start_offset: object,
+    law: Law = ResolvedRate(),  # noqa: B008  # a frozen dataclass: one shared value is what is wanted
 ) -> list[Simulator | RunResult]:
     """A run for each: a :class:`_BatchRun` to step together, or a plain Simulator for fewer runs than
     :data:`STEPPED_TOGETHER_FROM`; or its result when it failed before its first step (as ``simulate``)."""
@@ -140,7 +142,8 @@ def _made_runs(
     too_large = batch_size_problem(count, longest)
     if too_large is not None:
         raise ArgError(too_large)
-    kind = _BatchRun if count >= STEPPED_TOGETHER_FROM[solver] else Simulator
+    together = isinstance(law, ResolvedRate) and count >= STEPPED_TOGETHER_FROM[solver]
+    kind = _BatchRun if together else Simulator
     made: list[Simulator | RunResult] = []
     for k in range(count):
         try:
@@ -153,6 +156,7 @@ def _made_runs(
                     solver,
                     runs["elbow"][k],  # type: ignore[arg-type]
                     start_offset=runs["start_offset"][k],  # type: ignore[arg-type]
+                    law=law,
                 )
             )
         except SimulationError as error:
@@ -620,6 +624,8 @@ def simulate_batch(
     solver: Solver | str = Solver.RK4,
     elbow: Elbow | str | Sequence[Elbow | str] = Elbow.UP,
     start_offset: Pair | Sequence[Pair | None] | None = None,
+    *,
+    law: Law | str | None = None,
 ) -> list[RunResult]:
     """B runs of :func:`core.simulate` at once, vectorised across the batch; one :class:`RunResult` per run, in order.
 
@@ -635,7 +641,8 @@ def simulate_batch(
     times its longest reference would need more than :data:`MAX_BATCH_BYTES` of samples is
     ARG_ERROR before anything is allocated. Fewer runs than
     :data:`STEPPED_TOGETHER_FROM` (16 Euler, 24 RK4) go one by one through ``simulate``'s own
-    loop, which is faster for so few.
+    loop, which is faster for so few. ``law`` is one for the batch (:mod:`core.law`); the
+    vectorised loop is resolved rate's, so runs of any other law go one by one.
 
     Example:
         >>> ref = Reference.from_expression("0.6*cos(t)", "0.6*sin(t)", 0, 1, 0.001)
@@ -644,7 +651,7 @@ def simulate_batch(
         (['ok', 'ok', 'UNSTABLE_INTEGRATION_ERROR'], [1001, 1001, 9])
     """
     chosen = checked_choice("solver", solver, Solver)
-    made = _made_runs(arms, references, vmax, gain, chosen, elbow, start_offset)
+    made = _made_runs(arms, references, vmax, gain, chosen, elbow, start_offset, parse_law(law))
     runs = [run for run in made if isinstance(run, _BatchRun)]
     _step_together(runs, chosen)
     results: list[RunResult] = []

@@ -12,6 +12,7 @@ import numpy as np
 
 from core.checks import checked_choice, link_length, number_array, positive_number, real_number, shown
 from core.errors import ArgError, ArgValueError
+from core.law import Law, parse_law
 from core.vocabulary import EdgePolicy, Elbow, FloatArray, Mode, RunStatus, Solver
 
 COLUMNS: tuple[str, ...] = ("t", "q1", "q2", "x", "y", "dx", "dy")
@@ -108,7 +109,8 @@ class RunResult(_Columns):
 
     ``dx = x - x*`` and ``dy = y - y*`` are the tracking error. ``status`` is
     :attr:`RunStatus.OK`, :attr:`RunStatus.STOPPED` or the error code that ended the run,
-    with ``message`` saying why. ``edge`` is the edge policy of a live run.
+    with ``message`` saying why. ``edge`` is the edge policy of a live run, ``law`` the control law
+    (:mod:`core.law`; ``None`` where it is not recorded, as in a results CSV).
     """
 
     mode: Mode = Mode.GIVEN
@@ -122,6 +124,7 @@ class RunResult(_Columns):
     status: RunStatus = RunStatus.OK
     message: str = ""
     edge: EdgePolicy | None = None
+    law: Law | None = None
 
     def __post_init__(self) -> None:
         lengths = set()
@@ -145,6 +148,8 @@ class RunResult(_Columns):
                 object.__setattr__(self, name, recorded_parameter(name, value, unit))
         if not isinstance(self.message, str):
             raise ArgError(f"message must be text, found {shown(self.message)}.")
+        if self.law is not None and not isinstance(self.law, Law):  # its text form ("dls:0.05") becomes the law
+            object.__setattr__(self, "law", parse_law(self.law))
 
     @property
     def ok(self) -> bool:

@@ -23,7 +23,7 @@ from core.inputs import INPUT_KINDS_BY_MODE, CursorInput, ExpressionInput, RunIn
 from core.reference import Reference
 from core.results import RunResult
 from core.simulator import DEFAULT_GAIN, LiveSimulator, Simulator
-from core.start import StartPose
+from core.start import StartKeywords, StartPose
 from core.summary import RunSummary as StudyLine
 from core.version import __version__
 from core.vocabulary import EdgePolicy, Elbow, FloatArray, Mode, PlotMode, RunStatus, Solver
@@ -187,7 +187,7 @@ class RunParameters:
         """The arm these parameters describe."""
         return Arm(self.l1, self.l2)
 
-    def start_keywords(self) -> dict[str, tuple[float, float]]:
+    def start_keywords(self) -> StartKeywords:
         """``start_offset`` or ``start_q`` for the simulators, as the run was made; none for a start on the path."""
         return {} if self.start is None else self.start.keywords()
 

@@ -38,6 +38,8 @@ from core.errors import (
     SingularConfigurationError,
     UnstableIntegrationError,
 )
+from core.kernels import integrate_rate, scalar_rate
+from core.law import SINGULAR_TOLERANCE, JacobianTranspose, Law, ResolvedRate, parse_law
 from core.reference import Reference, Violation
 from core.results import COLUMNS, RunResult
 from core.start import Pair, StartPose
@@ -53,8 +55,6 @@ STABILITY_LIMITS: dict[Solver, float] = {Solver.EULER: 2.0, Solver.RK4: 2.785293
 #: geometrically; the run is called diverged once |δ| passes this share of the reach l1 + l2.
 #: A stable run is never judged by it, whatever its error (a live run clipped by vmax, say).
 DIVERGED_SHARE = 1e-3
-# |sin q2| below this counts as singular: the joint rates would be ~1e9 times the tip speed.
-SINGULAR_TOLERANCE = 1e-9
 Table = np.ndarray[Any, np.dtype[np.float64]]
 """Samples as rows of the seven :data:`core.results.COLUMNS`, an ``(n, 7)`` array."""
 
@@ -75,20 +75,40 @@ def growth_per_step(solver: Solver | str, gain: float, h: float) -> float:
         return math.inf
 
 
+def law_stability_problem(law: Law, arm: Arm, solver: Solver | str, gain: float, h: float) -> str | None:
+    """:func:`stability_problem` for ``law``: the transpose law's error decays at up to α K |J|², not K.
+
+    Resolved rate makes the error obey δ' = −K δ, and damped least squares does away from the
+    singular poses (nearer, it slows the decay): both are judged by K. The transpose law gives
+    δ' = −α K J Jᵀ δ, whose fastest rate α K σ_max(J)² is at most α K ((l1 + l2)² + l2²)
+    (the trace of J Jᵀ); a run beyond that bound is watched for divergence.
+    """
+    if not isinstance(law, JacobianTranspose):
+        return stability_problem(solver, gain, h)
+    fastest = law.alpha * gain * ((arm.l1 + arm.l2) ** 2 + arm.l2**2)
+    return stability_problem(solver, fastest, h, "the transpose law's α K |J|²", "α, the gain or h")
+
+
 def _times(factor: float) -> str:
     return f"{factor:.3g} times" if factor < 1e6 else "more than a million times"
 
 
-def stability_problem(solver: Solver | str, gain: float, h: float) -> str | None:
-    """Why ``solver`` cannot integrate the law with this gain and step (K·h beyond its limit), or ``None``."""
+def stability_problem(
+    solver: Solver | str, gain: float, h: float, rate: str = "gain K", lower: str = "the gain or h"
+) -> str | None:
+    """Why ``solver`` cannot integrate the law with this gain and step (K·h beyond its limit), or ``None``.
+
+    ``gain`` is the error's decay rate (K for resolved rate), named ``rate`` in the message,
+    which suggests lowering ``lower``.
+    """
     chosen = Solver(solver)
     limit = STABILITY_LIMITS[chosen]
     if not gain * h > limit:
         return None
     name = "Euler" if chosen is Solver.EULER else "RK4"
     return (
-        f"gain K × h = {gain * h:g} is beyond {name}'s stability limit {limit:.4g}: the tracking error grows "
-        f"{_times(growth_per_step(chosen, gain, h))} each step instead of dying out. Lower the gain or h"
+        f"{rate} × h = {gain * h:g} is beyond {name}'s stability limit {limit:.4g}: the tracking error grows "
+        f"{_times(growth_per_step(chosen, gain, h))} each step instead of dying out. Lower {lower}"
         f"{' (or choose RK4)' if chosen is Solver.EULER and gain * h <= STABILITY_LIMITS[Solver.RK4] else ''}."
     )
 
@@ -191,7 +211,6 @@ def _integrate_into(
     """The loops of :func:`integrate`, appending to ``q1_out`` and ``q2_out`` as they go."""
     l1, l2 = arm.l1, arm.l2
     minus_l1, minus_l2 = -l1, -l2  # negated once here, not twice per step
-    tolerance = SINGULAR_TOLERANCE * l1 * l2
     sin, cos = math.sin, math.cos
     add1, add2 = q1_out.append, q2_out.append
     steps = len(x_ref) - 1
@@ -216,50 +235,10 @@ def _integrate_into(
             add2(q2)
         return q1_out, q2_out, not (math.isfinite(q1) and math.isfinite(q2))
 
-    def rate(a1: float, a2: float, xr: float, yr: float, vx: float, vy: float) -> tuple[float, float] | None:
-        s1 = sin(a1)
-        a12 = a1 + a2
-        s12 = sin(a12)
-        c12 = cos(a12)
-        j01 = minus_l2 * s12
-        j00 = minus_l1 * s1 + j01
-        j11 = l2 * c12
-        j10 = l1 * cos(a1) + j11
-        det = j00 * j11 - j01 * j10
-        if not abs(det) > tolerance:
-            return None
-        ux = vx - gain * (j10 - xr)
-        uy = vy + gain * (j00 + yr)
-        return (j11 * ux - j01 * uy) / det, (j00 * uy - j10 * ux) / det
-
-    half = 0.5 * h
-    for j in range(steps):
-        x0 = x_ref[j]
-        y0 = y_ref[j]
-        # x* is the straight line from sample j to j+1 over this step.
-        sx = (x_ref[j + 1] - x0) / h
-        sy = (y_ref[j + 1] - y0) / h
-        vx = vx_feed[j]
-        vy = vy_feed[j]
-        xm = x0 + half * sx
-        ym = y0 + half * sy
-        k1 = rate(q1, q2, x0, y0, vx, vy)
-        if k1 is None:
-            return q1_out, q2_out, True
-        k2 = rate(q1 + half * k1[0], q2 + half * k1[1], xm, ym, vx, vy)
-        if k2 is None:
-            return q1_out, q2_out, True
-        k3 = rate(q1 + half * k2[0], q2 + half * k2[1], xm, ym, vx, vy)
-        if k3 is None:
-            return q1_out, q2_out, True
-        k4 = rate(q1 + h * k3[0], q2 + h * k3[1], x_ref[j + 1], y_ref[j + 1], vx, vy)
-        if k4 is None:
-            return q1_out, q2_out, True
-        q1 += h / 6.0 * (k1[0] + 2.0 * (k2[0] + k3[0]) + k4[0])
-        q2 += h / 6.0 * (k1[1] + 2.0 * (k2[1] + k3[1]) + k4[1])
-        add1(q1)
-        add2(q2)
-    return q1_out, q2_out, not (math.isfinite(q1) and math.isfinite(q2))
+    # RK4 goes through the loop every law's RK4 goes through, with resolved rate's scalar kernel.
+    return integrate_rate(
+        scalar_rate(ResolvedRate(), l1, l2, gain), Solver.RK4, h, q1, q2, x_ref, y_ref, vx_feed, vy_feed
+    )
 
 
 # In edge="follow", targets are pulled this fraction of l1+l2 inside the ring's edges.
@@ -433,6 +412,7 @@ class Simulator:
         *,
         start_offset: Pair | None = None,
         start_q: Pair | None = None,
+        law: Law | str | None = None,
     ) -> None:
         if not isinstance(arm, Arm):
             raise ArgError(f"arm must be an Arm, got {shown(arm)}.")
@@ -447,8 +427,10 @@ class Simulator:
         self.mode = checked_choice("mode", mode, Mode, ModeError)
         #: Where the run starts off its path; ``None``: at the inverse kinematics of its first point.
         self.start_pose = StartPose.of(start_offset, start_q)
+        #: The control law (:mod:`core.law`); resolved rate, the original's, unless told otherwise.
+        self.law = parse_law(law)
         # Checked as the run goes only when K·h is beyond the solver's limit: a stable run never is.
-        self._unstable = stability_problem(self.solver, self.gain, reference.h)
+        self._unstable = law_stability_problem(self.law, arm, self.solver, self.gain, reference.h)
         self._diverged_at = DIVERGED_SHARE * arm.outer_radius
         n = len(reference)
         # q1, q2, x, y, dx, dy of every sample, filled as the run advances.
@@ -484,7 +466,10 @@ class Simulator:
             error.partial = self._result_of(0, error.code, error.message)
             raise
         self._count = 1
-        singular = singular_start(self.start_pose, float(self._columns[1, 0]))
+        q_start = self._columns[:2, 0]
+        singular = (
+            None if self.law.defined_at(self.arm, q_start) else singular_start(self.start_pose, float(q_start[1]))
+        )
         if singular is not None:
             # As a singular first point is at its first step: the run keeps its first sample.
             self._fail(singular)
@@ -532,19 +517,19 @@ class Simulator:
     def _integrate_to(self, end: int) -> bool:
         """Samples up to ``end`` by the control law (fewer at a singular pose); True when it stopped singular."""
         start, reference = self._count, self.reference
-        q1_new, q2_new, singular = integrate(
-            self.solver,
-            self.arm,
-            self.gain,
-            reference.h,
-            float(self._columns[0, start - 1]),
-            float(self._columns[1, start - 1]),
-            # Made for this chunk and dropped after it: lists of floats cost 32 bytes a value.
-            reference.x[start - 1 : end].tolist(),
-            reference.y[start - 1 : end].tolist(),
-            reference.vx[start - 1 : end - 1].tolist(),
-            reference.vy[start - 1 : end - 1].tolist(),
-        )
+        q1, q2 = float(self._columns[0, start - 1]), float(self._columns[1, start - 1])
+        # Made for this chunk and dropped after it: lists of floats cost 32 bytes a value.
+        x_ref, y_ref = reference.x[start - 1 : end].tolist(), reference.y[start - 1 : end].tolist()
+        vx_feed, vy_feed = reference.vx[start - 1 : end - 1].tolist(), reference.vy[start - 1 : end - 1].tolist()
+        if isinstance(self.law, ResolvedRate):
+            q1_new, q2_new, singular = integrate(
+                self.solver, self.arm, self.gain, reference.h, q1, q2, x_ref, y_ref, vx_feed, vy_feed
+            )
+        else:  # the law's scalar kernel (core.kernels): no singular pose stops it unless its rate is undefined there
+            rate = scalar_rate(self.law, self.arm.l1, self.arm.l2, self.gain)
+            q1_new, q2_new, singular = _as_arrays(
+                *integrate_rate(rate, self.solver, reference.h, q1, q2, x_ref, y_ref, vx_feed, vy_feed)
+            )
         if singular:
             # Keep only finite samples so results never hold NaN or inf.
             finite = np.isfinite(q1_new) & np.isfinite(q2_new)
@@ -654,6 +639,7 @@ class Simulator:
             elbow=self.elbow,
             status=RunStatus(status),
             message=message,
+            law=self.law,
         )
 
 
@@ -668,12 +654,15 @@ def simulate(
     *,
     start_offset: Pair | None = None,
     start_q: Pair | None = None,
+    law: Law | str | None = None,
 ) -> RunResult:
     """Simulate ``reference`` from start to end; errors after the first step carry ``error.partial``.
 
     The arm starts at the inverse kinematics of the first point (δ0 = 0), or off the path:
     ``start_offset=(dx0, dy0)`` at that of the first point moved by the offset (δ0 = the
     offset), ``start_q=(q1, q2)`` at those joint angles (δ0 = x(q) - x*(t0)); at most one.
+    ``law`` is the control law (:mod:`core.law`: ``"resolved-rate"``, the default, ``"dls:0.05"``,
+    ``"transpose:20"`` or a law object).
 
     Example:
         >>> ref = Reference.from_expression("0.6*cos(t)", "0.6*sin(t)", -0.1, 1, 0.001)
@@ -681,7 +670,9 @@ def simulate(
         >>> len(run), str(run.status), run.max_error < 1e-9
         (1101, 'ok', True)
     """
-    return Simulator(arm, reference, vmax, gain, solver, elbow, mode, start_offset=start_offset, start_q=start_q).run()
+    return Simulator(
+        arm, reference, vmax, gain, solver, elbow, mode, start_offset=start_offset, start_q=start_q, law=law
+    ).run()
 
 
 class _ChunkedTable:

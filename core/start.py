@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import TypedDict
 
 from core.checks import number_pair
 from core.errors import ArgError
@@ -16,6 +17,15 @@ from core.vocabulary import FloatArray
 
 #: What a caller may give for a start: two numbers as a tuple, a list or a vector.
 Pair = Sequence[float] | FloatArray
+
+
+class StartKeywords(TypedDict, total=False):
+    """The keyword a start off the path is given to the simulators by: one of the two, or neither (on the path)."""
+
+    start_offset: tuple[float, float]
+    start_q: tuple[float, float]
+
+
 _OFFSET_PARTS = ("dx0", "dy0")
 _Q_PARTS = ("q1", "q2")
 
@@ -56,7 +66,7 @@ class StartPose:
             return cls(q=number_pair("start_q", start_q, _Q_PARTS, "rad"))
         return None
 
-    def keywords(self) -> dict[str, tuple[float, float]]:
+    def keywords(self) -> StartKeywords:
         """The keyword that makes this start: ``{"start_offset": ...}`` or ``{"start_q": ...}``."""
         if self.offset is not None:
             return {"start_offset": self.offset}

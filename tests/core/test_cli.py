@@ -196,3 +196,34 @@ def test_a_bug_is_one_line_asking_for_a_report_not_a_traceback(
     assert main(["simulate", "--x", "t", "--y", "t", "--tmax", "1"]) == app.cli.EXIT_INTERNAL_ERROR
     err = capsys.readouterr().err
     assert err == "twolink: INTERNAL_ERROR: KeyError: 'oops'. Please report this.\n"
+
+
+FOLDED = ["--l1", "1", "--l2", "1", "--x", "maximum(0.5*(1-t), 1e-12)", "--y", "0*t", "--tmax", "1.49", "--h", "0.01"]
+
+
+def test_the_law_option_runs_damped_least_squares_through_the_pose_where_resolved_rate_stops(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # Into the origin of an equal-link arm and held there: the arm folds flat, where J^-1 does not exist.
+    assert main(["simulate", *FOLDED, "--gain", "150", "--out", str(tmp_path / "rr.csv")]) == 3
+    assert "SINGULAR_CONFIGURATION_ERROR" in capsys.readouterr().err
+    assert main(["simulate", *FOLDED, "--gain", "150", "--law", "dls:0.05", "--out", str(tmp_path / "dls.csv")]) == 0
+    assert "150 samples" in capsys.readouterr().out
+    (stopped,), (damped,) = read_csv(tmp_path / "rr.csv"), read_csv(tmp_path / "dls.csv")
+    assert len(stopped) == 101 and len(damped) == 150
+
+
+@pytest.mark.parametrize(
+    ("law", "said"),
+    [
+        ("newton", "law must be one of resolved-rate, dls:λ, transpose:α"),
+        ("dls:-1", "the damping λ must be at least 0"),
+    ],
+)
+def test_a_law_option_that_cannot_be_read_is_arg_error_exit_3(law: str, said: str, tmp_path: Path) -> None:
+    done = twolink("simulate", *EXAMPLE_1, "--law", law, cwd=tmp_path)
+    assert (
+        done.returncode == 3
+        and done.stderr.startswith(f"twolink: ARG_ERROR: {said}")
+        and "Traceback" not in done.stderr
+    )

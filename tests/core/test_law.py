@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -11,7 +12,7 @@ from hypothesis import strategies as st
 
 import core.batch as batch_module
 from core import Arm, Reference, RunStatus, simulate, simulate_batch
-from core.errors import ArgError, SingularConfigurationError
+from core.errors import ArgError, SingularConfigurationError, UnstableIntegrationError
 from core.law import (
     DampedLeastSquares,
     JacobianTranspose,
@@ -102,9 +103,13 @@ def test_the_transpose_law_never_moves_the_tip_away_from_a_fixed_point(q1, q2, x
     law = JacobianTranspose(alpha)
     rate = law.rate(ARM, q, x_ref, np.zeros(2), gain)
     error = arm_tip(ARM, q) - x_ref
-    assert np.allclose(rate, alpha * ARM.jacobian(q1, q2).T @ (-gain * error), rtol=1e-12, atol=1e-12)
+    # Rounding is relative to the terms' size: α K |J| |δ| for the rate, α K |J|² |δ|² for the product below.
+    size = alpha * gain * ARM.outer_radius * float(np.linalg.norm(error))
+    assert np.allclose(rate, alpha * ARM.jacobian(q1, q2).T @ (-gain * error), rtol=0.0, atol=1e-12 * (1.0 + size))
     # d/dt |δ|²/2 = δ · J qdot = -α K |J^T δ|² <= 0.
-    assert error @ (ARM.jacobian(q1, q2) @ rate) <= 1e-12 * (1.0 + alpha * gain)
+    assert error @ (ARM.jacobian(q1, q2) @ rate) <= 1e-12 * (
+        1.0 + size * ARM.outer_radius * float(np.linalg.norm(error))
+    )
 
 
 @pytest.mark.parametrize(
@@ -215,3 +220,80 @@ def test_a_vectorised_batch_follows_the_specified_law(monkeypatch: pytest.Monkey
         assert run.status is RunStatus.OK
         expected = specified_angles(ResolvedRate(), reference, (run.q1[0], run.q2[0]), gain, solver)
         assert np.abs(np.column_stack((run.q1, run.q2)) - expected).max() < ANGLE_BOUND
+
+
+LAWS = [DampedLeastSquares(0.05), DampedLeastSquares(0.0), JacobianTranspose(20.0)]
+
+
+@pytest.mark.parametrize("law", LAWS, ids=lambda law: law.spec)
+@pytest.mark.parametrize("solver", ["euler", "rk4"])
+@pytest.mark.parametrize("start_offset", [None, (0.05, -0.03)])
+def test_simulate_runs_every_law_as_the_specification_does(law, solver: str, start_offset) -> None:
+    reference = circle_reference()
+    run = simulate(ARM, reference, 100.0, 10.0, solver, start_offset=start_offset, law=law.spec)
+    assert run.status is RunStatus.OK and run.law == law
+    expected = specified_angles(law, reference, (run.q1[0], run.q2[0]), 10.0, solver)
+    assert expected.shape == (len(run), 2)
+    assert np.abs(np.column_stack((run.q1, run.q2)) - expected).max() < ANGLE_BOUND
+
+
+def folded_into_the_origin() -> tuple[Arm, Reference]:
+    """Into the origin of an equal-link arm, and held there: the arm folds flat, a singular pose, mid-run."""
+    inward = np.linspace(0.5, 1e-12, 100)
+    return Arm(1.0, 1.0), Reference.from_samples(np.r_[inward, np.full(50, 1e-12)], np.zeros(150), h=0.01)
+
+
+@pytest.mark.parametrize("solver", ["euler", "rk4"])
+def test_through_a_singular_pose_resolved_rate_stops_and_damped_least_squares_goes_on(solver: str) -> None:
+    arm, reference = folded_into_the_origin()
+    with pytest.raises(SingularConfigurationError) as raised:
+        simulate(arm, reference, 100.0, 150.0, solver)
+    assert raised.value.partial is not None and raised.value.partial.law == ResolvedRate()
+    damped = simulate(arm, reference, 100.0, 150.0, solver, law="dls:0.05")
+    assert damped.status is RunStatus.OK and len(damped) == len(reference)
+    # Bounded joint rates all the way: |qdot| <= |u| / (2 λ), here a few rad/s, where J^-1 grows without bound.
+    rates = np.hypot(np.diff(damped.q1), np.diff(damped.q2)) / reference.h
+    assert rates.max() < 50.0
+    assert damped.max_error < 1e-3  # the error it trades for that stays small
+
+
+def test_a_transpose_law_beyond_its_stability_limit_is_told_in_its_own_terms() -> None:
+    arm, reference = folded_into_the_origin()
+    with pytest.raises(UnstableIntegrationError) as raised:
+        simulate(arm, reference, 100.0, 150.0, "rk4", law="transpose:20")
+    assert "the transpose law's α K |J|² × h = 150 is beyond RK4's stability limit" in raised.value.message
+    assert "Lower α, the gain or h" in raised.value.message
+
+
+@pytest.mark.parametrize("solver", ["euler", "rk4"])
+def test_a_batch_of_any_law_gives_the_runs_simulate_gives(monkeypatch: pytest.MonkeyPatch, solver: str) -> None:
+    monkeypatch.setattr(batch_module, "STEPPED_TOGETHER_FROM", dict.fromkeys(batch_module.STEPPED_TOGETHER_FROM, 1))
+    reference = circle_reference(tmax=0.2)
+    gains = [1.0, 10.0, 50.0]
+    runs = simulate_batch(ARM, reference, 100.0, gains, solver, start_offset=(0.02, 0.01), law="dls:0.05")
+    for gain, run in zip(gains, runs, strict=True):
+        alone = simulate(ARM, reference, 100.0, gain, solver, start_offset=(0.02, 0.01), law="dls:0.05")
+        assert run.same_as(alone) and run.law == DampedLeastSquares(0.05)
+
+
+def test_a_run_result_takes_a_law_as_text_and_refuses_one_it_cannot_read() -> None:
+    run = simulate(ARM, circle_reference(tmax=0.01), 100.0, law=JacobianTranspose(5.0))
+    assert replace_law(run, "dls:0.1").law == DampedLeastSquares(0.1)
+    with pytest.raises(ArgError, match="law must be one of"):
+        replace_law(run, "newton")
+
+
+def replace_law(run, law):
+    return replace(run, law=law)
+
+
+@pytest.mark.parametrize("law", ["transpose:1e300", "dls:1e-300"])
+@pytest.mark.parametrize("solver", ["euler", "rk4"])
+def test_a_law_whose_angles_overflow_ends_with_an_error_and_keeps_finite_samples_only(law: str, solver: str) -> None:
+    reference = circle_reference(tmax=0.05)
+    try:
+        run = simulate(ARM, reference, 100.0, 1e300, solver, start_offset=(0.1, 0.0), law=law)
+    except (SingularConfigurationError, UnstableIntegrationError) as error:
+        run = error.partial
+    assert run is not None and run.failed and 1 <= len(run) < len(reference)
+    assert all(np.isfinite(getattr(run, name)).all() for name in ("q1", "q2", "x", "y", "dx", "dy"))
