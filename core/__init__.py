@@ -22,10 +22,11 @@ from core.errors import (
     UnstableIntegrationError,
 )
 from core.inputs import CursorInput, ExpressionInput, SamplesInput, Stroke
+from core.live import LiveSimulator
 from core.reference import Reference, Violation, colon, sample_count
 from core.results import COLUMNS, RunResult, SampleBlock
 from core.results_csv import CsvWriter, read_csv, read_numbered_csv, write_csv
-from core.simulator import DEFAULT_GAIN, LiveSimulator, Simulator, simulate
+from core.simulator import DEFAULT_GAIN, Simulator, simulate
 from core.start import StartPose
 from core.summary import RunSummary, summarize
 from core.version import __version__

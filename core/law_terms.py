@@ -20,9 +20,10 @@ import numpy as np
 from core.arm import Arm
 from core.checks import finite_number, positive_number, shown, whole_number
 from core.errors import ArgError
+from core.live import LiveSimulator, nearest_reachable
 from core.reference import Reference
 from core.results import RunResult
-from core.simulator import LiveSimulator, Simulator, nearest_reachable
+from core.simulator import Simulator
 from core.vocabulary import EdgePolicy, FloatArray, Mode
 
 #: Points of the closed polyline :meth:`LawTerms.ellipse` returns (the first repeated at the end).

@@ -20,9 +20,10 @@ from core.checks import file_path, shown
 from core.errors import ArgError, FileError, FileFormatError, FirstPointNotReachableError, SimulationError
 from core.fields import InvalidField, within
 from core.inputs import INPUT_KINDS_BY_MODE, CursorInput, ExpressionInput, RunInput, SamplesInput, Stroke, input_kinds
+from core.live import LiveSimulator
 from core.reference import Reference
 from core.results import RunResult
-from core.simulator import DEFAULT_GAIN, LiveSimulator, Simulator
+from core.simulator import DEFAULT_GAIN, Simulator
 from core.start import StartKeywords, StartPose
 from core.summary import RunSummary as StudyLine
 from core.version import __version__

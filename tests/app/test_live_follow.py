@@ -246,8 +246,8 @@ def watch_the_catch_up(window, clock, frames: int = 100) -> list[tuple[int, floa
 
 
 def test_after_a_fast_flick_the_arm_is_seen_catching_up_until_the_time_bound(live_window):
+    from core.live import CATCH_UP_TOLERANCE
     from core.session import replay_run
-    from core.simulator import CATCH_UP_TOLERANCE
 
     window, clock = live_window
     lag = flick(window, clock)
@@ -275,7 +275,7 @@ def test_after_a_fast_flick_the_arm_is_seen_catching_up_until_the_time_bound(liv
 
 
 def test_a_flick_held_until_the_arm_is_close_ends_caught_up_below_the_tolerance(live_window):
-    from core.simulator import CATCH_UP_TOLERANCE
+    from core.live import CATCH_UP_TOLERANCE
 
     window, clock = live_window
     lag = flick(window, clock, hold_frames=56)  # 0.93 s more: the lag decays to ~2e-5 m

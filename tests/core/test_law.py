@@ -11,7 +11,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import core.batch as batch_module
-from core import Arm, Reference, RunStatus, simulate, simulate_batch
+from core import Arm, LiveSimulator, Reference, RunStatus, SimulationError, simulate, simulate_batch
 from core.errors import ArgError, SingularConfigurationError, UnstableIntegrationError
 from core.law import (
     DampedLeastSquares,
@@ -297,3 +297,36 @@ def test_a_law_whose_angles_overflow_ends_with_an_error_and_keeps_finite_samples
         run = error.partial
     assert run is not None and run.failed and 1 <= len(run) < len(reference)
     assert all(np.isfinite(getattr(run, name)).all() for name in ("q1", "q2", "x", "y", "dx", "dy"))
+
+
+def live_run(arm: Arm, reference: Reference, gain: float, solver: str, law, edge: str = "stop"):
+    """A live run pushed the reference's samples one by one, to the end (or to its error's partial run)."""
+    live = LiveSimulator(arm, vmax=100.0, h=reference.h, gain=gain, solver=solver, edge=edge, law=law)
+    try:
+        live.start(float(reference.t[0]), float(reference.x[0]), float(reference.y[0]))
+        for t, x, y in zip(reference.t[1:], reference.x[1:], reference.y[1:], strict=True):
+            live.push(float(t), float(x), float(y))
+        return live.finish()
+    except SimulationError as error:
+        return error.partial
+
+
+@pytest.mark.parametrize("law", [ResolvedRate(), *LAWS], ids=lambda law: law.spec)
+@pytest.mark.parametrize("solver", ["euler", "rk4"])
+def test_a_live_run_of_every_law_follows_the_specification(law, solver: str) -> None:
+    reference = circle_reference(tmax=0.3)
+    run = live_run(ARM, reference, 10.0, solver, law.spec)
+    assert run.status is RunStatus.OK and run.law == law and len(run) == len(reference)
+    # The live feed-forward is the cursor's forward difference, as the reference's (vmax is far above it).
+    expected = specified_angles(law, reference, (run.q1[0], run.q2[0]), 10.0, solver)
+    assert np.abs(np.column_stack((run.q1, run.q2)) - expected).max() < ANGLE_BOUND
+
+
+@pytest.mark.parametrize("edge", ["stop", "follow"])
+def test_live_through_a_singular_pose_resolved_rate_stops_and_damped_least_squares_goes_on(edge: str) -> None:
+    arm, reference = folded_into_the_origin()
+    stopped = live_run(arm, reference, 150.0, "rk4", "resolved-rate", edge)
+    damped = live_run(arm, reference, 150.0, "rk4", "dls:0.05", edge)
+    assert damped.status is RunStatus.OK and len(damped) == len(reference)
+    if edge == "stop":
+        assert stopped.status is RunStatus.SINGULAR_CONFIGURATION_ERROR and len(stopped) < len(reference)

@@ -11,8 +11,8 @@ from hypothesis import strategies as st
 
 from core import ArgError, Arm, EdgePolicy, LiveSimulator, Reference, RunResult, Simulator, simulate
 from core.law_terms import MAX_ELLIPSE_POINTS, latest_law_terms, law_terms, law_terms_at
+from core.live import nearest_reachable
 from core.reference import forward_difference
-from core.simulator import nearest_reachable
 
 GOLDEN = (1.0 + math.sqrt(5.0)) / 2.0
 CIRCLE = Reference.from_expression("0.6*cos(t)", "0.6*sin(t)", 0.0, 1.0, 0.001)

@@ -286,7 +286,7 @@ def error_norm(run: RunResult) -> np.ndarray:
 
 
 def test_a_flick_released_far_behind_goes_on_for_5_over_k_with_x_star_held_at_the_release_point() -> None:
-    from core.simulator import CATCH_UP_TIME_CONSTANTS, CATCH_UP_TOLERANCE
+    from core.live import CATCH_UP_TIME_CONSTANTS, CATCH_UP_TOLERANCE
 
     live = flicked()
     at_release = live.latest()
@@ -311,7 +311,7 @@ def test_a_flick_released_far_behind_goes_on_for_5_over_k_with_x_star_held_at_th
 
 
 def test_a_released_run_ends_at_the_first_sample_below_the_tolerance() -> None:
-    from core.simulator import CATCH_UP_TOLERANCE
+    from core.live import CATCH_UP_TOLERANCE
 
     live = flicked(hold=0.8)  # the lag has decayed to ~1e-4 m by the release at t = 0.9 s
     live.release()
@@ -399,9 +399,9 @@ def test_a_gain_beyond_the_stability_limit_still_ends_the_run_as_diverged() -> N
 
 
 def test_the_catch_up_never_passes_the_sample_cap(monkeypatch: pytest.MonkeyPatch) -> None:
-    import core.simulator
+    import core.live
 
-    monkeypatch.setattr(core.simulator, "MAX_RUN_SAMPLES", 1_500)
+    monkeypatch.setattr(core.live, "MAX_RUN_SAMPLES", 1_500)
     live = flicked(gain=0.01)  # 5/K = 500 s: the cap comes first
     live.release()
     run = live.finish()

@@ -10,8 +10,8 @@ from typing import Any
 import numpy as np
 from hypothesis import strategies as st
 
+from core.live import CATCH_UP_TIME_CONSTANTS
 from core.session import CursorInput, ExpressionInput, RunRecord, SamplesInput, Stroke
-from core.simulator import CATCH_UP_TIME_CONSTANTS
 from tests.fuzz.strategies import HUGE_INT
 
 LONG_FIELD = "1" * 140_000  # over the csv module's field limit of 131072 characters

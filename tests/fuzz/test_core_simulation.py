@@ -10,7 +10,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from core import COLUMNS, Arm, LiveSimulator, Simulator, simulate
-from core.simulator import CATCH_UP_TIME_CONSTANTS
+from core.live import CATCH_UP_TIME_CONSTANTS
 from core.vocabulary import RunStatus
 from tests.fuzz.contract import assert_finite, assert_finite_run, outcome, refused
 from tests.fuzz.strategies import (

@@ -280,7 +280,7 @@ def test_a_live_run_that_caught_up_after_its_release_replays_bit_for_bit(tmp_pat
 
 
 def test_the_catch_up_ends_by_the_rule_the_cases_say() -> None:
-    from core.simulator import CATCH_UP_TOLERANCE
+    from core.live import CATCH_UP_TOLERANCE
 
     bounded = drive_live(flick, duration=0.42, release=True)
     released = float(bounded.cursor_samples[-1, 0])
