@@ -20,6 +20,7 @@ from core.checks import file_path, shown
 from core.errors import ArgError, FileError, FileFormatError, FirstPointNotReachableError, SimulationError
 from core.fields import InvalidField, within
 from core.inputs import INPUT_KINDS_BY_MODE, CursorInput, ExpressionInput, RunInput, SamplesInput, Stroke, input_kinds
+from core.law import Law, ResolvedRate
 from core.live import LiveSimulator
 from core.reference import Reference
 from core.results import RunResult
@@ -143,6 +144,7 @@ class RunParameters:
     edge: EdgePolicy = EdgePolicy.STOP
     retime_vmax: float | None = None
     start: StartPose | None = None
+    law: Law = ResolvedRate()  # frozen, so one shared default is safe
 
     def __post_init__(self) -> None:
         for name in ("l1", "l2"):
@@ -155,6 +157,7 @@ class RunParameters:
         object.__setattr__(self, "retime_vmax", check.optional_number(self.retime_vmax, "retime_vmax", positive=True))
         if self.start is not None and not isinstance(self.start, StartPose):
             raise InvalidField("start", f"must be a StartPose or null, found {shown(self.start)}.")
+        object.__setattr__(self, "law", check.law(self.law, "law"))
 
     @classmethod
     def of(
@@ -169,8 +172,9 @@ class RunParameters:
         edge: EdgePolicy | str = EdgePolicy.STOP,
         retime_vmax: float | None = None,
         start: StartPose | None = None,
+        law: Law | str | None = None,
     ) -> RunParameters:
-        """Run parameters whose choices may be given as text (``"euler"``), each checked under its name."""
+        """Run parameters whose choices may be given as text (``"euler"``, ``"dls:0.05"``), each checked under its name."""
         return cls(
             l1,
             l2,
@@ -182,6 +186,7 @@ class RunParameters:
             check.choice(edge, "edge", EdgePolicy),
             retime_vmax,
             start,
+            check.law(ResolvedRate() if law is None else law, "law"),
         )
 
     def arm(self) -> Arm:
@@ -306,11 +311,12 @@ class RunRecord:
         elbow: Elbow | str = Elbow.UP,
         start: StartPose | None = None,
         retime_vmax: float | None = None,
+        law: Law | str | None = None,
     ) -> RunRecord:
         """A Given-signal run of the expressions ``x_expr, y_expr`` on ``tmin:h:tmax`` (retimed to ``retime_vmax``)."""
         return cls(
             Mode.GIVEN,
-            RunParameters.of(l1, l2, vmax, h, gain, solver, elbow, start=start, retime_vmax=retime_vmax),
+            RunParameters.of(l1, l2, vmax, h, gain, solver, elbow, start=start, retime_vmax=retime_vmax, law=law),
             ExpressionInput(x_expr, y_expr, tmin, tmax),
         )
 
@@ -331,10 +337,13 @@ class RunRecord:
         name: str = "",
         start: StartPose | None = None,
         retime_vmax: float | None = None,
+        law: Law | str | None = None,
     ) -> RunRecord:
         """A Given-signal run of samples (a loaded CSV: pass its reference's ``t, x, y, h`` and the file name)."""
         samples = SamplesInput(check.samples(t, "t"), check.samples(x, "x"), check.samples(y, "y"), h, name)
-        parameters = RunParameters.of(l1, l2, vmax, h, gain, solver, elbow, start=start, retime_vmax=retime_vmax)
+        parameters = RunParameters.of(
+            l1, l2, vmax, h, gain, solver, elbow, start=start, retime_vmax=retime_vmax, law=law
+        )
         return cls(Mode.GIVEN, parameters, samples)
 
     @classmethod
@@ -353,11 +362,12 @@ class RunRecord:
         elbow: Elbow | str = Elbow.UP,
         retime_vmax: float | None = None,
         start: StartPose | None = None,
+        law: Law | str | None = None,
     ) -> RunRecord:
         """A Draw-then-simulate run of one stroke's raw points (``Reference.from_stroke`` inputs)."""
         return cls(
             Mode.DRAWN,
-            RunParameters.of(l1, l2, vmax, h, gain, solver, elbow, retime_vmax=retime_vmax, start=start),
+            RunParameters.of(l1, l2, vmax, h, gain, solver, elbow, retime_vmax=retime_vmax, start=start, law=law),
             Stroke(check.samples(times, "times"), check.samples(xs, "xs"), check.samples(ys, "ys")),
         )
 
@@ -376,6 +386,7 @@ class RunRecord:
         edge: EdgePolicy | str = EdgePolicy.STOP,
         start: StartPose | None = None,
         catch_up: bool = False,
+        law: Law | str | None = None,
     ) -> RunRecord:
         """A Live-follow run from its pushed cursor samples, an ``(n, 3)`` array of ``t, x, y`` rows.
 
@@ -383,7 +394,7 @@ class RunRecord:
         """
         return cls(
             Mode.LIVE,
-            RunParameters.of(l1, l2, vmax, h, gain, solver, elbow, edge, start=start),
+            RunParameters.of(l1, l2, vmax, h, gain, solver, elbow, edge, start=start, law=law),
             CursorInput.from_array(cursor_samples),
             catch_up=catch_up,
         )
@@ -406,6 +417,7 @@ class RunRecord:
             edge=simulator.edge,
             start=simulator.start_pose,
             catch_up=simulator.released,
+            law=simulator.law,
         )
         return record.with_summary(simulator.result() if run_result is None else run_result)
 
@@ -430,6 +442,7 @@ class RunRecord:
             solver=parameters.solver,
             elbow=parameters.elbow,
             edge=parameters.edge if self.mode is Mode.LIVE else None,
+            law=parameters.law,
         )
 
     def reference(self) -> Reference:
@@ -525,6 +538,7 @@ class RunReplay:
                 parameters.elbow,
                 record.mode,
                 **parameters.start_keywords(),
+                law=parameters.law,
             )
             return
         cursor = record.input
@@ -537,6 +551,7 @@ class RunReplay:
             parameters.elbow,
             edge=parameters.edge,
             **parameters.start_keywords(),
+            law=parameters.law,
         )
         try:
             live.start(float(cursor.t[0]), float(cursor.x[0]), float(cursor.y[0]))
@@ -856,10 +871,16 @@ def _input_document(run_input: RunInput) -> dict[str, Any]:
 
 
 def _parameters_document(parameters: RunParameters) -> dict[str, Any]:
-    document = {entry.name: getattr(parameters, entry.name) for entry in fields(parameters) if entry.name != "start"}
-    # Optional, so a run on its path is written as before a start could be chosen (and such files read as before).
+    optional = ("start", "law")
+    document = {
+        entry.name: getattr(parameters, entry.name) for entry in fields(parameters) if entry.name not in optional
+    }
+    # Optional, so a run on its path is written as before a start could be chosen (and such files read as before);
+    # the law likewise, written only when it is not resolved rate.
     if parameters.start is not None:
         document["start"] = _start_document(parameters.start)
+    if not isinstance(parameters.law, ResolvedRate):
+        document["law"] = parameters.law.spec
     return document
 
 
@@ -1021,8 +1042,8 @@ def _input_from_document(document: object, name: str) -> RunInput:
 
 def _run_from_document(document: object, name: str) -> RunRecord:
     data = _keys(document, name, ["mode", "parameters", "input", "summary", "stopped_after"], ["number", "catch_up"])
-    parameter_names = [entry.name for entry in fields(RunParameters) if entry.name != "start"]
-    parameters = dict(_keys(data["parameters"], f"{name}.parameters", parameter_names, ["start"]))
+    parameter_names = [entry.name for entry in fields(RunParameters) if entry.name not in ("start", "law")]
+    parameters = dict(_keys(data["parameters"], f"{name}.parameters", parameter_names, ["start", "law"]))
     if "start" in parameters:
         parameters["start"] = _start_from_document(parameters["start"], f"{name}.parameters.start")
     with within(f"{name}.parameters"):

@@ -163,6 +163,7 @@ class StudyRun:
                 settings[0].solver,
                 settings[0].elbow,
                 [None if parameters.start is None else parameters.start.offset for parameters in settings],
+                law=settings[0].law,
             )
         except SimulationError:
             # A value the batch refuses outright: run by run, each run gets its own code instead.
@@ -182,6 +183,7 @@ def _simulated(record: RunRecord, reference: Reference) -> RunResult:
             parameters.elbow,
             record.mode,
             **parameters.start_keywords(),
+            law=parameters.law,
         )
     except SimulationError as error:
         if isinstance(error.partial, RunResult):
