@@ -49,7 +49,7 @@ def test_resolved_rate_is_the_written_out_inverse_times_the_command(q1, q2, xr, 
     u = v_ref - gain * (np.array(ARM.forward(q1, q2)) - x_ref)
     rate = ResolvedRate().rate(ARM, q, x_ref, v_ref, gain)
     expected = inverse_by_hand(ARM, q1, q2) @ u
-    assert np.allclose(rate, expected, rtol=1e-9, atol=1e-9 * np.abs(expected).max())
+    assert np.allclose(rate, expected, rtol=1e-9, atol=1e-9 * (1e-9 + np.abs(expected).max()))
     # So the tip moves exactly as commanded: J qdot = u, and the error obeys δ' = -K δ.
     assert np.allclose(arm_jacobian(ARM, q) @ rate, u, rtol=1e-9, atol=1e-9 * (1.0 + np.abs(u).max()))
 
@@ -68,7 +68,7 @@ def test_damped_least_squares_without_damping_is_resolved_rate(q1, q2, xr, yr, v
     q, x_ref, v_ref = np.array([q1, q2]), np.array([xr, yr]), np.array([vx, vy])
     resolved = ResolvedRate().rate(ARM, q, x_ref, v_ref, gain)
     damped = DampedLeastSquares(0.0).rate(ARM, q, x_ref, v_ref, gain)
-    assert np.allclose(damped, resolved, rtol=1e-7, atol=1e-7 * np.abs(resolved).max())
+    assert np.allclose(damped, resolved, rtol=1e-7, atol=1e-7 * (1e-9 + np.abs(resolved).max()))
 
 
 @settings(max_examples=200)
