@@ -40,9 +40,9 @@ RANGE_MARGIN = 1.08
 CIRCLE_POINTS = 721
 # A finished run is drawn from at most this many points per curve (longer ones are thinned).
 STATIC_POINTS_PER_RUN = 40_000
-# Curves of up to this many points are drawn as given (a few milliseconds a paint); longer ones, as
-# traces and references of long runs, are thinned to what the pixels can show: no point of the full
-# curve farther than half a pixel from the drawn one (a 30,000-point trace cost about 14 ms a paint).
+# Curves of up to this many points are drawn as given (cheap enough to paint every frame); longer ones,
+# as traces and references of long runs, are thinned to what the pixels can show: no point of the full
+# curve farther than half a pixel from the drawn one (bench_scrub.py measures the paints).
 DRAWN_AS_GIVEN_POINTS = 10_000
 
 

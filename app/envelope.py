@@ -15,7 +15,7 @@ from core.envelope import envelope_curve, starts_off_path
 
 # Where the two agree (RK4) they coincide: the envelope is a broad light dash and |δ| a thin line on it.
 # Only the envelope is broad, at a few hundred points: a wide pen over every sample would cost
-# several ms a frame (measured ~10 ms more per frame at 6,000 points, offscreen).
+# several times more per frame (bench_envelope.py measures a frame with the envelope drawn).
 NORM_COLOR = QColor(0, 110, 50)
 ENVELOPE_COLOR = QColor(150, 150, 150)
 NORM_NAME, ENVELOPE_NAME = "|δ|", "ideal"

@@ -276,7 +276,7 @@ class MainWindow(QMainWindow):
         job = active.job
         # A run played as fast as possible is computed ahead of what is shown: on the worker thread. One played
         # at a speed needs a few samples a frame, which the frame loop computes; a worker would hold the GIL
-        # for milliseconds at a time while frames wait for it (p95 frame work 100+ ms against 40 ms, measured).
+        # for milliseconds at a time while frames wait for it (bench_gui.py measures the frame work).
         if self.compute_in_thread and isinstance(job, PlaybackJob) and math.isinf(job.speed):
             job.compute_ahead(latest_only=active.plot_mode is PlotMode.NONE)
             if active.plot_mode is PlotMode.NONE:

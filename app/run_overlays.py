@@ -21,7 +21,7 @@ LEGEND_ROWS = 10
 #: Where the legend stands from the plot's bottom-right corner, in pixels: clear of the law's toggle button
 #: floating in that corner (its height and margins), and of the check note, which floats at the top.
 LEGEND_OFFSET = (-10, -48)
-#: Width 1, however many runs: an antialiased 40,000-point trace took 46.7 ms to paint at width 2 against 11.6 ms.
+#: Width 1, however many runs: an antialiased long trace costs several times more to paint at width 2.
 TRACE_WIDTH = 1
 #: At most this many slots keep their trace as a pixmap while still (each pixmap is up to the canvas's size).
 CACHED_SLOTS = 8

@@ -12,7 +12,7 @@ from app.progress import SlicedWork
 from core import RunResult
 from core.session import RunRecord, RunReplay
 
-# Each piece of a replay computes this many samples (about 10 ms), then the slice checks its budget.
+# Each piece of a replay computes this many samples (a fraction of a frame), then the slice checks its budget.
 REPLAY_SAMPLES_PER_PIECE = 5_000
 
 

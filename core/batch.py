@@ -54,9 +54,8 @@ class _BatchRun(Simulator):
 
 
 #: A batch of fewer runs than this goes run by run, each through simulate's own loop: a numpy call costs about as
-#: much for one run as for twenty, so small batches are faster that way (this project's machine, the report's
-#: benchmark, batch time against the same runs one by one: Euler 0.57x at 8 runs, 1.06x at 16; RK4 0.80x at 16,
-#: 1.14x at 24; a single 60,001-sample run: 778 ms batched, 52 ms by simulate).
+#: much for one run as for twenty, so small batches are faster that way. The values are the measured crossover
+#: (batch time against the same runs one by one; docs/performance.md, "Many runs at once").
 STEPPED_TOGETHER_FROM: dict[Solver, int] = {Solver.EULER: 16, Solver.RK4: 24}
 
 

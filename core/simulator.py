@@ -117,9 +117,9 @@ def _empty_block(shape: tuple[int, ...]) -> Table:
 
     numpy asks the kernel to back arrays of 4 MB or more with huge pages. Where the kernel then
     compacts memory as each page is first touched (transparent huge pages, defrag "madvise"), a
-    1e7-sample run on this project's machine, busy with other work, spent 83 ns a step of system
-    time faulting in its 480 MB, against 33 ns with ordinary pages; on the quiet machine 26
-    against 33 (user time the same): ordinary pages bound the worst case. The switch is numpy's
+    long run on a busy machine spends more system time faulting its block in than it gains from
+    huge pages on a quiet one: ordinary pages bound the worst case (``bench_core.py``'s long runs
+    measure the cost per step). The switch is numpy's
     own and global for a moment (an array another thread makes then only goes without the
     advice); where numpy has none, the block is made as usual.
     """

@@ -35,8 +35,7 @@ STUDY_CHOICES: tuple[tuple[str, str], ...] = (
 LABELS = dict(STUDY_CHOICES)
 #: Each step of a study computes about this many samples over its runs, then the slice checks its budget. A batch
 #: has a cost per sample whatever its width (numpy's per-call overhead), so narrow steps waste it; wide ones keep the
-#: window from painting. `python benchmarks/bench_study.py`: at 1,101 samples a run, 1,000 runs in steps of 45 took
-#: 423 ms (19 ms a step), of 180 (this value's) 212 ms (38 ms a step), of 1,000 147 ms.
+#: window from painting. `python benchmarks/bench_study.py` measures the trade-off this value makes.
 SAMPLES_PER_STEP = 200_000
 #: A zero max |δ| (a run that never left its path) is drawn this far below the smallest non-zero one (a decade).
 FLOOR_DECADES = 1.0
