@@ -56,6 +56,7 @@ from core import (
     simulate,
 )
 from core.checks import checked_choice, finite_number, link_length, number_array, positive_number
+from core.law import Law, ResolvedRate, parse_law
 from core.reference import colon
 from core.simulator import singular_start, start_angles
 from core.start import Pair, StartKeywords
@@ -107,6 +108,7 @@ def prepare_simulation(
     edge: EdgePolicy | str = EdgePolicy.STOP,
     start_offset: Pair | None = None,
     start_q: Pair | None = None,
+    law: Law | str | None = None,
 ) -> SimulationDescription:
     """Check the parameters and, for OFFLINE_GIVEN, the signal; return the description ``start_simulation`` runs.
 
@@ -117,7 +119,9 @@ def prepare_simulation(
     runs integrate with forward Euler (the original's ``ode1``; ``solver="rk4"`` for the
     continuous law). ``start_offset=(dx0, dy0)`` or ``start_q=(q1, q2)`` (at most one; every
     mode, the window shows it as its start pose) start the runs off their path, as in :func:`core.simulate`; ``q1_initial``,
-    ``q2_initial`` then hold that pose. Raises ARG_ERROR, PLOT_MODE_ERROR, MODE_ERROR,
+    ``q2_initial`` then hold that pose. ``law`` is the control law of the runs (:mod:`core.law`: a law or its text
+    form, ``"dls:0.05"``; None: resolved rate, the original's); the window runs resolved rate only, so
+    :func:`start_simulation` refuses another law where it opens the window. Raises ARG_ERROR, PLOT_MODE_ERROR, MODE_ERROR,
     INVALID_INPUT_SIZE_ERROR, INFINITE_SIGNAL_ERROR or FIRST_POINT_NOT_REACHABLE_ERROR, as the
     original did, and SINGULAR_CONFIGURATION_ERROR for a singular start pose.
     """
@@ -128,7 +132,7 @@ def prepare_simulation(
     number_of_plot_mode = plot_mode_num_of(plot_mode)
     chosen_mode = checked_mode(mode)
     check_mode_pair(chosen_mode, number_of_plot_mode)
-    settings = _controller_settings(gain, solver, elbow, edge)
+    settings = _controller_settings(gain, solver, elbow, edge, law)
     start = StartPose.of(start_offset, start_q)
     settings.update(start_fields(start))
     given_step, h_step = h_step, _clamped_step(h_step)
@@ -162,13 +166,14 @@ def _given_description(
     )
 
 
-def _controller_settings(gain: object, solver: object, elbow: object, edge: object) -> dict[str, Any]:
+def _controller_settings(gain: object, solver: object, elbow: object, edge: object, law: object) -> dict[str, Any]:
     """twolink's keyword-only extras, checked."""
     return dict(
         gain=positive_number("gain", gain, "1/s"),
         solver=checked_choice("solver", solver, Solver),
         elbow=checked_choice("elbow", elbow, Elbow),
         edge=checked_choice("edge", edge, EdgePolicy),
+        law=parse_law(law),  # type: ignore[arg-type]  # anything else is its ARG_ERROR
     )
 
 
@@ -235,7 +240,19 @@ def run_simulation(sim: SimulationDescription | Mapping[str, Any]) -> list[RunRe
     description = _description(sim)
     if description.headless:
         return _run_headless(description)
+    _check_window_law(description)
     return _run_in_window(description)
+
+
+def _check_window_law(description: SimulationDescription) -> None:
+    """ARG_ERROR for a law the window cannot run: it runs resolved rate only, and a law dropped silently
+    would give runs of another law than the script asked for."""
+    if description.law != ResolvedRate():
+        raise ArgError(
+            f"law {description.law.spec!r} needs OFFLINE_GIVEN with NO_PLOT: the twolink window runs "
+            f"resolved rate only for now ({description.mode} with {description.plot_mode} opens it). "
+            "Leave out law, or run headless."
+        )
 
 
 def _description(sim: object) -> SimulationDescription:
@@ -281,6 +298,7 @@ def _run_headless(description: SimulationDescription) -> list[RunResult]:
             description.elbow,
             description.mode,
             **keywords,
+            law=description.law,
         )
         for reference in description.references()
     ]

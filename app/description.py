@@ -27,6 +27,7 @@ from core import (
     StartPose,
 )
 from core.checks import checked_choice, positive_number, shown
+from core.law import Law, ResolvedRate, parse_law
 from core.start import StartKeywords
 from core.vocabulary import FloatArray
 
@@ -101,9 +102,10 @@ class SimulationDescription:
     ``xstar[i]`` / ``xstardot[i]`` are ``(samples, 3)`` arrays ``[t x y]`` and ``[t xdot ydot]``
     (filled for OFFLINE_GIVEN only: in the other modes the curves are drawn in the window
     that :func:`start_simulation` opens, so ``n`` is 0). ``gain``, ``solver``, ``elbow``,
-    ``edge``, ``start_offset`` and ``start_q`` are this project's additions, with the
+    ``edge``, ``start_offset``, ``start_q`` and ``law`` are this project's additions, with the
     original's behaviour as default (``q1_initial``, ``q2_initial`` then hold the start pose
-    they give, for OFFLINE_GIVEN; the window starts every run of every mode there).
+    they give, for OFFLINE_GIVEN; the window starts every run of every mode there). ``law``
+    is a :mod:`core.law` law (a dict may give its text form, ``"dls:0.05"``).
     """
 
     h_step: float
@@ -125,6 +127,7 @@ class SimulationDescription:
     edge: EdgePolicy = EdgePolicy.STOP
     start_offset: tuple[float, float] | None = None
     start_q: tuple[float, float] | None = None
+    law: Law = ResolvedRate()  # noqa: RUF009  # a frozen dataclass: one shared value is what is wanted
 
     @property
     def mode(self) -> Mode:
@@ -221,6 +224,11 @@ def _struct_extras(sim: Mapping[str, Any]) -> dict[str, Any]:
             )
     start = StartPose.of(sim.get("start_offset"), sim.get("start_q"))
     extras.update(start_fields(start))
+    if sim.get("law") is not None:
+        law = sim["law"]
+        if not isinstance(law, (str, Law)):
+            raise InvalidStructError(f"Field 'law' of sim_struct must be a law or its text form, got {shown(law)}.")
+        extras["law"] = parse_law(law)  # text that names no law is ARG_ERROR, as the keyword's
     return extras
 
 
