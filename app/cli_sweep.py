@@ -18,15 +18,32 @@ from typing import TextIO
 
 import numpy as np
 
-from core import DEFAULT_GAIN, Arm, CsvWriter, Elbow, Reference, RunResult, SimulationError, Solver, simulate_batch
+from core import (
+    DEFAULT_GAIN,
+    ArgError,
+    Arm,
+    CsvWriter,
+    Elbow,
+    Reference,
+    RunResult,
+    SimulationError,
+    Solver,
+    simulate_batch,
+)
 from core.atomic import AtomicTextFile, commit_together
 from core.batch import release_spare_memory
 from core.checks import file_path
+from core.law import DampedLeastSquares, JacobianTranspose, Law, parse_law
 from core.reference import sample_count
 from core.summary import SUMMARY_COLUMNS, RunSummary, summarize
 
 #: The parameters a sweep can vary, as their options name them.
-SWEPT = ("gain", "vmax", "h", "l1", "l2", "elbow", "dx0", "dy0")
+SWEPT = ("gain", "vmax", "h", "l1", "l2", "elbow", "dx0", "dy0", "damping", "alpha")
+#: The options that give a law's parameter, and the law each implies (so neither goes with --law or the other).
+LAW_PARAMETERS: dict[str, tuple[Callable[[float], Law], str]] = {
+    "damping": (DampedLeastSquares, "λ of damped least squares"),
+    "alpha": (JacobianTranspose, "α of the transpose law"),
+}
 #: A slice of the sweep holds at most this many bytes of samples: 48 B a sample (q1, q2, x, y, dx, dy), and 88 B
 #: more when each run has its own reference (a sweep of h): its t, x, y, vx, vy and the batch's copies of them.
 SLICE_BYTES = 256_000_000
@@ -76,9 +93,9 @@ def add_sweep_parser(commands: argparse._SubParsersAction[argparse.ArgumentParse
         help="simulate one parameter over a list or range of values and write a summary CSV",
         description=(
             "Simulate the same reference for each value of one parameter (--gain, --vmax, --h, --l1, --l2, "
-            f"--elbow, --dx0 or --dy0), all at once. VALUES is {_VALUES_HELP}; the other options as in "
-            "`twolink simulate`. Writes one line per run: the value, status, samples, stop time, max and RMS "
-            "|d|, and settling time (from the start to the first sample after which |d| stays below "
+            f"--elbow, --dx0, --dy0, --damping or --alpha), all at once. VALUES is {_VALUES_HELP}; the other "
+            "options as in `twolink simulate`. Writes one line per run: the value, status, samples, stop time, "
+            "max and RMS |d|, and settling time (from the start to the first sample after which |d| stays below "
             "max(2% of |d0|, 1e-6 m); nan if it ends above it or the run failed)."
         ),
     )
@@ -100,6 +117,23 @@ def add_sweep_parser(commands: argparse._SubParsersAction[argparse.ArgumentParse
     arm.add_argument("--elbow", type=elbows_of, default=[Elbow.UP.value], metavar="up|down|up,down")
     arm.add_argument("--dx0", type=values_of, metavar="VALUES", help="start offset along x in m (default 0)")
     arm.add_argument("--dy0", type=values_of, metavar="VALUES", help="start offset along y in m (default 0)")
+    arm.add_argument(
+        "--law",
+        metavar="LAW",
+        help="control law of every run: resolved-rate (default), dls:LAMBDA or transpose:ALPHA",
+    )
+    arm.add_argument(
+        "--damping",
+        type=values_of,
+        metavar="VALUES",
+        help="damped least squares with these λ in m (the law: not with --law or --alpha)",
+    )
+    arm.add_argument(
+        "--alpha",
+        type=values_of,
+        metavar="VALUES",
+        help="the Jacobian transpose law with these α (the law: not with --law or --damping)",
+    )
     sweep.add_argument("--out", metavar="CSV", required=True, help="write the summary here, one line per run")
     sweep.add_argument("--runs", metavar="CSV", help="also write every run's samples here (run,t,q1,q2,x,y,dx,dy)")
 
@@ -123,6 +157,7 @@ class _Plan:
     gains: list[float]
     elbows: list[str]
     offsets: list[tuple[float, float]] | None
+    laws: list[Law]
     build: Callable[[float], Reference]
     built: dict[float, Reference]
 
@@ -145,6 +180,7 @@ def _plan(args: argparse.Namespace, parser: argparse.ArgumentParser) -> _Plan:
         parser.error("--h comes from the reference file: sweep h with --x/--y/--tmax")
     if args.runs and os.path.abspath(file_path(args.runs)) == os.path.abspath(file_path(args.out)):
         parser.error("--out and --runs name the same file: give each its own")
+    _check_law_options(args, parser)
     given = {name: getattr(args, name) for name in SWEPT if getattr(args, name) is not None}
     given.setdefault("h", [0.001])
     swept = [name for name, values in given.items() if len(values) > 1]
@@ -188,9 +224,37 @@ def _plan(args: argparse.Namespace, parser: argparse.ArgumentParser) -> _Plan:
         each("gain"),  # type: ignore[arg-type]
         each("elbow"),  # type: ignore[arg-type]
         offsets,  # type: ignore[arg-type]
+        _laws(args.law, given, count),
         build,
         built,
     )
+
+
+def _laws(law: str | None, given: dict[str, list[float]], count: int) -> list[Law]:
+    """Each run's law: --law's for all, or one per value of --damping or --alpha; ARG_ERROR names a bad value's run."""
+    for name, (kind, _) in LAW_PARAMETERS.items():
+        if name in given:
+            values = given[name] * count if len(given[name]) == 1 else given[name]
+            laws = []
+            for k, value in enumerate(values):
+                try:
+                    laws.append(kind(value))
+                except ArgError as error:
+                    where = f"run {k + 1} of {count}: " if count > 1 else ""
+                    raise ArgError(f"{where}{error.message}") from None
+            return laws
+    return [parse_law(law)] * count
+
+
+def _check_law_options(args: argparse.Namespace, parser: argparse.ArgumentParser) -> None:
+    """At most one of --law, --damping and --alpha: the last two each set the law, so with --law (even the same
+    law, whose parameter they would override unsaid) or with each other the sweep would not say which law ran."""
+    given = [name for name in LAW_PARAMETERS if getattr(args, name) is not None]
+    if len(given) > 1:
+        parser.error("--damping sweeps λ of damped least squares and --alpha α of the transpose law: give one")
+    if given and args.law is not None:
+        what = LAW_PARAMETERS[given[0]][1]
+        parser.error(f"--{given[0]} gives {what} (it sets the law): leave out --law {args.law}")
 
 
 def _slices(plan: _Plan, on_terminal: bool) -> list[range]:
@@ -219,22 +283,32 @@ def _run_slice(plan: _Plan, part: range, solver: str, runs_csv: CsvWriter | None
     A function of its own so that the slice's references and results are gone when it
     returns, before the next slice builds its own (and reuses the batch's table).
     """
-    offsets = None if plan.offsets is None else [plan.offsets[k] for k in part]
-    results: list[RunResult] = simulate_batch(
-        [plan.arms[k] for k in part],
-        plan.references(part),
-        [plan.vmax[k] for k in part],
-        [plan.gains[k] for k in part],
-        solver,
-        [plan.elbows[k] for k in part],
-        offsets,
-    )
+    references = dict(zip(part, plan.references(part), strict=True))
+    results: list[RunResult] = []
+    # simulate_batch takes one law: the slice goes in runs of one law (a sweep of λ or α, one run each).
+    for group in _same_law(plan.laws, part):
+        results += simulate_batch(
+            [plan.arms[k] for k in group],
+            [references[k] for k in group],
+            [plan.vmax[k] for k in group],
+            [plan.gains[k] for k in group],
+            solver,
+            [plan.elbows[k] for k in group],
+            None if plan.offsets is None else [plan.offsets[k] for k in group],
+            law=plan.laws[group[0]],
+        )
     summaries = []
     for k, result in zip(part, results, strict=True):
         summaries.append(summarize(result))
         if runs_csv is not None:
             runs_csv.write_rows(k + 1, result.columns())
     return summaries
+
+
+def _same_law(laws: Sequence[Law], part: range) -> list[range]:
+    """``part`` cut where the law changes: consecutive runs of one law each."""
+    starts = [k for k in part if k == part.start or laws[k] != laws[k - 1]]
+    return [range(start, end) for start, end in zip(starts, [*starts[1:], part.stop], strict=True)]
 
 
 def _run_slices(plan: _Plan, solver: str, runs_csv: CsvWriter | None, progress: TextIO | None) -> list[RunSummary]:
