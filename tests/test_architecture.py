@@ -38,6 +38,8 @@ QT_FREE_APP = (
 )
 MAIN_WINDOW_LINES = 450
 CLASS_LINES = 400
+# A module of core holds one idea: past this many lines it is two (issue 18).
+CORE_MODULE_LINES = 700
 APP_FUNCTION_LINES = 60
 
 
@@ -160,6 +162,15 @@ def test_no_class_is_over_400_lines() -> None:
         for glob in ("app/**/*.py", "core/*.py")
         for name, node in _definitions(glob)
         if isinstance(node, ast.ClassDef) and _length(node) > CLASS_LINES
+    }
+    assert long == {}
+
+
+def test_no_module_of_core_is_over_700_lines() -> None:
+    long = {
+        str(path.relative_to(ROOT)): lines
+        for path in sorted((ROOT / "core").glob("*.py"))
+        if (lines := path.read_text(encoding="utf-8").count("\n")) > CORE_MODULE_LINES
     }
     assert long == {}
 
