@@ -70,13 +70,13 @@ Six = tuple[float, float, float, float, float, float]
 Terms = Callable[[float, float, float, float, float, float], Six]
 
 
-def _jacobian_and_command(arm: _Kinematics, gain: float) -> Terms:
+def jacobian_and_command(l1: float, l2: float, gain: float) -> Terms:
     """``(j00, j01, j10, j11, ux, uy)`` at a pose: the Jacobian and the command, which every law starts from.
 
     Resolved rate's kernel writes the same lines inline: it is the default's hot loop, and a
     call per stage costs it about a quarter of its time.
     """
-    l1, l2, minus_l1, minus_l2 = arm.l1, arm.l2, arm.minus_l1, arm.minus_l2
+    minus_l1, minus_l2 = -l1, -l2
     sin, cos = math.sin, math.cos
 
     def terms(a1: float, a2: float, xr: float, yr: float, vx: float, vy: float) -> Six:
@@ -94,7 +94,7 @@ def _jacobian_and_command(arm: _Kinematics, gain: float) -> Terms:
 
 
 def _damped(arm: _Kinematics, gain: float, damping_sq: float) -> ScalarRate:
-    terms = _jacobian_and_command(arm, gain)
+    terms = jacobian_and_command(arm.l1, arm.l2, gain)
 
     def rate(a1: float, a2: float, xr: float, yr: float, vx: float, vy: float) -> tuple[float, float] | None:
         j00, j01, j10, j11, ux, uy = terms(a1, a2, xr, yr, vx, vy)
@@ -113,7 +113,7 @@ def _damped(arm: _Kinematics, gain: float, damping_sq: float) -> ScalarRate:
 
 
 def _transpose(arm: _Kinematics, gain: float, alpha: float) -> ScalarRate:
-    terms = _jacobian_and_command(arm, gain)
+    terms = jacobian_and_command(arm.l1, arm.l2, gain)
 
     def rate(a1: float, a2: float, xr: float, yr: float, vx: float, vy: float) -> tuple[float, float] | None:
         j00, j01, j10, j11, ux, uy = terms(a1, a2, xr, yr, vx, vy)

@@ -19,6 +19,7 @@ from core.errors import (
     SingularConfigurationError,
     UnstableIntegrationError,
 )
+from core.kernels import jacobian_and_command
 from core.law import Law, ResolvedRate, parse_law
 from core.results import COLUMNS, RunResult
 from core.simulator import (
@@ -79,19 +80,12 @@ def integrate_damped(
     and growing as ``|sin q2|`` falls below :data:`DAMPING_THRESHOLD` (Nakamura's rule),
     so the arm stretches along the edge instead of blowing up.
     """
-    l1, l2 = arm.l1, arm.l2
-    sin, cos = math.sin, math.cos
-    damping_max_sq = (DAMPING_MAX * (l1 + l2)) ** 2
+    sin = math.sin
+    damping_max_sq = (DAMPING_MAX * arm.outer_radius) ** 2
+    terms = jacobian_and_command(arm.l1, arm.l2, gain)
 
     def rate(a1: float, a2: float, xr: float, yr: float, vx: float, vy: float) -> tuple[float, float]:
-        s1, c1 = sin(a1), cos(a1)
-        s12, c12 = sin(a1 + a2), cos(a1 + a2)
-        j01 = -l2 * s12
-        j00 = -l1 * s1 + j01
-        j11 = l2 * c12
-        j10 = l1 * c1 + j11
-        ux = vx - gain * (j10 - xr)
-        uy = vy + gain * (j00 + yr)
+        j00, j01, j10, j11, ux, uy = terms(a1, a2, xr, yr, vx, vy)
         closeness = abs(sin(a2)) / DAMPING_THRESHOLD
         damping_sq = 0.0 if closeness >= 1.0 else damping_max_sq * (1.0 - closeness) ** 2
         # (J^T J + l^2 I) q = J^T u, solved in closed form for 2x2.
@@ -232,6 +226,66 @@ def _cursor_path_at(cursor: Table, times: FloatArray) -> tuple[FloatArray, Float
     window = cursor[max(0, int(first) - 1) : int(last) + 1]
     with np.errstate(over="ignore", invalid="ignore"):
         return np.interp(times, window[:, 0], window[:, 1]), np.interp(times, window[:, 0], window[:, 2])
+
+
+def _last_step(
+    t: float, final: bool, t0: float, h: float, last_pushed: float, catch_from: int | None, catch_end: int
+) -> int:
+    """The index of the last step a live run may take by time ``t`` (-1: none), from ``t0`` at steps of ``h``."""
+    if catch_from is not None:
+        # Released: the path is complete, and the steps go on past its end (np.interp holds
+        # x* at the release point there), up to the catch-up's bound.
+        steps = (t - t0) / h + 1e-9
+        return catch_end if steps >= catch_end else int(math.floor(max(steps, -1.0)))
+    limit = min(t, last_pushed)
+    # Index of the last step whose time fits, with slack for rounding in t0 + k*h (-1: none, t = -inf too).
+    last_index = int(math.floor(max((limit - t0) / h + 1e-9, -1.0)))
+    if not final and t0 + last_index * h > limit:
+        # That step's time rounds past the last pushed sample, where the cursor is held
+        # still; the next push would give it another value. Wait for it, so the run never
+        # depends on when advance_to was called.
+        last_index -= 1
+    return last_index
+
+
+def _finite_part(q1_new: FloatArray, q2_new: FloatArray) -> tuple[FloatArray, FloatArray, bool]:
+    """The angles up to the first that is not finite, and whether any was cut (results never hold NaN or inf)."""
+    q1_array = np.asarray(q1_new, dtype=float)
+    q2_array = np.asarray(q2_new, dtype=float)
+    finite = np.isfinite(q1_array) & np.isfinite(q2_array)
+    if finite.all():
+        return q1_array, q2_array, False
+    got = int(np.argmin(finite))
+    return q1_array[:got], q2_array[:got], True
+
+
+def _sample_block(
+    arm: Arm, times: FloatArray, q1: FloatArray, q2: FloatArray, x_ref: FloatArray, y_ref: FloatArray
+) -> Table:
+    """Rows of the seven columns for the angles ``q1, q2`` at ``times``; ``x_ref[1:]``, ``y_ref[1:]`` their x*."""
+    tip_x, tip_y = arm.forward(q1, q2)
+    count = len(times)
+    block: Table = np.column_stack(
+        (times, q1, q2, tip_x, tip_y, tip_x - x_ref[1 : count + 1], tip_y - y_ref[1 : count + 1])
+    )
+    return block
+
+
+def _singular_error(seconds: float) -> SingularConfigurationError:
+    """The error of a live run that reached a singular pose ``seconds`` into it."""
+    return SingularConfigurationError(
+        f"The arm reached a singular configuration at t = {seconds:.4g} s into the "
+        "run: the Jacobian cannot be inverted there. Keep the cursor away from the ring's edges."
+    )
+
+
+def _left_the_ring(arm: Arm, x: float, y: float, seconds: float) -> PointNotReachableError:
+    """The error of a live run whose cursor left the ring at ``(x, y)``, ``seconds`` into it."""
+    return PointNotReachableError(
+        f"The cursor left the reachable ring {arm.describe_ring()} at ({shown(x, 3)}, "
+        f"{shown(y, 3)}), r = {shown(math.hypot(x, y), 3)} m, {seconds:.3g} s into the run. "
+        "The run up to there is kept."
+    )
 
 
 def _goal_and_loop(
@@ -477,20 +531,7 @@ class LiveSimulator:
         count = len(self._table)
         if self._settled:
             return count
-        if self._catch_from is None:
-            limit = min(t, float(cursor[-1, 0]))
-            # Index of the last step whose time fits, with slack for rounding in t0 + k*h (-1: none, t = -inf too).
-            last_index = int(math.floor(max((limit - self._t0) / self.h + 1e-9, -1.0)))
-            if not final and self._t0 + last_index * self.h > limit:
-                # That step's time rounds past the last pushed sample, where the cursor is held
-                # still; the next push would give it another value. Wait for it, so the run never
-                # depends on when advance_to was called.
-                last_index -= 1
-        else:
-            # Released: the path is complete, and the steps go on past its end (np.interp holds
-            # x* at the release point there), up to the catch-up's bound.
-            steps = (t - self._t0) / self.h + 1e-9
-            last_index = self._catch_end if steps >= self._catch_end else int(math.floor(max(steps, -1.0)))
+        last_index = _last_step(t, final, self._t0, self.h, float(cursor[-1, 0]), self._catch_from, self._catch_end)
         if last_index < count:
             return count
         times = self._t0 + np.arange(count - 1, last_index + 1) * self.h
@@ -513,55 +554,25 @@ class LiveSimulator:
                 vx[: stop - 1].tolist(),
                 vy[: stop - 1].tolist(),
             )
-            got = len(q1_new)
+            q1_array, q2_array, cut = _finite_part(q1_new, q2_new)
+            singular = singular or cut
+            got = len(q1_array)
             if got:
-                q1_array = np.asarray(q1_new, dtype=float)
-                q2_array = np.asarray(q2_new, dtype=float)
-                finite = np.isfinite(q1_array) & np.isfinite(q2_array)
-                if not finite.all():
-                    got = int(np.argmin(finite))
-                    q1_array, q2_array = q1_array[:got], q2_array[:got]
-                    singular = True
-                if got:
-                    tip_x, tip_y = self.arm.forward(q1_array, q2_array)
-                    block = np.column_stack(
-                        (
-                            times[1 : got + 1],
-                            q1_array,
-                            q2_array,
-                            tip_x,
-                            tip_y,
-                            tip_x - x_ref[1 : got + 1],
-                            tip_y - y_ref[1 : got + 1],
-                        )
-                    )
-                    caught = None if self._catch_from is None else self._caught_up_row(block, count)
-                    if caught is not None:
-                        # Caught up: the run ends at this sample, whatever the later steps met.
-                        block, singular, unreachable = block[: caught + 1], False, unreachable[:0]
-                    self._append(block, singular)
-                    if caught is not None or (self._catch_from is not None and len(self._table) > self._catch_end):
-                        self._settled = True
+                block = _sample_block(self.arm, times[1 : got + 1], q1_array, q2_array, x_ref, y_ref)
+                caught = None if self._catch_from is None else self._caught_up_row(block, count)
+                if caught is not None:
+                    # Caught up: the run ends at this sample, whatever the later steps met.
+                    block, singular, unreachable = block[: caught + 1], False, unreachable[:0]
+                self._append(block, singular)
+                if caught is not None or (self._catch_from is not None and len(self._table) > self._catch_end):
+                    self._settled = True
             if singular and self._unstable is not None:
                 # An absurd gain overflows at the first step, before any sample can show the growth.
                 self._fail(UnstableIntegrationError(f"The integration diverged at once: {self._unstable}"))
             if singular:
-                self._fail(
-                    SingularConfigurationError(
-                        f"The arm reached a singular configuration at t = {self.time - self._t0:.4g} s into the "
-                        "run: the Jacobian cannot be inverted there. Keep the cursor away from the ring's edges."
-                    )
-                )
+                self._fail(_singular_error(self.time - self._t0))
         if unreachable.size:
-            k = stop
-            r = math.hypot(x_ref[k], y_ref[k])
-            self._fail(
-                PointNotReachableError(
-                    f"The cursor left the reachable ring {self.arm.describe_ring()} at ({shown(x_ref[k], 3)}, "
-                    f"{shown(y_ref[k], 3)}), r = {shown(r, 3)} m, {times[k] - self._t0:.3g} s into the run. "
-                    "The run up to there is kept."
-                )
-            )
+            self._fail(_left_the_ring(self.arm, float(x_ref[stop]), float(y_ref[stop]), times[stop] - self._t0))
         return len(self._table)
 
     def _append(self, block: Table, singular: bool) -> None:

@@ -5,6 +5,7 @@ from __future__ import annotations
 import ast
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
@@ -173,6 +174,31 @@ def test_no_module_of_core_is_over_700_lines() -> None:
         if (lines := path.read_text(encoding="utf-8").count("\n")) > CORE_MODULE_LINES
     }
     assert long == {}
+
+
+# Functions of core past the mark, to split (shrink this list, never grow it): the batch's Euler step is one loop of
+# preallocated views, written for numpy's fast paths, which the compiled kernels (issue 20) are to replace.
+CORE_FUNCTIONS_TO_SPLIT = {"core/batch.py:_euler"}
+
+
+def _code_lines(path: Path, node: ast.AST) -> int:
+    """A definition's lines of code: its docstring, comments and blank lines not counted (no comment is cut to fit)."""
+    source = path.read_text(encoding="utf-8").splitlines()
+    lines = set(range(node.lineno, node.end_lineno + 1))  # type: ignore[attr-defined]
+    body = getattr(node, "body", [])
+    if body and isinstance(body[0], ast.Expr) and isinstance(body[0].value, ast.Constant):
+        lines -= set(range(body[0].lineno, body[0].end_lineno + 1))  # type: ignore[operator]
+    return sum(1 for line in lines if source[line - 1].strip() and not source[line - 1].strip().startswith("#"))
+
+
+def test_no_function_of_core_is_over_60_lines_of_code() -> None:
+    long = {
+        name: _code_lines(ROOT / name.split(":")[0], node)
+        for name, node in _definitions("core/*.py")
+        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef))
+        and _code_lines(ROOT / name.split(":")[0], node) > APP_FUNCTION_LINES
+    }
+    assert set(long) == CORE_FUNCTIONS_TO_SPLIT, long
 
 
 def test_no_function_of_the_app_is_over_60_lines() -> None:
