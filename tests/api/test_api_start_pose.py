@@ -10,9 +10,9 @@ import numpy as np
 import pytest
 
 from app.api import prepare_simulation, run_simulation, start_simulation
-from core import COLUMNS, Arm, Reference, SimulationError, colon, simulate
+from core import COLUMNS, Reference, SimulationError, colon, simulate
+from tests.common import ARM
 
-ARM = Arm(1.0, 0.8)
 TMIN, TMAX, H_STEP = -0.1, 1.0, 0.001
 T = colon(TMIN, H_STEP, TMAX)
 XS, YS = 0.6 * np.cos(T), 0.6 * np.sin(T)

@@ -137,3 +137,13 @@ def tip_text(widget) -> str:
     from app.model.texts import tip_lines
 
     return html.unescape(" ".join(tip_lines(widget.toolTip())))
+
+
+def run_to_end(window, fastest: bool = False) -> None:
+    """Run (F5), then drive the frame loop until every queued run has ended; ``fastest``: at the fastest speed first."""
+    if fastest:
+        speed = window.controls.speed_combo
+        speed.setCurrentIndex(speed.count() - 1)
+    window.commands.run.trigger()
+    while window.runner.is_running:
+        window.runner.tick()

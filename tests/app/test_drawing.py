@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from tests.app.helpers import DrivenClock, drag_to, pixel_size, press, release
+from tests.app.helpers import DrivenClock, drag_to, pixel_size, press, release, run_to_end
 
 
 def set_mode(window, mode: str) -> None:
@@ -23,13 +23,6 @@ def draw(window, clock: DrivenClock, points, seconds_per_point: float = 0.01) ->
         clock.advance(seconds_per_point)
         drag_to(canvas, *point)
     release(canvas, *points[-1])
-
-
-def run_to_end(window) -> None:
-    """Run (F5), then drive the frame loop until every queued run has ended."""
-    window.commands.run.trigger()
-    while window.runner.is_running:
-        window.runner.tick()
 
 
 def test_a_stroke_drawn_with_the_mouse_is_kept_with_its_data_points(make_window):

@@ -15,19 +15,13 @@ import core
 import core.session
 from app.model import session_mapping
 from core import COLUMNS
-from tests.app.helpers import DrivenClock, choose, drag_to, menu_bar_menus, press, release, save_to
+from tests.app.helpers import DrivenClock, choose, drag_to, menu_bar_menus, press, release, run_to_end, save_to
 
 FRAME = 1 / 60
 
 
 def open_from(monkeypatch, path) -> None:
     monkeypatch.setattr(QFileDialog, "getOpenFileName", staticmethod(lambda *args, **kwargs: (str(path), "")))
-
-
-def run_to_end(window) -> None:
-    window.commands.run.trigger()
-    while window.runner.is_running:
-        window.runner.tick()
 
 
 def given_run(window) -> None:

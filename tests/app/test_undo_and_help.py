@@ -25,6 +25,7 @@ from tests.app.helpers import (
     pixel_size,
     press,
     release,
+    run_to_end,
     save_to,
 )
 
@@ -46,18 +47,9 @@ def draw(window, clock: DrivenClock, points) -> None:
     release(canvas, *points[-1])
 
 
-def run_to_end(window) -> None:
-    """Run as fast as possible (the driven clock stands still), driving the frame loop to the end."""
-    speed = window.controls.speed_combo
-    speed.setCurrentIndex(speed.count() - 1)
-    window.commands.run.trigger()
-    while window.runner.is_running:
-        window.runner.tick()
-
-
 def run_at_once(window) -> None:
     choose(window.controls.plot_mode_combo, "NO_PLOT")
-    run_to_end(window)
+    run_to_end(window, fastest=True)
 
 
 def keys(qtbot, widget, key: Qt.Key, modifiers: Qt.KeyboardModifier) -> None:
@@ -155,7 +147,7 @@ def test_ctrl_z_takes_back_the_last_stroke_and_ctrl_shift_z_puts_it_back_bit_for
     assert window.model.pending.checks[1] is not None  # checked again for the panel's settings
     assert not window.commands.redo.isEnabled() and window.commands.redo.text() == "Redo"
     # Both strokes run as drawn.
-    run_to_end(window)
+    run_to_end(window, fastest=True)
     assert len(window.model.runs) == 2
 
 
@@ -171,7 +163,7 @@ def test_ctrl_z_after_run_takes_its_runs_out_and_brings_the_strokes_back_then_th
     strokes = window.model.pending.strokes
     assert window.commands.undo.text() == "Undo Draw stroke"
 
-    run_to_end(window)
+    run_to_end(window, fastest=True)
     assert window.model.pending.strokes == ()
     assert table_numbers(window) == ["2", "3", "4"]
     made = [window.model.runs.by_number(number) for number in (3, 4)]
@@ -301,7 +293,7 @@ def test_clear_then_ctrl_z_brings_back_the_strokes_and_the_runs_shown(active_win
     choose(window.controls.mode_combo, "OFFLINE_MANUAL")
     choose(window.controls.speed_combo, math.inf)
     draw(window, clock, arc(1.2, 0.0, 0.8))
-    run_to_end(window)  # run 1, shown
+    run_to_end(window, fastest=True)  # run 1, shown
     draw(window, clock, arc(1.0, 1.0, 2.0))
     click_row(qtbot, window, 0)
     stroke = window.model.pending.strokes[0]

@@ -22,8 +22,7 @@ from core import (
 )
 from core.batch import release_spare_memory
 from core.errors import InvalidInputSizeError
-
-ARM = Arm(1.0, 0.8)
+from tests.common import ARM
 
 
 @pytest.fixture(autouse=True)

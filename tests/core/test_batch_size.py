@@ -12,10 +12,9 @@ from hypothesis import strategies as st
 
 import core.batch
 import core.simulator
-from core import ArgError, Arm, Reference, simulate_batch
+from core import ArgError, Reference, simulate_batch
+from tests.common import ARM
 from tests.fuzz.strategies import fuzz_settings
-
-ARM = Arm(1.0, 0.8)
 
 
 @contextmanager

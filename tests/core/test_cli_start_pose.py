@@ -9,10 +9,10 @@ import numpy as np
 import pytest
 
 from app.cli import main
-from core import COLUMNS, Arm, Reference, RunResult, read_csv, simulate
+from core import COLUMNS, Reference, RunResult, read_csv, simulate
+from tests.common import ARM
 
 LINE = ["--x", "0.6+0.1*t", "--y", "0.5-0.2*t", "--tmax", "1", "--h", "0.001"]
-ARM = Arm(1.0, 0.8)
 
 
 def expected(**start: tuple[float, float]) -> RunResult:

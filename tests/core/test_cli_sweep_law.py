@@ -10,12 +10,12 @@ import pytest
 from app.cli import main
 from core import Arm, Reference, read_csv
 from core.law import DampedLeastSquares, JacobianTranspose
+from tests.common import ARM
 from tests.core.test_cli_sweep import CIRCLE, REFERENCE, alone, assert_row_is, rows_of, twolink
 
 # Into the origin of an equal-link arm and held there: the arm folds flat at t = 1 s, where J^-1 does not exist.
 FOLDED = ["--l1", "1", "--l2", "1", "--x", "maximum(0.5*(1-t), 1e-12)", "--y", "0*t", "--tmax", "1.49", "--h", "0.01"]
 FOLDED_REFERENCE = Reference.from_expression("maximum(0.5*(1-t), 1e-12)", "0*t", 0.0, 1.49, 0.01)
-ARM = Arm(1.0, 0.8)
 
 
 def test_through_the_folded_pose_resolved_rate_stops_and_a_dls_sweep_runs_to_the_end(

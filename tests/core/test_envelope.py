@@ -7,10 +7,10 @@ import math
 import numpy as np
 import pytest
 
-from core import Arm, Reference, RunResult, simulate
+from core import Reference, RunResult, simulate
 from core.envelope import CURVE_POINTS, ON_PATH_TOLERANCE, envelope_at, envelope_curve, ideal_envelope, starts_off_path
+from tests.common import ARM
 
-ARM = Arm(1.0, 0.8)
 CIRCLE = Reference.from_expression("0.6*cos(t)", "0.6*sin(t)", 0.0, 1.5, 0.001)
 
 

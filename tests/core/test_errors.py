@@ -10,7 +10,6 @@ import pytest
 
 from core import (
     ERROR_CLASSES,
-    Arm,
     LiveSimulator,
     Reference,
     SimulationError,
@@ -18,8 +17,7 @@ from core import (
     simulate,
     write_csv,
 )
-
-ARM = Arm(1.0, 0.8)
+from tests.common import ARM
 
 
 def live_leaving_the_ring() -> None:

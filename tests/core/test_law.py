@@ -25,8 +25,8 @@ from core.law import (
     parse_law,
     rk4_step,
 )
+from tests.common import ARM
 
-ARM = Arm(1.0, 0.8)
 angles = st.floats(-math.pi, math.pi, allow_nan=False)
 # Poses whose |sin q2| is at least 1e-3: resolved rate is defined there and its rates stay below ~1e4 rad/s.
 regular_q2 = st.one_of(st.floats(-math.pi + 1e-3, -1e-3), st.floats(1e-3, math.pi - 1e-3))

@@ -11,7 +11,6 @@ import pytest
 from core import (
     COLUMNS,
     ArgError,
-    Arm,
     FirstPointNotReachableError,
     InfiniteSignalError,
     LiveSimulator,
@@ -20,8 +19,8 @@ from core import (
     SingularConfigurationError,
     UnstableIntegrationError,
 )
+from tests.common import ARM
 
-ARM = Arm(1.0, 0.8)
 FRAME = 1.0 / 60.0  # the GUI pushes a cursor sample per frame
 
 

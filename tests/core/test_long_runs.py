@@ -11,10 +11,10 @@ import numpy as np
 import pytest
 
 import core.simulator as simulator_module
-from core import Arm, Reference, RunResult, SimulationError, Simulator, simulate
+from core import Reference, RunResult, SimulationError, Simulator, simulate
 from core.simulator import CHUNK_STEPS, integrate
+from tests.common import ARM
 
-ARM = Arm(1.0, 0.8)
 H = 0.001
 # Sizes on both sides of the simulator's chunk boundaries (and far from them), in samples.
 SIZES = (1, 2, 3, 4096, 4097, 4098, 8192, 8193, 8194, 16384, 16385, 16386, 65537, 100_003)

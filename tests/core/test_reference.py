@@ -12,7 +12,6 @@ from hypothesis import strategies as st
 
 from core import (
     ArgError,
-    Arm,
     FileError,
     FileFormatError,
     FirstPointNotReachableError,
@@ -26,8 +25,7 @@ from core import (
 )
 from core.inputs import CursorInput
 from core.reference import colon
-
-ARM = Arm(1.0, 0.8)
+from tests.common import ARM
 
 
 @pytest.mark.parametrize(

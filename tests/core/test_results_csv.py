@@ -13,7 +13,6 @@ import pytest
 from core import (
     COLUMNS,
     ArgError,
-    Arm,
     FileError,
     FileFormatError,
     PointNotReachableError,
@@ -26,8 +25,8 @@ from core import (
     write_csv,
 )
 from core.results_csv import CSV_HEADER
+from tests.common import ARM
 
-ARM = Arm(1.0, 0.8)
 OLD_CONTENT = "run,t,q1,q2,x,y,dx,dy\n1,0.0,0.0,0.0,1.8,0.0,0.0,0.0\n"
 
 

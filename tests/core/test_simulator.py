@@ -23,8 +23,7 @@ from core import (
     UnstableIntegrationError,
     simulate,
 )
-
-ARM = Arm(1.0, 0.8)
+from tests.common import ARM
 
 
 @pytest.fixture(scope="module")

@@ -10,8 +10,7 @@ import pytest
 from app.parameters import PRESETS, Preset
 from core import Arm, LiveSimulator, Reference, RunStatus, UnstableIntegrationError, simulate
 from core.simulator import DIVERGED_SHARE, STABILITY_LIMITS, growth_per_step, stability_problem
-
-ARM = Arm(1.0, 0.8)
+from tests.common import ARM
 
 
 @pytest.fixture(scope="module")

@@ -15,7 +15,6 @@ import pytest
 from core import (
     COLUMNS,
     ArgError,
-    Arm,
     FirstPointNotReachableError,
     LiveSimulator,
     Reference,
@@ -25,8 +24,8 @@ from core import (
     StartPose,
     simulate,
 )
+from tests.common import ARM
 
-ARM = Arm(1.0, 0.8)
 H = 1e-3
 VMAX = 100.0  # far above every speed here: no speed limit ever applies
 OFFSET = 0.05

@@ -7,10 +7,10 @@ import math
 import numpy as np
 import pytest
 
-from core import ArgError, Arm, Reference, RunResult, SimulationError, simulate
+from core import ArgError, Reference, RunResult, SimulationError, simulate
 from core.summary import SETTLING_FLOOR, SETTLING_SHARE, settling_time, summarize
+from tests.common import ARM
 
-ARM = Arm(1.0, 0.8)
 REFERENCE = Reference.from_expression("0.6*cos(t)", "0.6*sin(t)", 0.0, 1.0, 0.001)
 
 

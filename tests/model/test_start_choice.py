@@ -9,10 +9,9 @@ import pytest
 from app.model import WindowModel, session_mapping
 from app.parameters import Parameters, validate
 from app.start_choice import StartChoice, StartKind, parse_number, start_problems
-from core import Arm, StartPose
+from core import StartPose
 from core.session import Session, session_from_json, session_to_json
-
-ARM = Arm(1.0, 0.8)
+from tests.common import ARM
 
 
 @pytest.mark.parametrize(

@@ -8,12 +8,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from core import Arm, FileFormatError, LiveSimulator, simulate
+from core import FileFormatError, LiveSimulator, simulate
 from core.law import DampedLeastSquares, JacobianTranspose, ResolvedRate
 from core.session import RunRecord, Session, load_session, replay_run, save_session, session_document
+from tests.common import ARM
 from tests.session.test_roundtrip import assert_identical, drawn_stroke, through_file
 
-ARM = Arm(1.0, 0.8)
 PANEL = {"l1": 1.0, "l2": 0.8, "vmax": 100.0, "h": 0.001, "gain": 10.0}
 
 

@@ -6,12 +6,11 @@ import numpy as np
 from hypothesis import given
 from hypothesis import strategies as st
 
-from core import Arm, LiveSimulator, RunResult, SimulationError
+from core import LiveSimulator, RunResult, SimulationError
 from core.checks import MAX_RUN_SAMPLES
 from core.session import RunRecord, RunReplay, Session, replay_run, session_from_json, session_to_json
+from tests.common import ARM
 from tests.fuzz.strategies import fuzz_settings
-
-ARM = Arm(1.0, 0.8)
 
 
 def capped_run(

@@ -10,11 +10,11 @@ import numpy as np
 import pytest
 
 from app.cli import main
-from core import COLUMNS, Arm, LiveSimulator, Reference, read_csv, read_numbered_csv, simulate
+from core import COLUMNS, LiveSimulator, Reference, read_csv, read_numbered_csv, simulate
 from core.session import RunRecord, Session, save_session
+from tests.common import ARM
 
 REPOSITORY = Path(__file__).resolve().parents[2]
-ARM = Arm(1.0, 0.8)
 
 
 def example_1_record() -> RunRecord:
