@@ -27,7 +27,7 @@ from core import (
     StartPose,
 )
 from core.checks import checked_choice, positive_number, shown
-from core.law import Law, ResolvedRate, parse_law
+from core.law import Law, ResolvedRate, is_law, parse_law
 from core.start import StartKeywords
 from core.vocabulary import FloatArray
 
@@ -226,7 +226,7 @@ def _struct_extras(sim: Mapping[str, Any]) -> dict[str, Any]:
     extras.update(start_fields(start))
     if sim.get("law") is not None:
         law = sim["law"]
-        if not isinstance(law, (str, Law)):
+        if not (isinstance(law, str) or is_law(law)):
             raise InvalidStructError(f"Field 'law' of sim_struct must be a law or its text form, got {shown(law)}.")
         extras["law"] = parse_law(law)  # text that names no law is ARG_ERROR, as the keyword's
     return extras

@@ -13,7 +13,7 @@ import numpy as np
 
 from core.checks import length_problem, number_problem, shown
 from core.errors import ArgError
-from core.law import Law, parse_law
+from core.law import Law, is_law, parse_law
 from core.vocabulary import FloatArray
 
 # A guard against corrupted files asking for absurd runs (tmax = 1e300): the arrays of a run
@@ -96,7 +96,7 @@ def choice(value: object, name: str, choices: type[Choice]) -> Choice:
 def law(value: object, name: str) -> Law:
     """A control law, given as its text form (``"dls:0.05"``) or as a law."""
     try:
-        return parse_law(value if isinstance(value, Law) else text(value, name))
+        return parse_law(value if is_law(value) else text(value, name))
     except InvalidField:
         raise
     except ArgError as error:

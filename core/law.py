@@ -31,7 +31,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any, Protocol, runtime_checkable
+from typing import Any, Protocol, TypeGuard, runtime_checkable
 
 import numpy as np
 
@@ -169,6 +169,18 @@ class JacobianTranspose:
 
 
 _NAMED: dict[str, Callable[[float], Law]] = {"dls": DampedLeastSquares, "transpose": JacobianTranspose}
+_BUILT_IN = (ResolvedRate, DampedLeastSquares, JacobianTranspose)
+
+
+def is_law(value: object) -> TypeGuard[Law]:
+    """Whether ``value`` is a law: a built-in one, or any object with the :class:`Law` protocol's members.
+
+    The built-in classes are looked for first: ``isinstance`` against a runtime protocol inspects
+    every member and is a thousand times slower, and every run and result asks.
+    """
+    return isinstance(value, _BUILT_IN) or (not isinstance(value, str) and isinstance(value, Law))
+
+
 LAW_FORMS = ("resolved-rate", "dls:λ", "transpose:α")
 
 
@@ -181,7 +193,7 @@ def parse_law(value: Law | str | None) -> Law:
     """
     if value is None:
         return ResolvedRate()
-    if isinstance(value, Law) and not isinstance(value, str):
+    if is_law(value):
         return value
     if not isinstance(value, str):
         raise ArgError(f"law must be one of {', '.join(LAW_FORMS)}, found {shown(value)}.")

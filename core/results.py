@@ -12,7 +12,7 @@ import numpy as np
 
 from core.checks import checked_choice, link_length, number_array, positive_number, real_number, shown
 from core.errors import ArgError, ArgValueError
-from core.law import Law, parse_law
+from core.law import Law, is_law, parse_law
 from core.vocabulary import EdgePolicy, Elbow, FloatArray, Mode, RunStatus, Solver
 
 COLUMNS: tuple[str, ...] = ("t", "q1", "q2", "x", "y", "dx", "dy")
@@ -148,7 +148,7 @@ class RunResult(_Columns):
                 object.__setattr__(self, name, recorded_parameter(name, value, unit))
         if not isinstance(self.message, str):
             raise ArgError(f"message must be text, found {shown(self.message)}.")
-        if self.law is not None and not isinstance(self.law, Law):  # its text form ("dls:0.05") becomes the law
+        if self.law is not None and not is_law(self.law):  # its text form ("dls:0.05") becomes the law
             object.__setattr__(self, "law", parse_law(self.law))
 
     @property
