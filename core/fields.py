@@ -13,7 +13,7 @@ import numpy as np
 
 from core.checks import length_problem, number_problem, shown
 from core.errors import ArgError
-from core.law import Law, is_law, parse_law
+from core.law import DampedLeastSquares, JacobianTranspose, Law, ResolvedRate, is_law, parse_law
 from core.vocabulary import FloatArray
 
 # A guard against corrupted files asking for absurd runs (tmax = 1e300): the arrays of a run
@@ -94,13 +94,16 @@ def choice(value: object, name: str, choices: type[Choice]) -> Choice:
 
 
 def law(value: object, name: str) -> Law:
-    """A control law, given as its text form (``"dls:0.05"``) or as a law."""
+    """A built-in control law, given as its text form (``"dls:0.05"``) or as a law: what a session file can keep."""
     try:
-        return parse_law(value if is_law(value) else text(value, name))
+        chosen = parse_law(value if is_law(value) else text(value, name))
     except InvalidField:
         raise
     except ArgError as error:
         raise InvalidField(name, f"is not a law: {error.message}") from None
+    if not isinstance(chosen, (ResolvedRate, DampedLeastSquares, JacobianTranspose)):
+        raise InvalidField(name, f"is a law of the caller's own ({shown(chosen)}), which a record cannot keep.")
+    return chosen
 
 
 def flag(value: object, name: str) -> bool:

@@ -38,7 +38,15 @@ from core.errors import (
     UnstableIntegrationError,
 )
 from core.kernels import integrate_rate, scalar_rate
-from core.law import SINGULAR_TOLERANCE, JacobianTranspose, Law, ResolvedRate, parse_law
+from core.law import (
+    SINGULAR_TOLERANCE,
+    DampedLeastSquares,
+    JacobianTranspose,
+    Law,
+    ResolvedRate,
+    follow,
+    parse_law,
+)
 from core.reference import Reference, Violation
 from core.results import COLUMNS, RunResult
 from core.start import Pair, StartPose
@@ -252,10 +260,37 @@ Integrator = Callable[
 """The integration loop of a run: :func:`integrate`'s arguments, the angles reached and whether it stopped early."""
 
 
+def _specified_integrator(law: Law) -> Integrator:
+    """:func:`integrate`'s loop for any law, by :func:`core.law.follow`."""
+
+    def integrate_specified(
+        solver: str,
+        arm: Arm,
+        gain: float,
+        h: float,
+        q1: float,
+        q2: float,
+        x_ref: list[float],
+        y_ref: list[float],
+        vx_feed: list[float],
+        vy_feed: list[float],
+    ) -> tuple[FloatArray, FloatArray, bool]:
+        steps = len(x_ref) - 1
+        points = np.column_stack((x_ref, y_ref))
+        velocities = np.column_stack((vx_feed[:steps], vy_feed[:steps])) if steps > 0 else np.empty((0, 2))
+        angles = follow(law, arm, np.array([q1, q2]), points, velocities, h, gain, solver)[1:]
+        return np.ascontiguousarray(angles[:, 0]), np.ascontiguousarray(angles[:, 1]), len(angles) < steps
+
+    return integrate_specified
+
+
 def law_integrator(law: Law) -> Integrator:
-    """The loop that integrates ``law``: :func:`integrate` for resolved rate, else the law's scalar kernel."""
+    """The loop that integrates ``law``: :func:`integrate` for resolved rate, a built-in law's scalar kernel, or, for
+    a law of the caller's own, the specification itself (:func:`core.law.follow`: plain numpy, slower)."""
     if isinstance(law, ResolvedRate):
         return integrate
+    if not isinstance(law, (DampedLeastSquares, JacobianTranspose)):
+        return _specified_integrator(law)
 
     def integrate_law(
         solver: str,

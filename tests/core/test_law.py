@@ -330,3 +330,31 @@ def test_live_through_a_singular_pose_resolved_rate_stops_and_damped_least_squar
     assert damped.status is RunStatus.OK and len(damped) == len(reference)
     if edge == "stop":
         assert stopped.status is RunStatus.SINGULAR_CONFIGURATION_ERROR and len(stopped) < len(reference)
+
+
+class HalfResolvedRate:
+    """A law of a caller's own: half resolved rate's joint rates (the error then dies out as e^(-Kt/2))."""
+
+    spec = "half-resolved-rate"
+
+    def rate(self, arm, q, x_ref, v_ref, gain):
+        return 0.5 * ResolvedRate().rate(arm, q, x_ref, v_ref, gain)
+
+    def defined_at(self, arm, q):
+        return ResolvedRate().defined_at(arm, q)
+
+
+@pytest.mark.parametrize("solver", ["euler", "rk4"])
+def test_a_law_of_the_callers_own_runs_by_the_specification_everywhere(solver: str) -> None:
+    law = HalfResolvedRate()
+    reference = circle_reference(tmax=0.1)
+    run = simulate(ARM, reference, 100.0, 10.0, solver, start_offset=(0.02, 0.0), law=law)
+    assert run.status is RunStatus.OK and run.law is law and len(run) == len(reference)
+    expected = specified_angles(law, reference, (run.q1[0], run.q2[0]), 10.0, solver)
+    assert np.array_equal(np.column_stack((run.q1, run.q2)), expected)  # the very same computation
+    # A live run's x* is the cursor path interpolated at t0 + k h: the reference's values to rounding.
+    live = live_run(ARM, reference, 10.0, solver, law)
+    from_start = specified_angles(law, reference, (live.q1[0], live.q2[0]), 10.0, solver)
+    assert np.abs(np.column_stack((live.q1, live.q2)) - from_start).max() < ANGLE_BOUND
+    (batched,) = simulate_batch(ARM, reference, 100.0, 10.0, solver, start_offset=(0.02, 0.0), law=law)
+    assert batched.same_as(run)

@@ -87,3 +87,11 @@ def test_a_study_runs_its_base_runs_law() -> None:
     for gain, summary in zip(gains, run.summaries, strict=True):
         alone = simulate(ARM, base.reference(), 100.0, gain, law="dls:0.05")
         assert summary == summarize(alone)
+
+
+def test_a_law_of_the_callers_own_cannot_go_into_a_record() -> None:
+    from core.fields import InvalidField
+    from tests.core.test_law import HalfResolvedRate
+
+    with pytest.raises(InvalidField, match="law is a law of the caller's own"):
+        RunRecord.given("0.6*cos(t)", "0.6*sin(t)", 0.0, 0.1, **PANEL, law=HalfResolvedRate())
