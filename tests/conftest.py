@@ -8,6 +8,13 @@ os.environ.setdefault("PYQTGRAPH_QT_LIB", "PySide6")
 import errno  # noqa: E402
 
 import pytest  # noqa: E402
+from hypothesis import settings  # noqa: E402
+
+# CI (CI=true) draws the same examples every run, so a submission's verdict never depends on the draw; a
+# developer's `make test` draws anew each time, which is how the property tests keep finding new cases.
+settings.register_profile("ci", derandomize=True, print_blob=True)
+if os.environ.get("CI"):
+    settings.load_profile("ci")
 
 
 @pytest.fixture
