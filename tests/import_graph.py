@@ -7,6 +7,7 @@ is a cycle even when Python happens to tolerate it.
 from __future__ import annotations
 
 import ast
+import functools
 import sys
 from pathlib import Path
 
@@ -29,6 +30,16 @@ def modules() -> dict[str, Path]:
     return found
 
 
+def parsed(path: Path) -> ast.Module:
+    """The syntax tree of ``path``, parsed once per version of the file (the architecture tests ask for it often)."""
+    return _parsed(path, path.stat().st_mtime_ns)
+
+
+@functools.cache
+def _parsed(path: Path, _version: int) -> ast.Module:
+    return ast.parse(path.read_text(encoding="utf-8"))
+
+
 def imported_names(tree: ast.AST, known: set[str] | frozenset[str] = frozenset()) -> set[str]:
     """Every module an import in ``tree`` names: ``from a import b`` names ``a.b`` when that is a module in
     ``known``, else ``a`` (as import-linter and pydeps count them)."""
@@ -48,15 +59,14 @@ def import_graph() -> dict[str, set[str]]:
     known = modules()
     graph = {}
     for name, path in known.items():
-        names = imported_names(ast.parse(path.read_text(encoding="utf-8")), set(known))
+        names = imported_names(parsed(path), set(known))
         graph[name] = {other for other in names if other in known and other != name}
     return graph
 
 
 def external_imports(name: str) -> set[str]:
     """The top-level packages outside the project that module ``name`` imports (``PySide6``, ``numpy`` …)."""
-    tree = ast.parse(modules()[name].read_text(encoding="utf-8"))
-    return {imported.split(".")[0] for imported in imported_names(tree)} - set(PACKAGES)
+    return {imported.split(".")[0] for imported in imported_names(parsed(modules()[name]))} - set(PACKAGES)
 
 
 def cycles(graph: dict[str, set[str]]) -> list[list[str]]:

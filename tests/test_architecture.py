@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from tests.import_graph import ROOT, cycles, external_imports, import_graph, modules
+from tests.import_graph import ROOT, cycles, external_imports, import_graph, modules, parsed
 
 QT = {"PySide6", "shiboken6", "pyqtgraph"}
 # Modules of the app that must work without Qt: the window model and what it stands on, the command line, and the
@@ -97,7 +97,7 @@ def test_a_qt_free_module_imports_no_qt_even_indirectly(name: str) -> None:
 def test_no_core_module_imports_qt_or_the_app() -> None:
     offenders = []
     for path in sorted((ROOT / "core").glob("*.py")):
-        tree = ast.parse(path.read_text(encoding="utf-8"))
+        tree = parsed(path)
         for node in ast.walk(tree):
             if isinstance(node, ast.Import):
                 names = [alias.name for alias in node.names]
@@ -139,7 +139,7 @@ def test_importing_and_using_the_qt_free_modules_loads_no_qt() -> None:
 def _definitions(path_glob: str) -> list[tuple[str, ast.AST]]:
     found = []
     for path in sorted(ROOT.glob(path_glob)):
-        tree = ast.parse(path.read_text(encoding="utf-8"))
+        tree = parsed(path)
         found += [
             (f"{path.relative_to(ROOT)}:{node.name}", node)
             for node in ast.walk(tree)
