@@ -19,14 +19,6 @@ ScalarRate = Callable[[float, float, float, float, float, float], "tuple[float, 
 """``rate(q1, q2, x*, y*, vx*, vy*)``: the joint rates, or None where the law is not defined (the run stops)."""
 
 
-class _Kinematics:
-    """The arm's lengths as the scalar rates read them (negated once, not at every call)."""
-
-    def __init__(self, l1: float, l2: float) -> None:
-        self.l1, self.l2 = l1, l2
-        self.minus_l1, self.minus_l2 = -l1, -l2
-
-
 def scalar_rate(law: Law, l1: float, l2: float, gain: float) -> ScalarRate:
     """``law``'s rate for an arm of links ``l1``, ``l2`` and ``gain``, in plain floats.
 
@@ -34,16 +26,16 @@ def scalar_rate(law: Law, l1: float, l2: float, gain: float) -> ScalarRate:
     command is ``u = (vx - K (j10 - x*), vy + K (j00 + y*))``.
     """
     if isinstance(law, ResolvedRate) or (isinstance(law, DampedLeastSquares) and law.damping == 0.0):
-        return _resolved_rate(_Kinematics(l1, l2), gain)
+        return _resolved_rate(l1, l2, gain)
     if isinstance(law, DampedLeastSquares):
-        return _damped(_Kinematics(l1, l2), gain, law.damping**2)
+        return _damped(jacobian_and_command(l1, l2, gain), law.damping**2)
     if isinstance(law, JacobianTranspose):
-        return _transpose(_Kinematics(l1, l2), gain, law.alpha)
+        return _transpose(jacobian_and_command(l1, l2, gain), law.alpha)
     raise TypeError(f"no scalar kernel for the law {law!r}")
 
 
-def _resolved_rate(arm: _Kinematics, gain: float) -> ScalarRate:
-    l1, l2, minus_l1, minus_l2 = arm.l1, arm.l2, arm.minus_l1, arm.minus_l2
+def _resolved_rate(l1: float, l2: float, gain: float) -> ScalarRate:
+    minus_l1, minus_l2 = -l1, -l2  # negated once here, not at every call
     tolerance = SINGULAR_TOLERANCE * l1 * l2
     sin, cos = math.sin, math.cos
 
@@ -93,9 +85,7 @@ def jacobian_and_command(l1: float, l2: float, gain: float) -> Terms:
     return terms
 
 
-def _damped(arm: _Kinematics, gain: float, damping_sq: float) -> ScalarRate:
-    terms = jacobian_and_command(arm.l1, arm.l2, gain)
-
+def _damped(terms: Terms, damping_sq: float) -> ScalarRate:
     def rate(a1: float, a2: float, xr: float, yr: float, vx: float, vy: float) -> tuple[float, float] | None:
         j00, j01, j10, j11, ux, uy = terms(a1, a2, xr, yr, vx, vy)
         # w = (J J^T + λ² I)^-1 u by the 2x2 closed form, then qdot = J^T w.
@@ -112,9 +102,7 @@ def _damped(arm: _Kinematics, gain: float, damping_sq: float) -> ScalarRate:
     return rate
 
 
-def _transpose(arm: _Kinematics, gain: float, alpha: float) -> ScalarRate:
-    terms = jacobian_and_command(arm.l1, arm.l2, gain)
-
+def _transpose(terms: Terms, alpha: float) -> ScalarRate:
     def rate(a1: float, a2: float, xr: float, yr: float, vx: float, vy: float) -> tuple[float, float] | None:
         j00, j01, j10, j11, ux, uy = terms(a1, a2, xr, yr, vx, vy)
         return alpha * (j00 * ux + j10 * uy), alpha * (j01 * ux + j11 * uy)

@@ -260,37 +260,12 @@ Integrator = Callable[
 """The integration loop of a run: :func:`integrate`'s arguments, the angles reached and whether it stopped early."""
 
 
-def _specified_integrator(law: Law) -> Integrator:
-    """:func:`integrate`'s loop for any law, by :func:`core.law.follow`."""
-
-    def integrate_specified(
-        solver: str,
-        arm: Arm,
-        gain: float,
-        h: float,
-        q1: float,
-        q2: float,
-        x_ref: list[float],
-        y_ref: list[float],
-        vx_feed: list[float],
-        vy_feed: list[float],
-    ) -> tuple[FloatArray, FloatArray, bool]:
-        steps = len(x_ref) - 1
-        points = np.column_stack((x_ref, y_ref))
-        velocities = np.column_stack((vx_feed[:steps], vy_feed[:steps])) if steps > 0 else np.empty((0, 2))
-        angles = follow(law, arm, np.array([q1, q2]), points, velocities, h, gain, solver)[1:]
-        return np.ascontiguousarray(angles[:, 0]), np.ascontiguousarray(angles[:, 1]), len(angles) < steps
-
-    return integrate_specified
-
-
 def law_integrator(law: Law) -> Integrator:
     """The loop that integrates ``law``: :func:`integrate` for resolved rate, a built-in law's scalar kernel, or, for
     a law of the caller's own, the specification itself (:func:`core.law.follow`: plain numpy, slower)."""
     if isinstance(law, ResolvedRate):
         return integrate
-    if not isinstance(law, (DampedLeastSquares, JacobianTranspose)):
-        return _specified_integrator(law)
+    built_in = isinstance(law, (DampedLeastSquares, JacobianTranspose))
 
     def integrate_law(
         solver: str,
@@ -304,8 +279,13 @@ def law_integrator(law: Law) -> Integrator:
         vx_feed: list[float],
         vy_feed: list[float],
     ) -> tuple[FloatArray, FloatArray, bool]:
-        rate = scalar_rate(law, arm.l1, arm.l2, gain)
-        return angle_arrays(*integrate_rate(rate, solver, h, q1, q2, x_ref, y_ref, vx_feed, vy_feed))
+        if built_in:
+            rate = scalar_rate(law, arm.l1, arm.l2, gain)
+            return angle_arrays(*integrate_rate(rate, solver, h, q1, q2, x_ref, y_ref, vx_feed, vy_feed))
+        steps = max(len(x_ref) - 1, 0)
+        points, velocities = np.column_stack((x_ref, y_ref)), np.column_stack((vx_feed[:steps], vy_feed[:steps]))
+        angles = follow(law, arm, np.array([q1, q2]), points, velocities, h, gain, solver)[1:]
+        return np.ascontiguousarray(angles[:, 0]), np.ascontiguousarray(angles[:, 1]), len(angles) < steps
 
     return integrate_law
 
