@@ -23,7 +23,7 @@ from PySide6.QtCore import QEvent, qInstallMessageHandler  # noqa: E402
 from PySide6.QtWidgets import QApplication  # noqa: E402
 
 import core  # noqa: E402
-from app.plots import TimePlots  # noqa: E402
+from app.plots.plots import TimePlots  # noqa: E402
 from core import SampleBlock  # noqa: E402
 
 REPEATS = 7

@@ -23,10 +23,10 @@ from PySide6.QtWidgets import QApplication  # noqa: E402
 
 import pyqtgraph as pg  # noqa: E402
 
-import app.parameters  # noqa: E402
+import app.model.parameters  # noqa: E402
 import core  # noqa: E402
-from app.gui import create_application  # noqa: E402
-from app.main_window import MainWindow  # noqa: E402
+from app.window.gui import create_application  # noqa: E402
+from app.window.main_window import MainWindow  # noqa: E402
 
 FRAME = 1 / 60
 TARGET_FPS = 55.0
@@ -166,8 +166,8 @@ class DrivenClock:
 
 def setup_long_run(window: MainWindow, plot_mode: str) -> None:
     """The report's benchmark signal with 1,000,001 samples, built afresh (no reference cached from an earlier window)."""
-    app.parameters.GIVEN_SIGNALS.forget()
-    app.parameters.GIVEN_CHECKS.forget()
+    app.model.parameters.GIVEN_SIGNALS.forget()
+    app.model.parameters.GIVEN_CHECKS.forget()
     controls = window.controls
     choose(controls.mode_combo, "OFFLINE_GIVEN")
     choose(controls.preset_combo, "benchmark")
@@ -340,8 +340,8 @@ def live_in_real_time(folder: str, solver: str) -> tuple[float, float, float, fl
 LAUNCH_PROBE = r"""
 import os, sys, tempfile, time
 from PySide6.QtCore import QEvent, QObject, QSettings, QTimer
-from app.gui import create_application
-from app.main_window import MainWindow
+from app.window.gui import create_application
+from app.window.main_window import MainWindow
 application = create_application()
 settings = QSettings(os.path.join(tempfile.mkdtemp(), "launch.ini"), QSettings.Format.IniFormat)
 window = MainWindow(settings=settings)

@@ -28,8 +28,8 @@ from PySide6.QtWidgets import QApplication  # noqa: E402
 
 import pyqtgraph as pg  # noqa: E402
 
-from app.gui import create_application  # noqa: E402
-from app.main_window import MainWindow  # noqa: E402
+from app.window.gui import create_application  # noqa: E402
+from app.window.main_window import MainWindow  # noqa: E402
 from core import Arm, Simulator  # noqa: E402
 from core.law_terms import latest_law_terms  # noqa: E402
 

@@ -25,9 +25,9 @@ from PySide6.QtWidgets import QApplication  # noqa: E402
 import numpy as np  # noqa: E402
 
 import core  # noqa: E402
-from app.gui import create_application  # noqa: E402
-from app.main_window import MainWindow  # noqa: E402
-from app.plot_panels import Panel  # noqa: E402
+from app.plots.plot_panels import Panel  # noqa: E402
+from app.window.gui import create_application  # noqa: E402
+from app.window.main_window import MainWindow  # noqa: E402
 
 SAMPLES = 1_000_000
 FRAMES = 300

@@ -1,4 +1,4 @@
-"""Who imports whom among twolink's own modules: ``python tests/import_graph.py`` prints the graph and any cycle.
+"""Who imports whom among twolink's folders and modules: ``python tests/import_graph.py`` prints both and any cycle.
 
 Every import counts, also one inside a function or under ``if TYPE_CHECKING:``: a cycle
 is a cycle even when Python happens to tolerate it.
@@ -64,6 +64,30 @@ def import_graph() -> dict[str, set[str]]:
     return graph
 
 
+#: The one import that runs against the folders' order, made inside a function so neither side loads the other
+#: at import time: the original's API opens the window only when a script asks for a window mode.
+LAZY_EDGES = frozenset({("app.headless.api", "app.window.gui")})
+
+
+def folder_of(name: str) -> str:
+    """The folder a module belongs to: ``core``, ``app.canvas`` for ``app.canvas.canvas``, ``app`` for the entry points
+    at the top of the package (``app.__main__``, ``app.api``)."""
+    parts = name.split(".")
+    if parts[0] != "app" or len(parts) == 1:
+        return parts[0]
+    return "app" if (ROOT / "app" / f"{parts[1]}.py").exists() else f"app.{parts[1]}"
+
+
+def folder_graph(graph: dict[str, set[str]], lazy: bool = True) -> dict[str, set[str]]:
+    """Each folder and the folders its modules import (``lazy=False``: without :data:`LAZY_EDGES`)."""
+    folders: dict[str, set[str]] = {folder_of(name): set() for name in graph}
+    for name, imported in graph.items():
+        for other in imported:
+            if (lazy or (name, other) not in LAZY_EDGES) and folder_of(other) != folder_of(name):
+                folders[folder_of(name)].add(folder_of(other))
+    return folders
+
+
 def external_imports(name: str) -> set[str]:
     """The top-level packages outside the project that module ``name`` imports (``PySide6``, ``numpy`` …)."""
     return {imported.split(".")[0] for imported in imported_names(parsed(modules()[name]))} - set(PACKAGES)
@@ -102,11 +126,21 @@ def cycles(graph: dict[str, set[str]]) -> list[list[str]]:
 
 
 def main() -> int:
-    """Print ``module -> imports`` for every module, then the cycles (none, one hopes); exit 1 if any."""
+    """Print ``folder -> folders`` and ``module -> imports``, then the cycles (none, one hopes); exit 1 if any.
+
+    The folders' cycles are counted without the documented lazy imports (:data:`LAZY_EDGES`), which are printed.
+    """
     graph = import_graph()
+    folders = folder_graph(graph, lazy=False)
+    print("folders:")
+    for name in sorted(folders):
+        print(f"  {name} -> {', '.join(sorted(folders[name])) or '(nothing of ours)'}")
+    for importer, imported in sorted(LAZY_EDGES):
+        print(f"  lazy, inside a function: {importer} -> {imported}")
+    print("modules:")
     for name in sorted(graph):
         print(f"{name} -> {', '.join(sorted(graph[name])) or '(nothing of ours)'}")
-    found = cycles(graph)
+    found = cycles(graph) + cycles(folders)
     print("cycles: " + ("; ".join(" <-> ".join(group) for group in found) if found else "none"))
     return 1 if found else 0
 

@@ -9,34 +9,25 @@ from pathlib import Path
 
 import pytest
 
-from tests.import_graph import ROOT, cycles, external_imports, import_graph, modules, parsed
+from tests.import_graph import (
+    LAZY_EDGES,
+    ROOT,
+    cycles,
+    external_imports,
+    folder_graph,
+    folder_of,
+    import_graph,
+    modules,
+    parsed,
+)
 
 QT = {"PySide6", "shiboken6", "pyqtgraph"}
-# Modules of the app that must work without Qt: the window model and what it stands on, the command line, and the
-# original's API when it runs headless (app.api reaches the window only from inside start_simulation).
-QT_FREE_APP = (
-    "app.animation.gif",
-    "app.animation.settings",
-    "app.cli",
-    "app.description",
-    "app.interrupt",
-    "app.jobs",
-    "app.parameters",
-    "app.start_choice",
-    "app.stroke_check",
-    "app.system_check",
-    "app.model",
-    "app.model.batch",
-    "app.model.edits",
-    "app.model.events",
-    "app.model.help_text",
-    "app.model.runs",
-    "app.model.session_mapping",
-    "app.model.strokes",
-    "app.model.texts",
-    "app.model.ui_state",
-    "app.model.window",
-)
+# The folders that must work without Qt: core, the window model with the helpers it uses, and what runs headless (the
+# original's API, the command line). A module is Qt-free by where it lives, never by a list of names.
+QT_FREE_FOLDERS = ("core", "app.model", "app.headless")
+# The folders of app, the architecture (docs/ARCHITECTURE.md); only the entry points live beside them.
+APP_FOLDERS = {"canvas", "files", "headless", "model", "panel", "plots", "services", "study", "window"}
+APP_ENTRY_POINTS = {"__init__.py", "__main__.py", "api.py"}
 MAIN_WINDOW_LINES = 450
 CLASS_LINES = 400
 # A module of core holds one idea: past this many lines it is two (issue 18).
@@ -45,28 +36,45 @@ APP_FUNCTION_LINES = 60
 
 
 def qt_free_modules() -> list[str]:
-    """Every module of core, and the Qt-free modules of the app."""
-    # Every module of app.model, listed or not: the window model is Qt-free by definition.
-    model = {name for name in modules() if name.startswith("app.model.")} - set(QT_FREE_APP)
-    return sorted(name for name in modules() if name == "core" or name.startswith("core.")) + [
-        *QT_FREE_APP,
-        *sorted(model),
-    ]
+    """Every module of the Qt-free folders, and the entry points that stay Qt-free (``app``, ``app.api``)."""
+    return sorted(name for name in modules() if folder_of(name) in QT_FREE_FOLDERS) + ["app", "app.api"]
 
 
 def reachable_from(name: str, graph: dict[str, set[str]]) -> set[str]:
-    """``name`` and every project module it imports, directly or not."""
+    """``name`` and every project module it imports, directly or not, leaving out the documented lazy imports."""
     seen, todo = set(), [name]
     while todo:
         current = todo.pop()
         if current not in seen:
             seen.add(current)
-            todo.extend(graph[current])
+            todo.extend(other for other in graph[current] if (current, other) not in LAZY_EDGES)
     return seen
 
 
-def test_the_qt_free_app_modules_exist() -> None:
-    assert set(QT_FREE_APP) <= set(modules())
+def test_every_module_of_the_app_lives_in_a_folder() -> None:
+    loose = {path.name for path in (ROOT / "app").glob("*.py")} - APP_ENTRY_POINTS
+    folders = {path.name for path in (ROOT / "app").iterdir() if (path / "__init__.py").exists()}
+    assert (loose, folders) == (set(), APP_FOLDERS)
+
+
+def test_the_folders_import_each_other_without_a_cycle() -> None:
+    assert cycles(folder_graph(import_graph(), lazy=False)) == []
+
+
+def test_the_lazy_imports_are_made_inside_a_function() -> None:
+    for importer, imported in LAZY_EDGES:
+        tree = parsed(modules()[importer])
+        top_level = {
+            alias.name if isinstance(node, ast.Import) else node.module
+            for node in tree.body
+            if isinstance(node, (ast.Import, ast.ImportFrom))
+            for alias in node.names
+        }
+        assert imported not in top_level and imported in import_graph()[importer]
+
+
+def test_the_qt_free_folders_exist() -> None:
+    assert {folder_of(name) for name in modules()} >= set(QT_FREE_FOLDERS)
 
 
 def test_there_are_no_import_cycles() -> None:
@@ -115,10 +123,10 @@ PROBE = """
 import importlib, sys
 for name in {modules!r}:
     importlib.import_module(name)
-from app.cli import main
+from app.headless.cli import main
 main(["simulate", "--x", "1 + 0*t", "--y", "0.1*t", "--tmax", "0.1", "--h", "0.01"])
 import numpy as np
-from app.api import prepare_simulation, start_simulation
+from app.headless.api import prepare_simulation, start_simulation
 t = np.arange(11) * 0.01
 start_simulation(prepare_simulation("OFFLINE_GIVEN", "NO_PLOT", 1, 1, 0.8, 0.01, 0.0, 0.1, 0.6 + 0 * t, 0.1 * t))
 from app.model import WindowModel
@@ -130,7 +138,7 @@ print("LOADED:" + ",".join(loaded))
 
 
 def test_importing_and_using_the_qt_free_modules_loads_no_qt() -> None:
-    script = PROBE.format(modules=qt_free_modules() + ["app.api"], forbidden=QT)
+    script = PROBE.format(modules=qt_free_modules(), forbidden=QT)
     done = subprocess.run([sys.executable, "-c", script], cwd=ROOT, capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr
     assert done.stdout.strip().splitlines()[-1] == "LOADED:"
@@ -153,7 +161,7 @@ def _length(node: ast.AST) -> int:
 
 
 def test_the_main_window_is_wiring_not_a_second_model() -> None:
-    lines = (ROOT / "app" / "main_window.py").read_text(encoding="utf-8").count("\n")
+    lines = (ROOT / "app" / "window" / "main_window.py").read_text(encoding="utf-8").count("\n")
     assert lines <= MAIN_WINDOW_LINES
 
 
@@ -201,10 +209,11 @@ def test_no_function_of_core_is_over_60_lines_of_code() -> None:
     assert set(long) == CORE_FUNCTIONS_TO_SPLIT, long
 
 
-def test_no_function_of_the_app_is_over_60_lines() -> None:
+def test_no_function_of_the_app_is_over_60_lines_of_code() -> None:
     long = {
-        name: _length(node)
+        name: lines
         for name, node in _definitions("app/**/*.py")
-        if not isinstance(node, ast.ClassDef) and _length(node) > APP_FUNCTION_LINES
+        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef))
+        and (lines := _code_lines(ROOT / name.split(":")[0], node)) > APP_FUNCTION_LINES
     }
     assert long == {}

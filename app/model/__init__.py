@@ -1,4 +1,4 @@
-"""The window model: everything the window shows and does, without Qt (see docs/ARCHITECTURE.md)."""
+"""The window model: everything the window shows and does, without Qt, and the Qt-free helpers it uses (see docs/ARCHITECTURE.md)."""
 
 from app.model.batch import ActiveRun
 from app.model.events import Event

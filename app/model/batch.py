@@ -5,12 +5,12 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-from app.jobs import LiveJob, PlaybackJob
 from app.model import session_mapping
+from app.model.jobs import LiveJob, PlaybackJob
 from app.model.loaded_files import LoadedReference
+from app.model.parameters import Parameters, Validation
 from app.model.runs import Path
 from app.model.strokes import PendingStroke, PendingStrokes, QueuedRun
-from app.parameters import Parameters, Validation
 from core import Arm, LiveSimulator, RunResult, SimulationError, Simulator
 from core.session import RunRecord
 from core.vocabulary import PlotMode

@@ -4,7 +4,7 @@ strokes; each undone and redone exactly.
 :class:`Edits` gives the window the model's commands that make an edit — drawing a stroke
 (:meth:`Edits.draw`), :meth:`Edits.delete_selected` and :meth:`Edits.clear` — and reports each edit
 through ``made``, with the edit of each Run in Draw then simulate once its runs are made; the window's
-undo stack (``app/undo.py``) keeps them and calls :meth:`Edit.undo` and :meth:`Edit.redo`. An edit
+undo stack (``app/window/undo.py``) keeps them and calls :meth:`Edit.undo` and :meth:`Edit.redo`. An edit
 holds the very objects it took out or put in — the pending strokes (with their checks), the runs
 (number, result, record, reference, exported flag) with their rows, the selection — so undoing puts
 back those objects, bit for bit, and redoing takes them out again. Neither calls a command of the

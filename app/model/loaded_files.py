@@ -10,8 +10,8 @@ from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, replace
 
 from app.model import session_mapping
+from app.model.parameters import FILE_PRESET, Parameters
 from app.model.runs import Run
-from app.parameters import FILE_PRESET, Parameters
 from core import Reference
 from core.inputs import Stroke
 from core.session import Session

@@ -7,8 +7,8 @@ from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 
 from app.model.events import Event
+from app.model.parameters import SOLVER_LABELS
 from app.model.runs import Run
-from app.parameters import SOLVER_LABELS
 from core.session import RunParameters
 from core.start import StartPose
 

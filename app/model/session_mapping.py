@@ -6,9 +6,9 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, fields, replace
 from typing import Any
 
+from app.model.parameters import CUSTOM_PRESET, PRESETS, SPEEDS, Parameters
 from app.model.runs import Path, Run
-from app.parameters import CUSTOM_PRESET, PRESETS, SPEEDS, Parameters
-from app.start_choice import StartChoice
+from app.model.start_choice import StartChoice
 from core import LiveSimulator, Reference, RunResult, SimulationError
 from core.errors import FileFormatError
 from core.inputs import CursorInput, ExpressionInput, SamplesInput, Stroke

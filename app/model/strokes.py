@@ -6,9 +6,9 @@ from collections.abc import Iterable, Iterator
 from dataclasses import dataclass
 
 from app.model import session_mapping
+from app.model.parameters import Parameters
 from app.model.runs import Path
-from app.parameters import Parameters
-from app.stroke_check import Start, StrokeCheck, check_stroke
+from app.model.stroke_check import Start, StrokeCheck, check_stroke
 from core import Arm, Reference, SimulationError
 from core.inputs import Stroke
 from core.session import RunRecord

@@ -5,7 +5,7 @@ from __future__ import annotations
 import re
 import textwrap
 
-from app.parameters import Validation
+from app.model.parameters import Validation
 from core import Mode, RunStatus
 
 

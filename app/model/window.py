@@ -10,17 +10,17 @@ from __future__ import annotations
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, replace
 
-from app.jobs import LiveJob
 from app.model import loaded_files, session_mapping, texts
 from app.model.batch import ActiveRun, Batch, failed_result, given_run
 from app.model.events import Event
+from app.model.jobs import LiveJob
 from app.model.loaded_files import LoadedReference as LoadedReference  # also known here, as before
 from app.model.loaded_files import with_loaded_values
+from app.model.parameters import FILE_PRESET, Parameters, Validation, validate
 from app.model.playhead import Playhead
 from app.model.runs import Path, Run, RunList
 from app.model.strokes import PendingStrokes
 from app.model.ui_state import Activity, WindowState, Work, WorkKind
-from app.parameters import FILE_PRESET, Parameters, Validation, validate
 from core import Arm, Reference, RunResult, RunStatus, SimulationError
 from core.inputs import Stroke
 from core.reference import first_point_violation

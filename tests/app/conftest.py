@@ -12,7 +12,7 @@ from PySide6.QtWidgets import QApplication, QMessageBox
 import pyqtgraph as pg
 import pytest
 
-from app.main_window import MainWindow
+from app.window.main_window import MainWindow
 
 # The offscreen platform cannot resize native windows to their layout's size hints and says so
 # whenever a window's minimum size changes; on a real screen (xcb, cocoa, windows) it is silent.

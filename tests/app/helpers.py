@@ -2,9 +2,16 @@
 
 from __future__ import annotations
 
-from PySide6.QtCore import QEvent, QPoint, QPointF, Qt
+from PySide6.QtCore import QEvent, QPoint, QPointF, QSettings, Qt
 from PySide6.QtGui import QMouseEvent
-from PySide6.QtWidgets import QApplication, QFileDialog, QMenu
+from PySide6.QtWidgets import QApplication, QComboBox, QFileDialog, QLineEdit, QMenu
+
+import numpy as np
+
+from core import COLUMNS
+
+CTRL = Qt.KeyboardModifier.ControlModifier
+SHIFT = Qt.KeyboardModifier.ShiftModifier
 
 
 def menu_bar_menus(window) -> dict[str, QMenu]:
@@ -147,3 +154,88 @@ def run_to_end(window, fastest: bool = False) -> None:
     window.commands.run.trigger()
     while window.runner.is_running:
         window.runner.tick()
+
+
+def set_mode(window, mode: str) -> None:
+    combo = window.controls.mode_combo
+    combo.setCurrentIndex(combo.findData(mode))
+
+
+def draw(window, clock: DrivenClock, points, seconds_per_point: float = 0.01) -> None:
+    """Press at the first point, drag through the others, release at the last, the clock moving between."""
+    canvas = window.canvas
+    press(canvas, *points[0])
+    for point in points[1:]:
+        clock.advance(seconds_per_point)
+        drag_to(canvas, *point)
+    release(canvas, *points[-1])
+
+
+def open_from(monkeypatch, path) -> None:
+    monkeypatch.setattr(QFileDialog, "getOpenFileName", staticmethod(lambda *args, **kwargs: (str(path), "")))
+
+
+def runs_of(window) -> list:
+    return [window.runs_table.table_model.run(row).result for row in range(window.runs_table.table_model.rowCount())]
+
+
+def assert_same_runs(restored, original) -> None:
+    assert len(restored) == len(original)
+    for number, (again, first) in enumerate(zip(restored, original, strict=True), start=1):
+        assert (again.mode, again.status, again.message) == (first.mode, first.status, first.message), number
+        for name in COLUMNS:
+            assert np.array_equal(getattr(again, name), getattr(first, name)), (number, name)
+
+
+def other_settings(tmp_path, name: str) -> QSettings:
+    return QSettings(str(tmp_path / f"{name}.ini"), QSettings.Format.IniFormat)
+
+
+def start_combo(window) -> QComboBox:
+    return window.findChild(QComboBox, "startPoseCombo")
+
+
+def edit(window, name: str) -> QLineEdit:
+    return window.findChild(QLineEdit, name)
+
+
+def type_into(qtbot, field: QLineEdit, text: str) -> None:
+    """Click the field, select what it holds and type ``text`` over it."""
+    qtbot.mouseClick(field, Qt.MouseButton.LeftButton)
+    field.selectAll()
+    qtbot.keyClicks(field, text)
+
+
+def finite(item) -> tuple[np.ndarray, np.ndarray]:
+    """The finite points of a NaN-broken curve item."""
+    x, y = item.getData()
+    if x is None:
+        return np.empty(0), np.empty(0)
+    keep = np.isfinite(x) & np.isfinite(y)
+    return x[keep], y[keep]
+
+
+# 0.5 m/s for 0.2 s (y 0 -> 0.1), then 5 m/s for 0.08 s (y 0.1 -> 0.5): only the second part is too fast.
+SLOW_THEN_FAST = [(1.0, 0.005 * k) for k in range(21)] + [(1.0, 0.1 + 0.05 * k) for k in range(1, 9)]
+
+
+def undo(qtbot, window) -> None:
+    keys(qtbot, window, Qt.Key.Key_Z, CTRL)
+
+
+def table_numbers(window) -> list[str]:
+    model = window.runs_table.table_model
+    return [model.data(model.index(row, 0)) for row in range(model.rowCount())]
+
+
+def keys(qtbot, widget, key: Qt.Key, modifiers: Qt.KeyboardModifier) -> None:
+    """Press and release ``key`` with ``modifiers`` held, then let go of the modifiers.
+
+    QTest's own release of a modifier still carries it, so Qt would go on believing it held (and a
+    later click or ``selectRow`` would extend the selection); a real keyboard's release does not.
+    """
+    qtbot.keyClick(widget, key, modifiers)
+    for modifier, modifier_key in ((CTRL, Qt.Key.Key_Control), (SHIFT, Qt.Key.Key_Shift)):
+        if modifiers & modifier:
+            qtbot.keyRelease(widget, modifier_key)
+    assert QApplication.keyboardModifiers() == Qt.KeyboardModifier.NoModifier

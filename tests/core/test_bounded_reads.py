@@ -12,7 +12,7 @@ import pytest
 import core.reference
 import core.results_csv
 import core.session
-from app.cli import main
+from app.headless.cli import main
 from core import FileFormatError, Reference, read_csv
 from core.session import load_session
 

@@ -26,6 +26,7 @@ from core.law import (
     rk4_step,
 )
 from tests.common import ARM
+from tests.core.helpers import HalfResolvedRate
 
 angles = st.floats(-math.pi, math.pi, allow_nan=False)
 # Poses whose |sin q2| is at least 1e-3: resolved rate is defined there and its rates stay below ~1e4 rad/s.
@@ -330,18 +331,6 @@ def test_live_through_a_singular_pose_resolved_rate_stops_and_damped_least_squar
     assert damped.status is RunStatus.OK and len(damped) == len(reference)
     if edge == "stop":
         assert stopped.status is RunStatus.SINGULAR_CONFIGURATION_ERROR and len(stopped) < len(reference)
-
-
-class HalfResolvedRate:
-    """A law of a caller's own: half resolved rate's joint rates (the error then dies out as e^(-Kt/2))."""
-
-    spec = "half-resolved-rate"
-
-    def rate(self, arm, q, x_ref, v_ref, gain):
-        return 0.5 * ResolvedRate().rate(arm, q, x_ref, v_ref, gain)
-
-    def defined_at(self, arm, q):
-        return ResolvedRate().defined_at(arm, q)
 
 
 @pytest.mark.parametrize("solver", ["euler", "rk4"])

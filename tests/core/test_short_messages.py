@@ -4,22 +4,20 @@ from __future__ import annotations
 
 import ast
 import re
-from pathlib import Path
 
 import numpy as np
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from app.stroke_check import check_stroke
+from app.model.stroke_check import check_stroke
 from core import LiveSimulator, Reference, RunResult, SimulationError, simulate
 from core.checks import shown
 from core.law_terms import law_terms_at
 from core.session import RunRecord
-from tests.common import ARM
+from tests.common import ARM, ROOT
 from tests.fuzz.strategies import fuzz_settings
 
-ROOT = Path(__file__).resolve().parents[2]
 # The longest run of digits a short number has: %g's six, a float's repr its seventeen.
 LONGEST_DIGITS = 17
 # Numbers of every size and sign: huge, tiny, around the ring's radii.

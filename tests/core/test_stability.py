@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from app.parameters import PRESETS, Preset
+from app.model.parameters import PRESETS, Preset
 from core import Arm, LiveSimulator, Reference, RunStatus, UnstableIntegrationError, simulate
 from core.simulator import DIVERGED_SHARE, STABILITY_LIMITS, growth_per_step, stability_problem
 from tests.common import ARM

@@ -13,8 +13,8 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from app import api
 from app.api import SimulationDescription, prepare_simulation, run_simulation, start_simulation
+from app.headless import api
 from core import Arm
 from tests.fuzz.contract import assert_finite, assert_finite_run, outcome, refused
 from tests.fuzz.strategies import (

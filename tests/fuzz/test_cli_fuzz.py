@@ -12,14 +12,14 @@ import pytest
 from hypothesis import HealthCheck, given
 from hypothesis import strategies as st
 
-from app.cli import main
+from app.headless.cli import main
 from core import read_csv
 from core.session import load_session
+from tests.common import ROOT
 from tests.fuzz.contract import assert_finite_run, outcome, refused
 from tests.fuzz.mangling import as_json_bytes, mangled_csv, mangled_document, quick_to_replay
 from tests.fuzz.strategies import expressions, fuzz_settings, good_x_expressions, good_y_expressions
 
-ROOT = Path(__file__).resolve().parents[2]
 REFERENCE_CSV = ROOT / "resources" / "examples" / "circle_reference.csv"
 EXAMPLE_SESSION = ROOT / "resources" / "examples" / "example_session.json"
 #: The exit codes the CLI documents for users: 0 ok, 2 usage, 3 simulation error. 4 is its "this is a bug" code.

@@ -10,11 +10,11 @@ import pytest
 from hypothesis import given
 
 from core import Arm, Reference, read_csv, read_numbered_csv, simulate, write_csv
+from tests.common import ROOT
 from tests.fuzz.contract import assert_finite_reference, assert_finite_run, outcome, refused
 from tests.fuzz.mangling import mangled_csv
 from tests.fuzz.strategies import fuzz_settings
 
-ROOT = Path(__file__).resolve().parents[2]
 REFERENCE_CSV = ROOT / "resources" / "examples" / "circle_reference.csv"
 FUZZ = fuzz_settings(60)
 _names = itertools.count()

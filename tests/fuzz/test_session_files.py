@@ -21,6 +21,7 @@ from core.session import (
     session_from_document,
     session_from_json,
 )
+from tests.common import ROOT
 from tests.fuzz.contract import assert_finite_run, assert_left_intact, folder_state, outcome, refused
 from tests.fuzz.mangling import as_json_bytes, mangled_csv, mangled_document, quick_to_replay
 from tests.fuzz.strategies import (
@@ -39,7 +40,6 @@ from tests.fuzz.strategies import (
     tame,
 )
 
-ROOT = Path(__file__).resolve().parents[2]
 EXAMPLE_SESSION = ROOT / "resources" / "examples" / "example_session.json"
 EXAMPLE_BYTES = EXAMPLE_SESSION.read_bytes()
 EXAMPLE_DOCUMENT: dict[str, Any] = json.loads(EXAMPLE_BYTES)

@@ -1,0 +1,1 @@
+"""Files a user saves: results CSV, sessions, pictures, frames and animations (GIF, MP4)."""

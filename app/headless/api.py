@@ -1,0 +1,338 @@
+"""The original package's scripting API, ``prepare_simulation`` and ``start_simulation``, on top of core.
+
+``OFFLINE_GIVEN`` with ``NO_PLOT`` runs headless and never imports Qt. Every other
+combination opens the twolink window (imported lazily from :mod:`app.window.gui`) and returns
+when the user is done with it, as the original returned when the user answered "No".
+
+Example (the report's Example 1, headless)::
+
+    import numpy as np
+    from app.headless.api import prepare_simulation, start_simulation
+    from core import colon
+
+    tmin, tmax, h_step = -0.1, 1.0, 0.001
+    t = colon(tmin, h_step, tmax)                # MATLAB's tmin:h_step:tmax, 1101 samples
+    sim = prepare_simulation("OFFLINE_GIVEN", "NO_PLOT", 1, 1, 0.8, h_step,
+                             tmin, tmax, 0.6 * np.cos(t), 0.6 * np.sin(t))
+    sim_time, q1, q2, x, y, deltax, deltay = start_simulation(sim)
+    x[0].shape                                   # (1101,): one array per run
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+
+from app.headless.description import (
+    SWITCH_BY_MODE,
+    SimulationDescription,
+    check_mode_pair,
+    checked_mode,
+    plot_mode_num_of,
+    read_only,
+    row_vector,
+    start_fields,
+)
+from core import (
+    DEFAULT_GAIN,
+    ArgError,
+    Arm,
+    EdgePolicy,
+    Elbow,
+    FirstPointNotReachableError,
+    InfiniteSignalError,
+    InvalidInputSizeError,
+    InvalidStructError,
+    Mode,
+    Reference,
+    RunResult,
+    SimulationError,
+    Solver,
+    StartPose,
+    simulate,
+)
+from core.checks import checked_choice, finite_number, link_length, number_array, positive_number
+from core.law import Law, ResolvedRate, parse_law
+from core.reference import colon
+from core.simulator import singular_start, start_angles
+from core.start import Pair, StartKeywords
+from core.vocabulary import FloatArray
+
+#: The original clamps a larger step to this, with a warning.
+MAX_H_STEP = 0.01
+
+__all__ = [
+    "GuiUnavailableError",
+    "SimulationDescription",
+    "prepare_simulation",
+    "run_simulation",
+    "start_simulation",
+]
+
+Outputs = tuple[
+    list[np.ndarray],
+    list[np.ndarray],
+    list[np.ndarray],
+    list[np.ndarray],
+    list[np.ndarray],
+    list[np.ndarray],
+    list[np.ndarray],
+]
+
+
+class GuiUnavailableError(SimulationError):
+    """The window a scripted run needs could not be opened (Qt missing, or no GUI entry point)."""
+
+    code = "GUI_UNAVAILABLE_ERROR"
+
+
+def prepare_simulation(
+    mode: str,
+    plot_mode: str,
+    vmax: float,
+    l1: float,
+    l2: float,
+    h_step: float,
+    tmin: float | None = None,
+    tmax: float | None = None,
+    xs: Sequence[float] | FloatArray | None = None,
+    ys: Sequence[float] | FloatArray | None = None,
+    *,
+    gain: float = DEFAULT_GAIN,
+    solver: Solver | str = Solver.EULER,
+    elbow: Elbow | str = Elbow.UP,
+    edge: EdgePolicy | str = EdgePolicy.STOP,
+    start_offset: Pair | None = None,
+    start_q: Pair | None = None,
+    law: Law | str | None = None,
+) -> SimulationDescription:
+    """Check the parameters and, for OFFLINE_GIVEN, the signal; return the description ``start_simulation`` runs.
+
+    As the original: the numbers are checked first, then the plot mode, then the mode;
+    ``tmin``, ``tmax``, ``xs``, ``ys`` are for OFFLINE_GIVEN only (ignored otherwise), and
+    ``xs``, ``ys`` must have the length of MATLAB's ``tmin:h_step:tmax``; an ``h_step`` over
+    0.01 s is set to 0.01 s with a warning, the signal then interpolated at that step; the
+    runs integrate with forward Euler (the original's ``ode1``; ``solver="rk4"`` for the
+    continuous law). ``start_offset=(dx0, dy0)`` or ``start_q=(q1, q2)`` (at most one; every
+    mode, the window shows it as its start pose) start the runs off their path, as in :func:`core.simulate`; ``q1_initial``,
+    ``q2_initial`` then hold that pose. ``law`` is the control law of the runs (:mod:`core.law`: a law or its text
+    form, ``"dls:0.05"``; None: resolved rate, the original's); the window runs resolved rate only, so
+    :func:`start_simulation` refuses another law where it opens the window. Raises ARG_ERROR, PLOT_MODE_ERROR, MODE_ERROR,
+    INVALID_INPUT_SIZE_ERROR, INFINITE_SIGNAL_ERROR or FIRST_POINT_NOT_REACHABLE_ERROR, as the
+    original did, and SINGULAR_CONFIGURATION_ERROR for a singular start pose.
+    """
+    vmax = positive_number("vmax", vmax, "m/s")
+    l1 = link_length("l1", l1)
+    l2 = link_length("l2", l2)
+    h_step = positive_number("h_step", h_step, "s")
+    number_of_plot_mode = plot_mode_num_of(plot_mode)
+    chosen_mode = checked_mode(mode)
+    check_mode_pair(chosen_mode, number_of_plot_mode)
+    settings = _controller_settings(gain, solver, elbow, edge, law)
+    start = StartPose.of(start_offset, start_q)
+    settings.update(start_fields(start))
+    given_step, h_step = h_step, _clamped_step(h_step)
+    description: dict[str, Any] = dict(
+        h_step=h_step, l1=l1, l2=l2, vmax=vmax, sw=SWITCH_BY_MODE[chosen_mode], plot_mode_num=number_of_plot_mode
+    )
+    if chosen_mode is not Mode.GIVEN:
+        return SimulationDescription(**description, **settings)
+    reference = _given_signal(given_step, tmin, tmax, xs, ys)
+    if h_step != given_step:
+        reference = _resampled(reference, h_step)
+    return _given_description(description, settings, reference, start)
+
+
+def _given_description(
+    description: dict[str, Any], settings: dict[str, Any], reference: Reference, start: StartPose | None
+) -> SimulationDescription:
+    """The OFFLINE_GIVEN description of one run of ``reference``, with the pose it starts from."""
+    arm = Arm(description["l1"], description["l2"])
+    q1_initial, q2_initial = _first_pose(arm, reference, settings["elbow"], start)
+    return SimulationDescription(
+        **description,
+        n=1,
+        tmin=(float(reference.t[0]),),
+        tmax=(float(reference.t[-1]),),
+        q1_initial=(q1_initial,),
+        q2_initial=(q2_initial,),
+        xstar=(read_only(np.column_stack((reference.t, reference.x, reference.y))),),
+        xstardot=(read_only(np.column_stack((reference.t, reference.vx, reference.vy))),),
+        **settings,
+    )
+
+
+def _controller_settings(gain: object, solver: object, elbow: object, edge: object, law: object) -> dict[str, Any]:
+    """twolink's keyword-only extras, checked."""
+    return dict(
+        gain=positive_number("gain", gain, "1/s"),
+        solver=checked_choice("solver", solver, Solver),
+        elbow=checked_choice("elbow", elbow, Elbow),
+        edge=checked_choice("edge", edge, EdgePolicy),
+        law=parse_law(law),  # type: ignore[arg-type]  # anything else is its ARG_ERROR
+    )
+
+
+def _clamped_step(h_step: float) -> float:
+    """The original's rule: a step over :data:`MAX_H_STEP` is set to it, with a warning."""
+    if h_step <= MAX_H_STEP:
+        return h_step
+    warnings.warn(
+        f"h_step = {h_step:g} s is more than {MAX_H_STEP:g} s: it is set to {MAX_H_STEP:g} s, and the signal "
+        "is interpolated at that step (as the original did).",
+        stacklevel=3,  # at the caller of prepare_simulation
+    )
+    return MAX_H_STEP
+
+
+def _resampled(reference: Reference, h: float) -> Reference:
+    """The signal at the step ``h`` on ``tmin:h:tmax``, linear between its own samples (the original's model
+    interpolates the signal it is given)."""
+    t = colon(reference.tmin, h, reference.tmax)
+    return Reference(t=t, x=np.interp(t, reference.t, reference.x), y=np.interp(t, reference.t, reference.y), h=h)
+
+
+def _given_signal(h_step: float, tmin: object, tmax: object, xs: object, ys: object) -> Reference:
+    """The OFFLINE_GIVEN signal, with the original's checks and messages."""
+    missing = [name for name, value in (("tmin", tmin), ("tmax", tmax), ("xs", xs), ("ys", ys)) if value is None]
+    if missing:
+        raise ArgError(f"OFFLINE_GIVEN needs tmin, tmax, xs and ys; missing {', '.join(missing)}.")
+    start = finite_number("tmin", tmin)
+    end = finite_number("tmax", tmax)
+    if start > end:
+        raise ArgError(f"tmin cannot be greater than tmax (tmin = {start!r} s, tmax = {end!r} s).")
+    try:
+        # Through core's number gate first: text, None, booleans and integers beyond the floats are ARG_ERROR.
+        x_values, y_values = row_vector("xs", number_array("xs", xs)), row_vector("ys", number_array("ys", ys))
+        return Reference.from_samples(x_values, y_values, h_step, tmin=start, tmax=end)
+    except InvalidInputSizeError as error:
+        raise InvalidInputSizeError(
+            f"At least one component of the given reference signal has invalid dimension: {error.message}"
+        ) from None
+    except InfiniteSignalError as error:
+        raise InfiniteSignalError(f"Reference signal 1 is not finite: {error.message}") from None
+
+
+def _first_pose(arm: Arm, reference: Reference, elbow: Elbow, start: StartPose | None) -> tuple[float, float]:
+    """The joint angles the run starts from; the original's FIRST_POINT_NOT_REACHABLE_ERROR when there are none.
+
+    A start off the path (``start``) is checked as :class:`core.Simulator` checks it.
+    """
+    x0, y0 = float(reference.x[0]), float(reference.y[0])
+    if not arm.reachable(x0, y0):
+        raise FirstPointNotReachableError(
+            f"First point of reference signal 1 is not reachable: ({x0:.3g}, {y0:.3g}) is outside the ring "
+            f"{arm.describe_ring()} (r = {math.hypot(x0, y0):.3g} m). Move the signal inside the ring or change l1, l2."
+        )
+    q1, q2 = start_angles(arm, x0, y0, elbow, start)
+    singular = singular_start(start, q2)
+    if singular is not None:
+        raise singular
+    return q1, q2
+
+
+def run_simulation(sim: SimulationDescription | Mapping[str, Any]) -> list[RunResult]:
+    """Like :func:`start_simulation`, but returns the runs as :class:`core.RunResult` (with status and metadata)."""
+    description = _description(sim)
+    if description.headless:
+        return _run_headless(description)
+    _check_window_law(description)
+    return _run_in_window(description)
+
+
+def _check_window_law(description: SimulationDescription) -> None:
+    """ARG_ERROR for a law the window cannot run: it runs resolved rate only, and a law dropped silently
+    would give runs of another law than the script asked for."""
+    if description.law != ResolvedRate():
+        raise ArgError(
+            f"law {description.law.spec!r} needs OFFLINE_GIVEN with NO_PLOT: the twolink window runs "
+            f"resolved rate only for now ({description.mode} with {description.plot_mode} opens it). "
+            "Leave out law, or run headless."
+        )
+
+
+def _description(sim: object) -> SimulationDescription:
+    """``sim`` read by :meth:`SimulationDescription.from_struct`; a field it cannot even read (an array where a
+    number belongs, an integer beyond the floats, complex numbers) is INVALID_STRUCT_ERROR too."""
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("error", np.exceptions.ComplexWarning)
+            return SimulationDescription.from_struct(sim)  # type: ignore[arg-type]  # checked there
+    except (TypeError, ValueError, OverflowError, np.exceptions.ComplexWarning) as error:
+        raise InvalidStructError(
+            f"The argument sim_struct has a field of the wrong type or value: {str(error)[:200]}."
+        ) from None
+
+
+def start_simulation(sim: SimulationDescription | Mapping[str, Any]) -> Outputs:
+    """Run the description; return ``(sim_time, q1out, q2out, xout, yout, deltax, deltay)``, each one array per run.
+
+    OFFLINE_GIVEN with NO_PLOT runs headless; an error stops it and is raised with the
+    run so far in ``error.partial``, as the original stopped with an error. Every other
+    combination opens the window; it returns when the user closes the window or presses
+    Stop, with every run made there (a run that failed keeps its data up to the failure;
+    :func:`run_simulation` also gives each run's status). A ``sim`` dict that lacks fields
+    or has wrong types raises INVALID_STRUCT_ERROR.
+    """
+    runs = run_simulation(sim)
+    columns = ("t", "q1", "q2", "x", "y", "dx", "dy")
+    # Copies: the caller owns (and may modify) what it gets, as with MATLAB outputs.
+    return tuple([np.array(getattr(run, name)) for run in runs] for name in columns)  # type: ignore[return-value]
+
+
+def _run_headless(description: SimulationDescription) -> list[RunResult]:
+    arm = description.arm()
+    start = description.start
+    keywords: StartKeywords = {} if start is None else start.keywords()
+    return [
+        simulate(
+            arm,
+            reference,
+            description.vmax,
+            description.gain,
+            description.solver,
+            description.elbow,
+            description.mode,
+            **keywords,
+            law=description.law,
+        )
+        for reference in description.references()
+    ]
+
+
+def _run_in_window(description: SimulationDescription) -> list[RunResult]:
+    """Open the twolink window for ``description`` and return its runs; the only place this module reaches Qt.
+
+    The contract of ``app.window.gui.run_scripted(description: SimulationDescription) -> list[RunResult]``:
+
+    * It runs on the calling (main) thread, creates the ``QApplication`` if none exists
+      (reusing one that does), and opens the main window preset to ``description.mode``,
+      ``description.plot_mode``, ``l1``, ``l2``, ``vmax``, ``h_step`` (as the step), ``gain``,
+      ``solver``, ``elbow`` and ``edge``.
+    * OFFLINE_GIVEN: the references of ``description.references()`` are loaded as the
+      given signal and run, one run each, animated as ``plot_mode`` says.
+      OFFLINE_MANUAL: the user draws strokes and presses Run. ONLINE: the user drags to
+      make live runs.
+    * It returns when the user closes the window or presses Stop while no run is going
+      (Stop during a run ends that run first, keeping its data), with every run made in
+      that window, in order, as ``core.RunResult`` (failed runs with their partial data and
+      status). It never calls ``sys.exit``, leaves no timer running, and returns normally
+      when the window is closed mid-run.
+    * User errors are shown in the window as usual, not raised; it raises only a
+      ``SimulationError`` if the window cannot work at all.
+    """
+    try:
+        from app.window.gui import run_scripted  # Qt is imported only here
+    except ImportError as error:
+        raise GuiUnavailableError(
+            f"{description.mode} with {description.plot_mode} needs the twolink window, which cannot be opened "
+            f"here ({error}). Use OFFLINE_GIVEN with NO_PLOT to simulate without a window."
+        ) from None
+    runs = list(run_scripted(description))
+    if not all(isinstance(run, RunResult) for run in runs):
+        raise GuiUnavailableError("The twolink window returned something other than runs; no results are available.")
+    return runs

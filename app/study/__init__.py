@@ -1,0 +1,1 @@
+"""Simulation → Study…: the dialog, its sliced work, and its commands."""

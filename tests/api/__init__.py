@@ -1,1 +1,0 @@
-"""Tests of the scripting API app.api and the report examples."""

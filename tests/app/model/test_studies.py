@@ -1,0 +1,84 @@
+"""The window's studies without Qt: the dialog's text as values, the panel's run as the base, and the shelf."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import pytest
+
+from app.model import WindowModel
+from app.model.parameters import Parameters
+from app.model.studies import StudyShelf, make_study, runs_per_step, study_base, study_values
+from core import ArgError, Mode, Reference
+from core.inputs import ExpressionInput, SamplesInput
+from core.study import Study, StudyRun
+
+
+def test_the_range_and_the_list_become_values() -> None:
+    assert study_values("1", "3", "3") == (1.0, 2.0, 3.0)
+    assert study_values(" −2 ", "2", "2") == (-2.0, 2.0)  # a typographic minus is a minus
+    assert study_values("x", "y", "z", "0.5; 1, 2e-3,") == (0.5, 1.0, 0.002)
+
+
+@pytest.mark.parametrize(
+    ("fields", "message"),
+    [
+        (("a", "2", "3"), "From: 'a' is not a number"),
+        (("1", "inf", "3"), "To: 'inf' is not a finite number"),
+        (("1", "2", "0"), "Count: '0' must be a whole number of runs from 1 to 10,000"),
+        (("1", "2", "2.5"), "Count: '2.5' must be a whole number"),
+        (("1", "2", "3", "1, two"), "Values (number 2): 'two' is not a number"),
+        (("1", "2", "3", ",".join(["1"] * 10_001)), "10,001 values are more than a study's 10,000"),
+    ],
+)
+def test_bad_text_names_the_field(fields: tuple[str, ...], message: str) -> None:
+    with pytest.raises(ArgError) as caught:
+        study_values(*fields)
+    assert message in caught.value.message
+
+
+def test_the_base_is_the_run_that_run_would_make() -> None:
+    model = WindowModel(Parameters(gain=12.0, retime=True))
+    base = study_base(model)
+    assert base.mode is Mode.GIVEN and isinstance(base.input, ExpressionInput)
+    assert base.parameters.gain == 12.0 and base.parameters.retime_vmax == model.parameters.vmax
+    study = make_study(model, "vmax", (0.5, 2.0))
+    assert study.record(1).parameters.retime_vmax == 2.0
+
+
+def test_other_modes_and_invalid_fields_are_refused_with_what_to_do() -> None:
+    model = WindowModel(Parameters(mode=Mode.DRAWN))
+    with pytest.raises(ArgError, match="switch the mode to Given signal"):
+        study_base(model)
+    model.set_parameters(replace(model.parameters, mode=Mode.GIVEN, x_expr="0.6*cos("))
+    with pytest.raises(ArgError, match="Fix the panel first: "):
+        study_base(model)
+
+
+def test_a_loaded_file_keeps_its_h() -> None:
+    model = WindowModel()
+    reference = Reference.from_expression("0.6*cos(t)", "0.6*sin(t)", 0.0, 0.5, 0.01)
+    model.use_reference(reference, "circle.csv")
+    assert isinstance(study_base(model).input, SamplesInput)
+    with pytest.raises(ArgError, match=r"Cannot study time step h \(s\): .*the file's own time step"):
+        make_study(model, "h", (0.001,))
+    assert len(make_study(model, "gain", (1.0, 2.0))) == 2
+
+
+def test_the_shelf_keeps_every_study_and_says_when_they_change() -> None:
+    shelf = StudyShelf()
+    changes: list[int] = []
+    shelf.changed.connect(lambda: changes.append(len(shelf.studies)))
+    assert shelf.latest is None
+    run = StudyRun(Study(study_base(WindowModel()), "gain", (1.0,)))
+    run.step(1)
+    first, second = run.record(), run.record()
+    shelf.add(first)
+    shelf.add(second)
+    assert shelf.latest is second and changes == [1, 2]
+    shelf.replace_all(())
+    assert shelf.latest is None and changes == [1, 2, 0]
+
+
+def test_steps_hold_about_the_same_samples() -> None:
+    assert runs_per_step(1_101) == 181 and runs_per_step(10_000_000) == 1 and runs_per_step(0) >= 1

@@ -1,1 +1,0 @@
-"""Tests of sessions: save, load, replay, and the replay command."""
