@@ -1,6 +1,7 @@
 """The simulation core of twolink: kinematics, references, the resolved-rate simulator and results. No Qt."""
 
 from core.arm import Arm
+from core.arm_model import ArmModel
 from core.batch import simulate_batch
 from core.errors import (
     ERROR_CLASSES,
@@ -34,6 +35,7 @@ from core.vocabulary import EdgePolicy, Elbow, Mode, PlotMode, RunStatus, Solver
 
 __all__ = [
     "Arm",
+    "ArmModel",
     "Reference",
     "Violation",
     "sample_count",

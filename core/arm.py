@@ -1,16 +1,22 @@
-"""Kinematics of the planar two-link arm: forward, Jacobian, inverse, reachability, conditioning."""
+"""Kinematics of the planar two-link arm: forward, Jacobian, inverse, reachability, conditioning, joint positions.
+
+:class:`Arm` is the implementation of the arm protocol, :class:`core.arm_model.ArmModel`.
+"""
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import overload
+from typing import TYPE_CHECKING, overload
 
 import numpy as np
 
 from core.checks import checked_choice, finite_number, link_length, number_array, real_number, shown
 from core.errors import ArgError, PointNotReachableError
 from core.vocabulary import BoolArray, Elbow, FloatArray
+
+if TYPE_CHECKING:
+    from core.arm_model import ArmModel
 
 
 def _is_scalar(value: object) -> bool:
@@ -65,6 +71,11 @@ class Arm:
         # Bounded so the kinematics never overflow (the squares of the lengths) nor lose every digit.
         object.__setattr__(self, "l1", link_length("l1", self.l1))
         object.__setattr__(self, "l2", link_length("l2", self.l2))
+
+    @property
+    def joints(self) -> int:
+        """Two: the shoulder at the base and the elbow."""
+        return 2
 
     @property
     def outer_radius(self) -> float:
@@ -123,6 +134,26 @@ class Arm:
         q1 = number_array("q1", q1)
         with np.errstate(invalid="ignore"):  # cos(inf) is NaN: arrays are not checked value by value
             return self.l1 * np.cos(q1), self.l1 * np.sin(q1)
+
+    def joint_positions(self, q1: float | FloatArray, q2: float | FloatArray) -> FloatArray:
+        """The base, the elbow and the tip, ``(x, y)`` each: ``(3, 2)`` for one pose, ``(*shape, 3, 2)`` for arrays.
+
+        The rows are the origin, :meth:`elbow_position` and :meth:`forward`, value for value; angle
+        arrays broadcast together as in :meth:`forward`.
+
+        Example:
+            >>> Arm(1.0, 0.8).joint_positions(0.0, math.pi / 2).round(6).tolist()
+            [[0.0, 0.0], [1.0, 0.0], [1.0, 0.8]]
+        """
+        if _is_scalar(q1) and _is_scalar(q2):
+            angle1, angle2 = finite_number("q1", q1), finite_number("q2", q2)
+            return np.array([(0.0, 0.0), self.elbow_position(angle1), self.forward(angle1, angle2)])
+        # Broadcast first: the elbow depends on q1 alone, and its rows must have the shape of the tip's.
+        q1_array, q2_array = np.broadcast_arrays(*_number_arrays(q1=q1, q2=q2))
+        elbow = np.stack(self.elbow_position(q1_array), axis=-1)
+        tip = np.stack(self.forward(q1_array, q2_array), axis=-1)
+        positions: FloatArray = np.stack([np.zeros_like(tip), elbow, tip], axis=-2)
+        return positions
 
     def jacobian(self, q1: float, q2: float) -> np.ndarray[tuple[int, int], np.dtype[np.float64]]:
         """The 2x2 Jacobian ``d(x, y)/d(q1, q2)``.
@@ -225,3 +256,8 @@ class Arm:
         elif q1 <= -math.pi:
             q1 += 2.0 * math.pi
         return q1, q2
+
+
+if TYPE_CHECKING:
+    # mypy proves here, signature by signature, that the two-link arm is the protocol's implementation.
+    _ARM_IS_AN_ARM_MODEL: type[ArmModel] = Arm

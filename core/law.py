@@ -35,6 +35,7 @@ from typing import Any, Protocol, TypeGuard, runtime_checkable
 
 import numpy as np
 
+from core.arm_model import ArmModel  # the one arm protocol; a law reads its forward, jacobian and conditioning
 from core.checks import checked_number, shown
 from core.errors import ArgError
 from core.vocabulary import FloatArray, Solver
@@ -44,22 +45,6 @@ Vector = FloatArray
 Matrix = np.ndarray[Any, np.dtype[np.float64]]
 #: |sin q2| below this counts as singular for resolved rate: the joint rates would be ~1e9 times the tip speed.
 SINGULAR_TOLERANCE = 1e-9
-
-
-class ArmModel(Protocol):
-    """What a law needs of an arm: where the tip is, its Jacobian, and how far from singular it is."""
-
-    def forward(self, q1: float, q2: float) -> tuple[float, float]:
-        """The tip ``(x, y)`` at joint angles ``(q1, q2)``."""
-        ...
-
-    def jacobian(self, q1: float, q2: float) -> Matrix:
-        """``d(x, y)/d(q1, q2)`` at ``(q1, q2)``."""
-        ...
-
-    def conditioning(self, q2: float) -> float:
-        """``|det J|`` normalised to [0, 1] (0: singular)."""
-        ...
 
 
 def arm_tip(arm: ArmModel, q: Vector) -> Vector:

@@ -24,5 +24,5 @@ def test_docstring_examples(name: str) -> None:
 def test_kinematics_functions_have_worked_examples() -> None:
     from core import Arm
 
-    for method in (Arm.forward, Arm.jacobian, Arm.inverse, Arm.reachable, Arm.conditioning):
+    for method in (Arm.forward, Arm.jacobian, Arm.inverse, Arm.reachable, Arm.conditioning, Arm.joint_positions):
         assert method.__doc__ is not None and ">>>" in method.__doc__, method.__name__

@@ -62,6 +62,16 @@ def test_elbow_position(arm: Arm, q1: Any) -> None:
 
 
 @FUZZ
+@given(arms, arguments({"q1": angle_inputs, "q2": angle_inputs}))
+def test_joint_positions(arm: Arm, args: dict[str, Any]) -> None:
+    positions = outcome(arm.joint_positions, args["q1"], args["q2"])
+    if not refused(positions) and must_be_finite(args["q1"], args["q2"]):
+        assert positions.shape[-2:] == (3, 2)
+        assert_finite(positions)
+        assert np.all(np.hypot(positions[..., 0], positions[..., 1]) <= arm.outer_radius * (1 + 1e-12))
+
+
+@FUZZ
 @given(arms, arguments({"q1": angles, "q2": angles}))
 def test_jacobian(arm: Arm, args: dict[str, Any]) -> None:
     jacobian = outcome(arm.jacobian, args["q1"], args["q2"])
