@@ -23,6 +23,7 @@ from core.errors import (
     UnstableIntegrationError,
 )
 from core.inputs import CursorInput, ExpressionInput, SamplesInput, Stroke
+from core.law import DampedLeastSquares, JacobianTranspose, Law, ResolvedRate, parse_law
 from core.live import LiveSimulator
 from core.reference import Reference, Violation, colon, sample_count
 from core.results import COLUMNS, RunResult, SampleBlock
@@ -49,6 +50,11 @@ __all__ = [
     "LiveSimulator",
     "simulate",
     "simulate_batch",
+    "Law",
+    "ResolvedRate",
+    "DampedLeastSquares",
+    "JacobianTranspose",
+    "parse_law",
     "RunSummary",
     "summarize",
     "StartPose",

@@ -192,7 +192,7 @@ class RunParameters:
 
 # --------------------------------------------------------------------------- runs
 @dataclass(frozen=True)
-class RunSummary:
+class RecordedOutcome:
     """What a run produced, as the runs table shows it: used to check that a replay matches."""
 
     samples: int
@@ -210,13 +210,13 @@ class RunSummary:
         object.__setattr__(self, "message", check.text(self.message, "message"))
 
     @classmethod
-    def of(cls, run_result: RunResult) -> RunSummary:
+    def of(cls, run_result: RunResult) -> RecordedOutcome:
         """The summary of a finished run."""
         return cls(len(run_result), run_result.duration, run_result.max_error, run_result.status, run_result.message)
 
     def matches(self, run_result: RunResult) -> bool:
         """True when ``run_result`` has exactly this summary (same samples, duration, error, status)."""
-        return self == RunSummary.of(run_result)
+        return self == RecordedOutcome.of(run_result)
 
 
 @dataclass(frozen=True, eq=False)
@@ -237,7 +237,7 @@ class RunRecord:
     mode: Mode
     parameters: RunParameters
     input: RunInput
-    summary: RunSummary | None = None
+    summary: RecordedOutcome | None = None
     stopped_after: int | None = None
     number: int | None = None
     catch_up: bool = False
@@ -249,8 +249,8 @@ class RunRecord:
         if not isinstance(self.input, INPUT_KINDS_BY_MODE[self.mode]):
             found = getattr(self.input, "kind", shown(self.input))
             raise InvalidField("input", f"of this {self.mode} run must be {input_kinds(self.mode)}, found {found}.")
-        if self.summary is not None and not isinstance(self.summary, RunSummary):
-            raise InvalidField("summary", f"must be a RunSummary or null, found {shown(self.summary)}.")
+        if self.summary is not None and not isinstance(self.summary, RecordedOutcome):
+            raise InvalidField("summary", f"must be a RecordedOutcome or null, found {shown(self.summary)}.")
         if self.number is not None:
             object.__setattr__(self, "number", check.count(self.number, "number"))
             if self.number < 1:
@@ -418,7 +418,7 @@ class RunRecord:
         stopped_after = self.stopped_after
         if run_result.status is RunStatus.STOPPED and (self.mode is not Mode.LIVE or self.catch_up):
             stopped_after = max(1, len(run_result))
-        return replace(self, summary=RunSummary.of(run_result), stopped_after=stopped_after)
+        return replace(self, summary=RecordedOutcome.of(run_result), stopped_after=stopped_after)
 
     # ------------------------------------------------------------ rebuilding
     def result_metadata(self) -> dict[str, Any]:

@@ -25,16 +25,16 @@ from core.fields import InvalidField, within
 from core.inputs import CursorInput, ExpressionInput, RunInput, SamplesInput, Stroke
 from core.law import ResolvedRate
 from core.records import DEFAULT_PARAMETERS as DEFAULT_PARAMETERS
+from core.records import RecordedOutcome as RecordedOutcome
 from core.records import RunParameters as RunParameters
 from core.records import RunRecord as RunRecord
 from core.records import RunReplay as RunReplay
-from core.records import RunSummary as RunSummary
 from core.records import replay_run as replay_run
 from core.records import start_from_document
 from core.records import validate_parameters as validate_parameters
 from core.results import RunResult
 from core.start import StartPose
-from core.summary import RunSummary as StudyLine
+from core.summary import RunSummary
 from core.version import __version__
 from core.vocabulary import Mode, RunStatus
 
@@ -73,9 +73,9 @@ _STUDY_FLOATS = ("stop_time", "max_error", "rms_error", "settling_time")
 _MODE_NAMES = {Mode.GIVEN: "Given signal", Mode.DRAWN: "Draw, then simulate", Mode.LIVE: "Live follow"}
 
 
-def same_summary(first: StudyLine, second: StudyLine) -> bool:
+def same_summary(first: RunSummary, second: RunSummary) -> bool:
     """True when two summaries hold the same values, NaN (not settled, no samples) equal to NaN."""
-    for entry in fields(StudyLine):
+    for entry in fields(RunSummary):
         a, b = getattr(first, entry.name), getattr(second, entry.name)
         if a != b and not (isinstance(a, float) and isinstance(b, float) and math.isnan(a) and math.isnan(b)):
             return False
@@ -183,7 +183,7 @@ class StudyRecord:
     """
 
     study: Study
-    summaries: tuple[StudyLine, ...] = ()
+    summaries: tuple[RunSummary, ...] = ()
 
     def __post_init__(self) -> None:
         if not isinstance(self.study, Study):
@@ -195,7 +195,7 @@ class StudyRecord:
                 f"holds {len(self.summaries)} runs, more than the study's {len(self.study)} values.",
             )
         for index, summary in enumerate(self.summaries):
-            if not isinstance(summary, StudyLine):
+            if not isinstance(summary, RunSummary):
                 raise InvalidField(f"summaries[{index}]", f"must be a core.summary.RunSummary, found {shown(summary)}.")
 
     def __eq__(self, other: object) -> bool:
@@ -358,7 +358,7 @@ def _summary_number(value: float) -> float | str | None:
 def _study_document(record: StudyRecord) -> dict[str, Any]:
     study = record.study
     # One list per column (not an object per run): a study of 10,000 runs stays a short, readable file.
-    columns: dict[str, list[Any]] = {entry.name: [] for entry in fields(StudyLine)}
+    columns: dict[str, list[Any]] = {entry.name: [] for entry in fields(RunSummary)}
     for summary in record.summaries:
         columns["status"].append(str(summary.status))
         columns["samples"].append(summary.samples)
@@ -471,10 +471,10 @@ def _run_from_document(document: object, name: str) -> RunRecord:
     run_input = _input_from_document(data["input"], f"{name}.input")
     summary = None
     if data["summary"] is not None:
-        summary_names = [entry.name for entry in fields(RunSummary)]
+        summary_names = [entry.name for entry in fields(RecordedOutcome)]
         summary_data = _keys(data["summary"], f"{name}.summary", summary_names)
         with within(f"{name}.summary"):
-            summary = RunSummary(**summary_data)
+            summary = RecordedOutcome(**summary_data)
     with within(name):
         return RunRecord(
             data["mode"],
@@ -502,9 +502,9 @@ def _summary_float(value: object, name: str) -> float:
     return check.number(value, name)
 
 
-def _study_lines(document: object, name: str) -> tuple[StudyLine, ...]:
+def _study_lines(document: object, name: str) -> tuple[RunSummary, ...]:
     """The summaries of a study from their columns, every column as long as the first."""
-    names = [entry.name for entry in fields(StudyLine)]
+    names = [entry.name for entry in fields(RunSummary)]
     columns = {key: _list(value, f"{name}.{key}") for key, value in _keys(document, name, names).items()}
     size = len(columns["status"])
     for key, column in columns.items():
@@ -515,7 +515,7 @@ def _study_lines(document: object, name: str) -> tuple[StudyLine, ...]:
         status = check.choice(columns["status"][index], f"{name}.status[{index}]", RunStatus)
         samples = check.count(columns["samples"][index], f"{name}.samples[{index}]")
         numbers = [_summary_float(columns[key][index], f"{name}.{key}[{index}]") for key in _STUDY_FLOATS]
-        lines.append(StudyLine(status, samples, *numbers))
+        lines.append(RunSummary(status, samples, *numbers))
     return tuple(lines)
 
 

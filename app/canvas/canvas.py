@@ -18,7 +18,7 @@ from app.canvas.run_overlays import RunDrawing, RunOverlays, link_points
 from app.model import Run
 from app.model.given_cache import LastResult
 from app.model.texts import wrap_tip
-from core import Arm, SampleBlock, Stroke
+from core import Arm, ArmModel, SampleBlock, Stroke
 
 # The original draws references in red and the arm in blue; the ring in black.
 REFERENCE_COLOR = QColor(220, 20, 20)
@@ -470,7 +470,7 @@ class ArmCanvas(pg.PlotWidget):
         self.hide_pose()
         self.law_overlay.hide()
 
-    def append_run(self, samples: SampleBlock, arm: Arm) -> None:
+    def append_run(self, samples: SampleBlock, arm: ArmModel) -> None:
         """Draw the samples of the running run (made with ``arm``) computed since the last frame."""
         if not len(samples):
             return
@@ -480,8 +480,8 @@ class ArmCanvas(pg.PlotWidget):
             self.show_pose(arm, float(samples.q1[-1]), float(samples.q2[-1]))
         self.target.setData([float(samples.x[-1] - samples.dx[-1])], [float(samples.y[-1] - samples.dy[-1])])
 
-    def show_pose(self, arm: Arm, q1: float, q2: float) -> None:
-        """Draw both links of ``arm`` (the run's own) as one three-point curve: base, elbow, tip."""
+    def show_pose(self, arm: ArmModel, q1: float, q2: float) -> None:
+        """Draw the links of ``arm`` (the run's own) as the polyline of its joint positions, base to tip."""
         self.links.setData(*link_points(arm, q1, q2))
         self.links.show()
 

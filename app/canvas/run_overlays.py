@@ -14,7 +14,7 @@ import pyqtgraph as pg
 from pyqtgraph.graphicsItems.LegendItem import ItemSample
 
 from app.model.colours import link_colour, run_colour
-from core import Arm
+from core import ArmModel
 
 #: The legend lists at most this many rows; beyond, its last row says how many more runs are drawn.
 LEGEND_ROWS = 10
@@ -31,11 +31,10 @@ JOINT_SIZE = 9
 Curve = tuple[np.ndarray, np.ndarray]
 
 
-def link_points(arm: Arm, q1: float, q2: float) -> tuple[list[float], list[float]]:
-    """Both links of ``arm`` at ``(q1, q2)`` as one three-point curve: base, elbow, tip."""
-    elbow_x, elbow_y = arm.elbow_position(q1)
-    tip_x, tip_y = arm.forward(q1, q2)
-    return [0.0, elbow_x, tip_x], [0.0, elbow_y, tip_y]
+def link_points(arm: ArmModel, q1: float, q2: float) -> tuple[list[float], list[float]]:
+    """The links of ``arm`` at ``(q1, q2)`` as one curve: the polyline of its joint positions, base to tip."""
+    joints = arm.joint_positions(q1, q2)
+    return joints[:, 0].tolist(), joints[:, 1].tolist()
 
 
 @dataclass(frozen=True)

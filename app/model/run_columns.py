@@ -1,4 +1,4 @@
-"""The runs table's optional parameter columns (solver, gain, h, vmax, l1, l2, start): which exist, which are shown,
+"""The runs table's optional parameter columns (law, solver, gain, h, vmax, l1, l2, start): which exist, which are shown,
 and each run's cell text (no Qt)."""
 
 from __future__ import annotations
@@ -9,6 +9,7 @@ from dataclasses import dataclass
 from app.model.events import Event
 from app.model.parameters import SOLVER_LABELS
 from app.model.runs import Run
+from core.law import DampedLeastSquares, JacobianTranspose, Law, ResolvedRate
 from core.session import RunParameters
 from core.start import StartPose
 
@@ -31,6 +32,15 @@ def start_text(start: StartPose | None) -> str:
     return f"q ({start.q[0]:.4g}, {start.q[1]:.4g})"
 
 
+def law_text(law: Law) -> str:
+    """A run's law as its cell says it: ``resolved rate``, ``DLS λ = 0.05 m``, ``transpose α = 20``."""
+    if isinstance(law, DampedLeastSquares):
+        return f"DLS λ = {law.damping:g} m"
+    if isinstance(law, JacobianTranspose):
+        return f"transpose α = {law.alpha:g}"
+    return "resolved rate" if isinstance(law, ResolvedRate) else law.spec
+
+
 @dataclass(frozen=True)
 class ParameterColumn:
     """One optional column: its key (in the settings), header, header tooltip, widest text (for its width), and cell."""
@@ -44,6 +54,12 @@ class ParameterColumn:
 
 
 PARAMETER_COLUMNS: tuple[ParameterColumn, ...] = (
+    ParameterColumn(
+        "law", "Law",
+        "The control law: resolved rate (J⁻¹), damped least squares (its damping λ in metres) "
+        "or Jacobian transpose (its gain α)",
+        "DLS λ = 0.000123457 m", lambda p: law_text(p.law), numeric=False,
+    ),
     ParameterColumn(
         "solver", "Solver", "How the control law was integrated: RK4 or Euler", "Euler",
         lambda p: SOLVER_LABELS.get(p.solver, str(p.solver)), numeric=False,

@@ -16,7 +16,7 @@ from app.model.events import Event
 from core import ArgError, SimulationError
 from core.session import RunRecord
 from core.study import MAX_STUDY_RUNS, Study, StudyRecord, linear_values
-from core.summary import RunSummary as StudyLine
+from core.summary import RunSummary
 from core.vocabulary import Mode, RunStatus
 
 if TYPE_CHECKING:
@@ -140,19 +140,19 @@ def runs_per_step(samples_per_run: int) -> int:
     return max(1, SAMPLES_PER_STEP // max(1, samples_per_run))
 
 
-def axis_floor(summaries: Sequence[StudyLine]) -> float:
+def axis_floor(summaries: Sequence[RunSummary]) -> float:
     """Where a zero (or missing) max |δ| is drawn on the log axis: a decade below the smallest positive one."""
     positive = [line.max_error for line in summaries if line.max_error > 0 and math.isfinite(line.max_error)]
     return min(positive) / 10**FLOOR_DECADES if positive else FLOOR_ALONE
 
 
-def plotted_error(line: StudyLine, floor: float) -> float:
+def plotted_error(line: RunSummary, floor: float) -> float:
     """The max |δ| a point is drawn at: its own, or the floor for a zero one or a run without samples."""
     value = line.max_error
     return value if value > 0 and math.isfinite(value) else floor
 
 
-def point_tip(parameter: str, value: float, line: StudyLine) -> str:
+def point_tip(parameter: str, value: float, line: RunSummary) -> str:
     """What hovering a point says: the value, the status and the max |δ| (a zero one drawn at the axis floor)."""
     if line.samples == 0 or math.isnan(line.max_error):
         error = "no samples (drawn at the axis floor)"

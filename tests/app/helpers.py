@@ -8,7 +8,7 @@ from PySide6.QtWidgets import QApplication, QComboBox, QFileDialog, QLineEdit, Q
 
 import numpy as np
 
-from core import COLUMNS
+from core import COLUMNS, Arm
 
 CTRL = Qt.KeyboardModifier.ControlModifier
 SHIFT = Qt.KeyboardModifier.ShiftModifier
@@ -239,3 +239,18 @@ def keys(qtbot, widget, key: Qt.Key, modifiers: Qt.KeyboardModifier) -> None:
         if modifiers & modifier:
             qtbot.keyRelease(widget, modifier_key)
     assert QApplication.keyboardModifiers() == Qt.KeyboardModifier.NoModifier
+
+
+#: How far a tool sticks out past the tip, along the second link (m).
+TOOL = 0.1
+
+
+#: The two-link arm's own joint positions, kept before a test gives the arm a tool.
+TWO_LINK_JOINTS = Arm.joint_positions
+
+
+def with_a_tool(arm: Arm, q1, q2) -> np.ndarray:
+    """Arm's joint positions and one more: a tool point past the tip, so a drawing of three fixed points fails."""
+    joints = TWO_LINK_JOINTS(arm, q1, q2)
+    along = (joints[..., 2, :] - joints[..., 1, :]) / arm.l2
+    return np.concatenate((joints, (joints[..., 2, :] + TOOL * along)[..., None, :]), axis=-2)

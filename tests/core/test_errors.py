@@ -102,10 +102,10 @@ def test_session_from_json_of_something_else_than_text_is_arg_error() -> None:
 
 def test_session_records_of_absurd_size_are_arg_error() -> None:
     # Regressions found by the fuzz tests: OverflowError formatting the count, RuntimeWarning in np.subtract.
-    from core.session import RunRecord, RunSummary
+    from core.session import RecordedOutcome, RunRecord
 
     with pytest.raises(SimulationError, match="more than 1e308 samples") as caught:
-        RunSummary(10**400, 0.0, 0.0, "ok")  # type: ignore[arg-type]
+        RecordedOutcome(10**400, 0.0, 0.0, "ok")  # type: ignore[arg-type]
     assert caught.value.code == "ARG_ERROR"
     huge = 1.7976931348623157e308
     with pytest.raises(SimulationError, match="inf samples"):

@@ -347,3 +347,12 @@ def test_a_law_of_the_callers_own_runs_by_the_specification_everywhere(solver: s
     assert np.abs(np.column_stack((live.q1, live.q2)) - from_start).max() < ANGLE_BOUND
     (batched,) = simulate_batch(ARM, reference, 100.0, 10.0, solver, start_offset=(0.02, 0.0), law=law)
     assert batched.same_as(run)
+
+
+def test_the_built_in_laws_are_exported_from_core() -> None:
+    import core
+    import core.law
+
+    for name in ("Law", "ResolvedRate", "DampedLeastSquares", "JacobianTranspose", "parse_law"):
+        assert getattr(core, name) is getattr(core.law, name) and name in core.__all__
+    assert core.parse_law("dls:0.05") == core.DampedLeastSquares(damping=0.05)

@@ -15,8 +15,8 @@ from hypothesis import strategies as st
 from core import LiveSimulator, Reference, RunResult, SimulationError, simulate
 from core.session import (
     CursorInput,
+    RecordedOutcome,
     RunRecord,
-    RunSummary,
     SamplesInput,
     Session,
     Stroke,
@@ -392,7 +392,7 @@ def test_any_finite_float_survives_the_file_exactly(values: list[tuple[float, fl
 
 def test_summary_of_a_run() -> None:
     run = simulate(ARM, Reference.from_expression("0.6*cos(t)", "0.6*sin(t)", -0.1, 1.0, 0.001), 1.0)
-    summary = RunSummary.of(run)
+    summary = RecordedOutcome.of(run)
     assert (summary.samples, summary.status, summary.message) == (1101, "ok", "")
     assert summary.duration == pytest.approx(1.1) and summary.max_error < 1e-9
     assert not summary.matches(run.with_status("POINT_NOT_REACHABLE_ERROR", "out"))

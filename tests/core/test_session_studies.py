@@ -24,7 +24,7 @@ from core.session import (
     session_to_json,
 )
 from core.study import Study, StudyRecord, StudyRun, replay_study
-from core.summary import RunSummary as StudyLine
+from core.summary import RunSummary
 from core.vocabulary import RunStatus
 
 
@@ -66,7 +66,7 @@ def test_a_session_with_studies_round_trips(tmp_path: Path) -> None:
 
 
 def test_infinite_summary_values_round_trip() -> None:
-    line = StudyLine(RunStatus.OK, 3, 1.0, math.inf, math.inf, math.nan)
+    line = RunSummary(RunStatus.OK, 3, 1.0, math.inf, math.inf, math.nan)
     session = Session(studies=(StudyRecord(Study(base(), "gain", (1.0,)), (line,)),))
     again = session_from_json(session_to_json(session))
     assert again.studies[0].summaries[0].max_error == math.inf and again.studies == session.studies

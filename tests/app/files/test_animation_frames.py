@@ -13,7 +13,8 @@ import pytest
 
 from app.files import frames_export
 from app.files.frames_export import MAX_FRAMES, frame_name, plan_frames
-from tests.app.helpers import DrivenClock, SteppingClock, run_given_at_once
+from core import Arm
+from tests.app.helpers import DrivenClock, SteppingClock, run_given_at_once, with_a_tool
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 
@@ -224,3 +225,25 @@ def test_closing_the_window_mid_export_leaves_nothing(make_window, out, answer_f
     assert window.files.export_frames() and window.long_work.exporting
     assert window.close()
     assert leftovers(out) == []
+
+
+def test_each_frame_draws_the_arm_through_every_joint(make_window, out, answer_folder, monkeypatch):
+    """Frames draw the run's arm as the polyline of its joint positions, here with a tool point past the tip."""
+    monkeypatch.setattr(Arm, "joint_positions", with_a_tool)
+    window = make_window(DrivenClock())
+    run_given_at_once(window)
+    drawn: list[np.ndarray] = []
+    save = frames_export.FramesExport._save_frame
+
+    def saved(export, canvas, frame):
+        drawn.append(np.column_stack(canvas.links.getData()))
+        save(export, canvas, frame)
+
+    monkeypatch.setattr(frames_export.FramesExport, "_save_frame", saved)
+    answer_folder(out)
+    window.commands.export_frames.trigger()
+    result = window.model.runs[-1].result
+    indices = plan_frames(result.t).indices
+    assert len(drawn) == len(indices) == 29
+    for links, index in zip(drawn, indices, strict=True):
+        np.testing.assert_array_equal(links, with_a_tool(window.model.runs[-1].arm, result.q1[index], result.q2[index]))

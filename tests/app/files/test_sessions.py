@@ -201,7 +201,7 @@ def test_a_given_run_records_exactly_the_reference_it_followed(make_window):
     assert isinstance(record.input, core.session.ExpressionInput)
     assert record.input.x_expr == "0.6*cos(t)" and record.parameters.h == 0.001
     assert same_reference(record.reference(), window.model.given_reference)
-    assert record.summary == core.session.RunSummary.of(window.runs_table.table_model.run(0).result)
+    assert record.summary == core.session.RecordedOutcome.of(window.runs_table.table_model.run(0).result)
 
 
 # --------------------------------------------------------------------------- bad files

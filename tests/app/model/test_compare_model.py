@@ -77,9 +77,22 @@ def test_each_column_tells_the_runs_parameter_and_a_run_without_parameters_shows
     from_csv = runs.add(core.simulate(core.Arm(1.0, 0.8), reference, vmax=1.0))
     texts = {column.key: parameter_cell(made, column) for column in PARAMETER_COLUMNS}
     assert texts == {
-        "solver": "Euler", "gain": "25", "h": "0.002", "vmax": "0.5", "l1": "1.2", "l2": "0.7", "start": "q (0.9, -1.6)",
+        "law": "resolved rate", "solver": "Euler", "gain": "25", "h": "0.002", "vmax": "0.5", "l1": "1.2", "l2": "0.7",
+        "start": "q (0.9, -1.6)",
     }  # fmt: skip
     assert {parameter_cell(from_csv, column) for column in PARAMETER_COLUMNS} == {UNKNOWN}
+
+
+@pytest.mark.parametrize(
+    ("law", "text"),
+    [("resolved-rate", "resolved rate"), ("dls:0.05", "DLS λ = 0.05 m"), ("transpose:20", "transpose α = 20")],
+)
+def test_the_law_column_names_the_law_and_its_parameter(law: str, text: str):
+    record = RunRecord.given("0.6*cos(t)", "0.6*sin(t)", 0.0, 0.1, l1=1.0, l2=0.8, vmax=1.0, h=0.01, law=law)
+    run = RunList().add(replay_run(record), record)
+    column = next(column for column in PARAMETER_COLUMNS if column.key == "law")
+    assert parameter_cell(run, column) == text
+    assert len(column.widest) >= len(parameter_cell(run, column))
 
 
 def test_shown_columns_keep_the_menus_order_and_say_where_each_goes():
@@ -98,7 +111,7 @@ def test_shown_columns_keep_the_menus_order_and_say_where_each_goes():
     columns.set_shown("gain", False)  # not shown: nothing happens
     assert columns.keys == ("solver", "start") and removed == [1]
     assert columns.is_shown("start") and not columns.is_shown("h")
-    with pytest.raises(ValueError, match="No parameter column 'colour': the columns are solver, gain"):
+    with pytest.raises(ValueError, match="No parameter column 'colour': the columns are law, solver, gain"):
         columns.set_shown("colour", True)
 
 
@@ -116,4 +129,4 @@ def test_the_shown_columns_go_to_the_settings_and_back():
     assert ShownColumns.keys_in_setting(None) == []
     assert ShownColumns.keys_in_setting(12) == []
     assert ShownColumns.keys_in_setting("gain,colour,,start") == ["gain", "start"]
-    assert set(COLUMN_KEYS) == {"solver", "gain", "h", "vmax", "l1", "l2", "start"}
+    assert set(COLUMN_KEYS) == {"law", "solver", "gain", "h", "vmax", "l1", "l2", "start"}

@@ -338,17 +338,17 @@ def test_ticking_parameter_columns_in_the_header_menu_shows_each_runs_parameters
 
     menu = open_header_menu(qtbot, window)
     assert [action.text() for action in menu.actions() if action.isCheckable()] == [
-        "Solver", "Gain K", "h (s)", "vmax (m/s)", "l1 (m)", "l2 (m)", "Start",
+        "Law", "Solver", "Gain K", "h (s)", "vmax (m/s)", "l1 (m)", "l2 (m)", "Start",
     ]  # fmt: skip
     assert not any(action.isChecked() for action in menu.actions())
     menu.hide()
     click_row(qtbot, window, 0)
-    for key in ("start", "solver", "gain"):
+    for key in ("start", "solver", "law", "gain"):
         tick(qtbot, window, key)
     # Always in the menu's order, whatever the order they were ticked in.
-    assert headers(window) == [*HEADERS, "Solver", "Gain K", "Start"]
-    assert cells(window, 0)[len(HEADERS) :] == ["RK4", "20", "offset (0.05, -0.02)"]
-    assert cells(window, 1)[len(HEADERS) :] == ["Euler", "10", "q (0.9, -1.6)"]
+    assert headers(window) == [*HEADERS, "Law", "Solver", "Gain K", "Start"]
+    assert cells(window, 0)[len(HEADERS) :] == ["resolved rate", "RK4", "20", "offset (0.05, -0.02)"]
+    assert cells(window, 1)[len(HEADERS) :] == ["resolved rate", "Euler", "10", "q (0.9, -1.6)"]
     # The selected row is still selected whole, new columns too.
     assert window.model.selection.numbers == (1,)
     assert [index.row() for index in table.selectionModel().selectedRows()] == [0]
@@ -362,10 +362,10 @@ def test_ticking_parameter_columns_in_the_header_menu_shows_each_runs_parameters
 
     # The menu shows what is ticked, and unticking takes the column away.
     menu = open_header_menu(qtbot, window)
-    assert [a.text() for a in menu.actions() if a.isChecked()] == ["Solver", "Gain K", "Start"]
+    assert [a.text() for a in menu.actions() if a.isChecked()] == ["Law", "Solver", "Gain K", "Start"]
     menu.hide()
     tick(qtbot, window, "solver")
-    assert headers(window) == [*HEADERS, "Gain K", "Start"]
+    assert headers(window) == [*HEADERS, "Law", "Gain K", "Start"]
 
 
 @menu_on_offscreen

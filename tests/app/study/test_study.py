@@ -17,8 +17,7 @@ from app.model.studies import axis_floor, plotted_error, point_tip
 from core import COLUMNS, Mode, Solver, simulate
 from core.session import RunRecord
 from core.study import same_summary
-from core.summary import RunSummary as StudyLine
-from core.summary import summarize
+from core.summary import RunSummary, summarize
 from core.vocabulary import RunStatus
 from tests.app.helpers import SteppingClock, choose, menu_bar_menus, open_from, save_to
 
@@ -241,8 +240,8 @@ def test_opening_a_session_says_when_a_study_replays_differently(make_window, qt
 
 
 def test_a_point_at_zero_error_is_drawn_at_the_floor_and_said_so() -> None:
-    zero = StudyLine(RunStatus.OK, 11, 1.0, 0.0, 0.0, 0.0)
-    other = StudyLine(RunStatus.OK, 11, 1.0, 1e-9, 1e-10, 0.0)
+    zero = RunSummary(RunStatus.OK, 11, 1.0, 0.0, 0.0, 0.0)
+    other = RunSummary(RunStatus.OK, 11, 1.0, 1e-9, 1e-10, 0.0)
     floor = axis_floor([zero, other])
     assert floor == pytest.approx(1e-10) and plotted_error(zero, floor) == floor
     assert plotted_error(other, floor) == 1e-9
