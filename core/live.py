@@ -19,7 +19,7 @@ from core.errors import (
     SingularConfigurationError,
     UnstableIntegrationError,
 )
-from core.kernels import jacobian_and_command
+from core.kernels import integrate_rate, jacobian_and_command
 from core.law import Law, ResolvedRate, parse_law
 from core.results import COLUMNS, RunResult
 from core.simulator import (
@@ -99,32 +99,8 @@ def integrate_damped(
             return 0.0, 0.0
         return (d * r1 - b * r2) / det, (a * r2 - b * r1) / det
 
-    q1_out: list[float] = []
-    q2_out: list[float] = []
-    for j in range(len(x_ref) - 1):
-        x0, y0, vx, vy = x_ref[j], y_ref[j], vx_feed[j], vy_feed[j]
-        if solver == Solver.EULER:
-            k1 = rate(q1, q2, x0, y0, vx, vy)
-            q1 += h * k1[0]
-            q2 += h * k1[1]
-        else:
-            half = 0.5 * h
-            x1, y1 = x_ref[j + 1], y_ref[j + 1]
-            xm, ym = 0.5 * (x0 + x1), 0.5 * (y0 + y1)
-            try:
-                k1 = rate(q1, q2, x0, y0, vx, vy)
-                k2 = rate(q1 + half * k1[0], q2 + half * k1[1], xm, ym, vx, vy)
-                k3 = rate(q1 + half * k2[0], q2 + half * k2[1], xm, ym, vx, vy)
-                k4 = rate(q1 + h * k3[0], q2 + h * k3[1], x1, y1, vx, vy)
-            except ValueError:  # math.sin of an infinite stage angle (an overflowing step)
-                return angle_arrays(q1_out, q2_out, True)
-            q1 += h / 6.0 * (k1[0] + 2.0 * (k2[0] + k3[0]) + k4[0])
-            q2 += h / 6.0 * (k1[1] + 2.0 * (k2[1] + k3[1]) + k4[1])
-        if not (math.isfinite(q1) and math.isfinite(q2)):
-            return angle_arrays(q1_out, q2_out, True)
-        q1_out.append(q1)
-        q2_out.append(q2)
-    return angle_arrays(q1_out, q2_out, False)
+    # The one loop of every law (core.kernels.integrate_rate): its Euler and RK4 steps, with this rate.
+    return angle_arrays(*integrate_rate(rate, solver, h, q1, q2, x_ref, y_ref, vx_feed, vy_feed))
 
 
 class _ChunkedTable:

@@ -356,3 +356,15 @@ def test_the_built_in_laws_are_exported_from_core() -> None:
     for name in ("Law", "ResolvedRate", "DampedLeastSquares", "JacobianTranspose", "parse_law"):
         assert getattr(core, name) is getattr(core.law, name) and name in core.__all__
     assert core.parse_law("dls:0.05") == core.DampedLeastSquares(damping=0.05)
+
+
+@pytest.mark.parametrize("solver", ["euler", "rk4"])
+def test_the_edge_policy_away_from_the_edge_is_the_resolved_rate_law(solver: str) -> None:
+    # edge="follow" steps resolved rate through the normal equations (J^T J + λ² I) q̇ = J^T u with λ = 0 away from
+    # the edge: other arithmetic than J^-1 u, the same law, so the same angles within the stated bound.
+    reference = circle_reference(tmax=0.3)
+    run = live_run(ARM, reference, 10.0, solver, "resolved-rate", edge="follow")
+    assert run.status is RunStatus.OK and len(run) == len(reference)
+    assert np.abs(np.sin(run.q2)).min() > 0.1  # never near the edge: no damping anywhere
+    expected = specified_angles(ResolvedRate(), reference, (run.q1[0], run.q2[0]), 10.0, solver)
+    assert np.abs(np.column_stack((run.q1, run.q2)) - expected).max() < ANGLE_BOUND
