@@ -202,7 +202,7 @@ def test_angles_whose_sum_overflows_still_give_a_pose() -> None:
     assert (xs[0], ys[0]) == (x, y)
 
 
-def test_points_beyond_the_float_range_are_unreachable_without_a_warning() -> None:
+def test_points_beyond_the_floats_are_silently_unreachable() -> None:
     arm = Arm(1.0, 0.8)
     # np.hypot overflowed with a RuntimeWarning.
     assert not arm.reachable_mask(np.array([1.7e308]), np.array([1.7e308]))[0]

@@ -94,7 +94,8 @@ def test_every_parameter_varied_run_by_run(solver: str) -> None:
 
 
 @pytest.mark.parametrize("solver", ["euler", "rk4"])
-def test_runs_failing_at_different_steps_keep_simulates_status_message_and_samples(solver: str) -> None:
+def test_runs_failing_at_different_steps_match_simulate(solver: str) -> None:
+    """Each run's status, message and samples are simulate's, for every way a run can fail."""
     leaving = Reference.from_samples(np.linspace(1.0, 1.9, 500), np.zeros(500), h=0.001)  # leaves the ring
     speeding = Reference.from_samples(np.r_[np.full(300, 1.0), 1.0 + 0.01 * np.arange(1, 201)], np.zeros(500), h=0.001)
     # Into the origin of an equal-link arm, and held there: folded flat (singular) in the middle of the run.
@@ -188,7 +189,8 @@ def test_a_bad_reference_is_refused_when_it_is_made() -> None:
         simulate_batch(ARM, Reference.from_samples([], [], h=0.1), 1.0)
 
 
-def test_the_next_batch_reuses_the_memory_of_runs_no_longer_referenced_and_never_that_of_kept_runs() -> None:
+def test_the_next_batch_reuses_the_memory_of_dropped_runs_only() -> None:
+    """Never that of runs still kept, failed ones included; once all runs are gone, nothing is kept."""
     gains = [10.0, 2500.0, 1e308, 20.0]  # failing runs among them: their errors must not hold the table either
     kept = simulate_batch(ARM, CIRCLE, 100.0, gains, "euler")
     table = weakref.ref(kept[0].q1.base)
@@ -206,7 +208,8 @@ def test_the_next_batch_reuses_the_memory_of_runs_no_longer_referenced_and_never
     assert memory() is None  # released: nothing is kept once the runs are gone
 
 
-def test_the_euler_guards_angle_bound_holds_every_runs_angles_diverging_runs_too() -> None:
+def test_the_euler_guards_angle_bound_holds_for_every_run() -> None:
+    """Diverging runs too, while the stable runs keep the fast path."""
     # The Euler batch skips integrate()'s pose-by-pose |sin q2| check for a run only while a bound on its angles,
     # worked out from its smallest |det J|, stays moderate (core.batch._angle_bound): the bound must hold.
     from core.batch import _angle_bound, _Batch, _BatchRun, _euler, _made_runs

@@ -37,7 +37,8 @@ def circle(samples: int) -> Reference:
     return Reference.from_samples(1.0 + 0.1 * np.cos(t), 0.3 + 0.1 * np.sin(t), 0.01)
 
 
-def test_64_runs_of_2_million_samples_are_refused_before_allocating() -> None:
+def test_64_runs_of_2_million_samples_are_refused_at_once() -> None:
+    """Before anything is allocated, with the table's size and the ways to make it smaller."""
     reference = Reference.from_expression("0.7*cos(t)", "0.7*sin(t)+0.01", 0, 2000, 0.001)  # 2,000,001 samples
     with nothing_allocated(), pytest.raises(ArgError) as caught:
         simulate_batch(ARM, reference, 100.0, gain=[float(k + 1) for k in range(64)], solver="euler")
@@ -62,9 +63,7 @@ def test_run_by_run_batches_are_bounded_too() -> None:
     bound=st.integers(0, 30 * 40 * 48),
     solver=st.sampled_from(["euler", "rk4"]),
 )
-def test_a_batch_is_refused_exactly_when_its_table_passes_the_bound(
-    lengths: list[int], bound: int, solver: str
-) -> None:
+def test_a_batch_is_refused_exactly_when_its_table_is_too_big(lengths: list[int], bound: int, solver: str) -> None:
     references = [circle(samples) for samples in lengths]
     table = len(lengths) * max(lengths) * 48
     if table > bound:

@@ -31,7 +31,8 @@ def test_on_the_path_means_within_rounding() -> None:
 
 
 @pytest.mark.parametrize("gain", [2.0, 5.0, 20.0])
-def test_rk4_follows_the_envelope_and_a_large_k_h_euler_parts_from_it(gain: float) -> None:
+def test_rk4_follows_the_envelope_and_coarse_euler_parts_from_it(gain: float) -> None:
+    """RK4 within 1e-9 of |δ0|; Euler at K·h = 0.2 visibly parts from it."""
     rk4 = simulate(ARM, CIRCLE, 1.0, gain, "rk4", start_offset=(0.05, -0.03))
     envelope = ideal_envelope(rk4, gain)
     assert envelope[0] == pytest.approx(math.hypot(0.05, 0.03), abs=1e-15)
@@ -43,7 +44,8 @@ def test_rk4_follows_the_envelope_and_a_large_k_h_euler_parts_from_it(gain: floa
     assert ideal[0] == envelope[0] and abs(euler.error_norm[5] - ideal[5]) > 0.05 * ideal[5]
 
 
-def test_the_curve_to_draw_spans_the_run_at_a_few_hundred_points_of_the_closed_form() -> None:
+def test_the_curve_to_draw_spans_the_run_in_a_few_hundred_points() -> None:
+    """CURVE_POINTS points of the closed form, and one for a run of one sample."""
     t, values = envelope_curve(0.5, 3.5, 0.2, 4.0)
     assert len(t) == CURVE_POINTS and (t[0], t[-1]) == (0.5, 3.5)
     np.testing.assert_allclose(values, 0.2 * np.exp(-4.0 * (t - 0.5)), rtol=1e-15)

@@ -91,7 +91,7 @@ def test_every_code_has_its_class() -> None:
         assert cls.code == code and issubclass(cls, SimulationError)
 
 
-def test_session_from_json_of_something_else_than_text_is_arg_error() -> None:
+def test_session_from_json_of_anything_but_text_is_arg_error() -> None:
     # A regression found by the fuzz tests: AttributeError ('int' object has no attribute 'strip').
     from core.session import session_from_json
 

@@ -45,7 +45,8 @@ def inverse_by_hand(arm: Arm, q1: float, q2: float) -> np.ndarray:
 
 @settings(max_examples=200)
 @given(angles, regular_q2, points, points, speeds, speeds, gains)
-def test_resolved_rate_is_the_written_out_inverse_times_the_command(q1, q2, xr, yr, vx, vy, gain) -> None:
+def test_resolved_rate_is_the_inverse_times_the_command(q1, q2, xr, yr, vx, vy, gain) -> None:
+    """q̇ = J⁻¹ u written out by hand, so the tip moves exactly as commanded: J q̇ = u."""
     q, x_ref, v_ref = np.array([q1, q2]), np.array([xr, yr]), np.array([vx, vy])
     u = v_ref - gain * (np.array(ARM.forward(q1, q2)) - x_ref)
     rate = ResolvedRate().rate(ARM, q, x_ref, v_ref, gain)
@@ -74,9 +75,8 @@ def test_damped_least_squares_without_damping_is_resolved_rate(q1, q2, xr, yr, v
 
 @settings(max_examples=200)
 @given(angles, angles, points, points, speeds, speeds, gains, st.floats(1e-3, 1.0))
-def test_damped_least_squares_is_the_normal_equations_solution_and_bounded_everywhere(
-    q1, q2, xr, yr, vx, vy, gain, damping
-) -> None:
+def test_damped_least_squares_minimises_and_stays_bounded(q1, q2, xr, yr, vx, vy, gain, damping) -> None:
+    """The normal equations' solution, the minimiser of |J q̇ − u|² + λ²|q̇|², with |q̇| ≤ |u| / 2λ at every pose."""
     q, x_ref, v_ref = np.array([q1, q2]), np.array([xr, yr]), np.array([vx, vy])
     law = DampedLeastSquares(damping)
     assert law.defined_at(ARM, q)
@@ -90,7 +90,7 @@ def test_damped_least_squares_is_the_normal_equations_solution_and_bounded_every
     assert np.linalg.norm(rate) <= np.linalg.norm(u) / (2.0 * damping) * (1 + 1e-9)
 
 
-def test_damped_least_squares_keeps_going_where_resolved_rate_stops() -> None:
+def test_damped_least_squares_goes_on_where_resolved_rate_stops() -> None:
     stretched = np.array([0.2, 0.0])
     u_ref = np.array([1.5, 0.4])
     assert np.isfinite(DampedLeastSquares(0.05).rate(ARM, stretched, u_ref, np.zeros(2), 10.0)).all()
@@ -99,7 +99,8 @@ def test_damped_least_squares_keeps_going_where_resolved_rate_stops() -> None:
 
 @settings(max_examples=200)
 @given(angles, angles, points, points, gains, st.floats(1e-3, 100.0))
-def test_the_transpose_law_never_moves_the_tip_away_from_a_fixed_point(q1, q2, xr, yr, gain, alpha) -> None:
+def test_transpose_law_never_moves_the_tip_away_from_its_goal(q1, q2, xr, yr, gain, alpha) -> None:
+    """Towards a fixed reference point the rate is α Jᵀ(−Kδ), and d/dt |δ|²/2 = −α K |Jᵀδ|² ≤ 0."""
     q, x_ref = np.array([q1, q2]), np.array([xr, yr])
     law = JacobianTranspose(alpha)
     rate = law.rate(ARM, q, x_ref, np.zeros(2), gain)
@@ -125,7 +126,7 @@ def test_the_transpose_law_never_moves_the_tip_away_from_a_fixed_point(q1, q2, x
         (DampedLeastSquares(0.1), DampedLeastSquares(0.1)),
     ],
 )
-def test_a_law_is_read_from_its_text_form_and_written_back_the_same(text, law) -> None:
+def test_a_law_read_from_its_text_is_written_back_the_same(text, law) -> None:
     assert parse_law(text) == law
     assert parse_law(parse_law(text).spec) == law
 
@@ -158,7 +159,7 @@ def test_one_euler_step_is_the_rate_times_h() -> None:
         assert np.array_equal(euler_step(law, ARM, q, 1e-3, x_ref, v_ref, 10.0), expected)
 
 
-def test_rk4_steps_of_resolved_rate_give_the_closed_form_decay_of_a_start_offset() -> None:
+def test_rk4_resolved_rate_decays_an_offset_as_e_to_the_minus_kt() -> None:
     # A fixed reference point and a start 5 cm off it: the continuous law makes δ(t) = δ0 e^(-K t) exactly.
     gain, h, target = 10.0, 1e-3, np.array([1.1, 0.5])
     offset = np.array([0.03, -0.04])
@@ -197,7 +198,8 @@ def test_simulate_follows_the_specified_resolved_rate_law(solver: str, start_off
 
 
 @pytest.mark.parametrize("solver", ["euler", "rk4"])
-def test_simulate_stops_at_the_sample_where_the_specified_law_stops_at_a_singular_pose(solver: str) -> None:
+def test_at_a_singular_pose_simulate_stops_where_the_law_does(solver: str) -> None:
+    """The partial run's angles are the specified law's, up to the sample where it stops."""
     # Into the origin of an equal-link arm, and held there: folded flat (singular) in the middle of the run.
     equal_links = Arm(1.0, 1.0)
     inward = np.linspace(0.5, 1e-12, 100)
@@ -245,7 +247,8 @@ def folded_into_the_origin() -> tuple[Arm, Reference]:
 
 
 @pytest.mark.parametrize("solver", ["euler", "rk4"])
-def test_through_a_singular_pose_resolved_rate_stops_and_damped_least_squares_goes_on(solver: str) -> None:
+def test_at_a_singular_pose_resolved_rate_stops_and_dls_goes_on(solver: str) -> None:
+    """Resolved rate raises SingularConfigurationError; damped least squares goes to the end, joint rates bounded."""
     arm, reference = folded_into_the_origin()
     with pytest.raises(SingularConfigurationError) as raised:
         simulate(arm, reference, 100.0, 150.0, solver)
@@ -258,7 +261,8 @@ def test_through_a_singular_pose_resolved_rate_stops_and_damped_least_squares_go
     assert damped.max_error < 1e-3  # the error it trades for that stays small
 
 
-def test_a_transpose_law_beyond_its_stability_limit_is_told_in_its_own_terms() -> None:
+def test_an_unstable_transpose_law_is_told_in_its_own_terms() -> None:
+    """Beyond RK4's stability limit the message gives α K |J|² × h and says to lower α, the gain or h."""
     arm, reference = folded_into_the_origin()
     with pytest.raises(UnstableIntegrationError) as raised:
         simulate(arm, reference, 100.0, 150.0, "rk4", law="transpose:20")
@@ -277,7 +281,7 @@ def test_a_batch_of_any_law_gives_the_runs_simulate_gives(monkeypatch: pytest.Mo
         assert run.same_as(alone) and run.law == DampedLeastSquares(0.05)
 
 
-def test_a_run_result_takes_a_law_as_text_and_refuses_one_it_cannot_read() -> None:
+def test_a_run_result_takes_a_law_as_text_and_refuses_bad_text() -> None:
     run = simulate(ARM, circle_reference(tmax=0.01), 100.0, law=JacobianTranspose(5.0))
     assert replace_law(run, "dls:0.1").law == DampedLeastSquares(0.1)
     with pytest.raises(ArgError, match="law must be one of"):
@@ -290,7 +294,8 @@ def replace_law(run, law):
 
 @pytest.mark.parametrize("law", ["transpose:1e300", "dls:1e-300"])
 @pytest.mark.parametrize("solver", ["euler", "rk4"])
-def test_a_law_whose_angles_overflow_ends_with_an_error_and_keeps_finite_samples_only(law: str, solver: str) -> None:
+def test_overflowing_angles_end_the_run_keeping_finite_samples(law: str, solver: str) -> None:
+    """A gain of 1e300 under any law ends in an error whose partial run holds finite samples only."""
     reference = circle_reference(tmax=0.05)
     try:
         run = simulate(ARM, reference, 100.0, 1e300, solver, start_offset=(0.1, 0.0), law=law)
@@ -324,7 +329,8 @@ def test_a_live_run_of_every_law_follows_the_specification(law, solver: str) -> 
 
 
 @pytest.mark.parametrize("edge", ["stop", "follow"])
-def test_live_through_a_singular_pose_resolved_rate_stops_and_damped_least_squares_goes_on(edge: str) -> None:
+def test_live_at_a_singular_pose_resolved_rate_stops_dls_goes_on(edge: str) -> None:
+    """Live, damped least squares runs to the end; resolved rate stops there under the stop edge policy."""
     arm, reference = folded_into_the_origin()
     stopped = live_run(arm, reference, 150.0, "rk4", "resolved-rate", edge)
     damped = live_run(arm, reference, 150.0, "rk4", "dls:0.05", edge)
@@ -334,7 +340,8 @@ def test_live_through_a_singular_pose_resolved_rate_stops_and_damped_least_squar
 
 
 @pytest.mark.parametrize("solver", ["euler", "rk4"])
-def test_a_law_of_the_callers_own_runs_by_the_specification_everywhere(solver: str) -> None:
+def test_a_callers_own_law_runs_by_the_specification_everywhere(solver: str) -> None:
+    """A user-written Law runs as specified in simulate and a batch (bit for bit) and live (to rounding)."""
     law = HalfResolvedRate()
     reference = circle_reference(tmax=0.1)
     run = simulate(ARM, reference, 100.0, 10.0, solver, start_offset=(0.02, 0.0), law=law)

@@ -18,7 +18,8 @@ GOLDEN = (1.0 + math.sqrt(5.0)) / 2.0
 CIRCLE = Reference.from_expression("0.6*cos(t)", "0.6*sin(t)", 0.0, 1.0, 0.001)
 
 
-def test_at_a_right_angle_with_equal_links_the_semi_axes_are_l_times_the_golden_ratio_and_its_inverse():
+def test_equal_links_at_a_right_angle_give_golden_ratio_axes():
+    """With equal links l at q2 = 90°, the semi-axes are l φ and l / φ, the major along (1, −1/φ)."""
     # J = l [[-1, -1], [1, 0]] at q1 = 0: J Jᵀ = l² [[2, -1], [-1, 1]], eigenvalues l² (3 ± √5) / 2.
     length = 0.7
     terms = law_terms(Arm(length, length), 0.0, math.pi / 2, 0.0, 0.0, 0.0, 0.0, gain=1.0)
@@ -35,7 +36,8 @@ def test_at_a_right_angle_with_equal_links_the_semi_axes_are_l_times_the_golden_
     q1=st.floats(-math.pi, math.pi),
     q2=st.floats(-math.pi, math.pi),
 )
-def test_the_semi_axes_multiply_to_det_j_and_their_squares_add_to_the_trace_of_j_jt(l1, l2, q1, q2):
+def test_the_semi_axes_are_the_singular_values_of_the_jacobian(l1, l2, q1, q2):
+    """Their product is |det J|, their squares add to the trace of J Jᵀ, and the axes are orthonormal."""
     terms = law_terms(Arm(l1, l2), q1, q2, 0.0, 0.0, 0.0, 0.0, gain=1.0)
     major, minor = terms.semi_axes
     assert major >= minor >= 0.0
@@ -46,7 +48,8 @@ def test_the_semi_axes_multiply_to_det_j_and_their_squares_add_to_the_trace_of_j
     assert np.dot(terms.major_axis, terms.minor_axis) == pytest.approx(0.0, abs=1e-12)
 
 
-def test_the_ellipse_is_the_image_of_unit_joint_speeds_under_j_scaled_by_the_seconds():
+def test_the_ellipse_is_where_unit_joint_speeds_take_the_tip():
+    """Every drawn point is J q̇ × seconds for some |q̇| = 1 rad/s; its widest and narrowest are the semi-axes."""
     arm, q1, q2, seconds = Arm(1.0, 0.8), 0.3, 1.1, 0.2
     terms = law_terms(arm, q1, q2, 0.5, 0.5, 0.0, 0.0, gain=10.0)
     xs, ys = terms.ellipse(seconds)
@@ -67,7 +70,8 @@ def test_the_ellipse_is_the_image_of_unit_joint_speeds_under_j_scaled_by_the_sec
 
 
 @pytest.mark.parametrize("q2", [0.0, math.pi])
-def test_a_straight_or_folded_arm_is_singular_and_its_ellipse_collapses_to_a_segment(q2):
+def test_the_ellipse_of_a_straight_or_folded_arm_is_a_segment(q2):
+    """At a singular pose the minor semi-axis is 0 and the ellipse lies along the normal to the arm."""
     l1, l2, q1 = 1.0, 0.8, 0.4
     terms = law_terms(Arm(l1, l2), q1, q2, 0.0, 0.0, 0.0, 0.0, gain=1.0)
     assert terms.semi_axes[1] == pytest.approx(0.0, abs=1e-15)
@@ -81,7 +85,8 @@ def test_a_straight_or_folded_arm_is_singular_and_its_ellipse_collapses_to_a_seg
     assert np.max(np.hypot(xs - terms.tip[0], ys - terms.tip[1])) == pytest.approx(0.5 * terms.semi_axes[0])
 
 
-def test_the_correction_is_minus_gain_times_the_error_and_the_feed_forward_is_the_given_speed():
+def test_the_correction_is_minus_k_times_the_error():
+    """The correction is −Kδ, the feed-forward is the given speed, and the command is their sum."""
     arm, q1, q2, gain = Arm(1.0, 0.8), 0.2, -1.3, 7.5
     x, y = arm.forward(q1, q2)
     terms = law_terms(arm, q1, q2, x - 0.03, y + 0.01, 0.4, -0.25, gain)
@@ -91,7 +96,8 @@ def test_the_correction_is_minus_gain_times_the_error_and_the_feed_forward_is_th
     assert terms.command == pytest.approx((0.4 - gain * 0.03, -0.25 + gain * 0.01))
 
 
-def test_law_terms_at_a_finished_run_feeds_forward_the_forward_difference_of_its_reference():
+def test_a_finished_run_feeds_forward_the_speed_of_its_reference():
+    """The forward difference of the run's x_ref: the simulator's reference speed, to rounding."""
     result = simulate(Arm(1.0, 0.8), CIRCLE, vmax=1.0, gain=5.0, start_offset=(0.05, -0.02))
     vx, vy = forward_difference(result.x_ref, result.h), forward_difference(result.y_ref, result.h)
     for j in (0, 1, 500, len(result) - 2, len(result) - 1):
@@ -104,7 +110,8 @@ def test_law_terms_at_a_finished_run_feeds_forward_the_forward_difference_of_its
     assert law_terms_at(result, -1) == law_terms_at(result, len(result) - 1)
 
 
-def test_off_the_path_the_correction_starts_at_k_times_the_offset_and_dies_out_as_e_to_the_minus_kt():
+def test_an_offsets_correction_dies_out_as_e_to_the_minus_kt():
+    """|correction| is K |δ0| e^(−Kt), and the feed-forward is the line's speed."""
     # A straight line at constant speed: its forward difference is exact, so δ(t) = δ0 e^(-Kt).
     line = Reference.from_expression("0.5 + 0.2*t", "0.3 + 0*t", 0.0, 1.0, 0.001)
     result = simulate(Arm(1.0, 0.8), line, vmax=1.0, gain=5.0, start_offset=(0.05, -0.02))
@@ -115,7 +122,8 @@ def test_off_the_path_the_correction_starts_at_k_times_the_offset_and_dies_out_a
         assert terms.feed_forward == pytest.approx((0.2, 0.0), abs=1e-9)
 
 
-def test_while_an_offline_run_goes_its_latest_terms_are_those_of_the_finished_run_at_that_sample():
+def test_while_a_run_goes_its_latest_terms_are_the_finished_runs():
+    """While an offline run goes, its latest terms are the finished run's at that sample."""
     simulator = Simulator(Arm(1.0, 0.8), CIRCLE, vmax=1.0, gain=5.0, start_offset=(0.05, 0.0))
     seen = []
     for _ in range(4):
@@ -138,7 +146,7 @@ def _live_run(edge: EdgePolicy, path: list[tuple[float, float]]) -> tuple[LiveSi
     return simulator, simulator.result()
 
 
-def test_a_live_run_feeds_forward_the_cursor_speed_clipped_to_vmax():
+def test_live_runs_feed_forward_the_cursor_speed_clipped_to_vmax():
     # 2 m/s in x, 0.2 m/s in y: x is clipped to vmax = 0.5, y is not.
     path = [(0.6 + 0.02 * k, 0.2 + 0.002 * k) for k in range(20)]
     simulator, result = _live_run(EdgePolicy.STOP, path)
@@ -152,7 +160,8 @@ def test_a_live_run_feeds_forward_the_cursor_speed_clipped_to_vmax():
     assert latest_law_terms(simulator) == law_terms_at(result, -1)
 
 
-def test_a_live_run_following_the_edge_corrects_towards_the_nearest_reachable_point():
+def test_following_the_edge_corrects_towards_the_nearest_point():
+    """A live run following the edge corrects towards the nearest reachable point, feeding nothing forward there."""
     arm = Arm(1.0, 0.8)
     path = [(1.5 + 0.03 * k, 0.0) for k in range(20)]  # out through the outer circle at r = 1.8
     simulator, result = _live_run(EdgePolicy.FOLLOW, path)
@@ -217,7 +226,8 @@ def test_a_live_run_without_its_vmax_has_no_law_terms() -> None:
 
 
 @pytest.mark.parametrize("points", [10**12, 10**400, MAX_ELLIPSE_POINTS + 1])
-def test_an_ellipse_of_too_many_points_is_refused_before_allocating(points: int) -> None:
+def test_an_ellipse_of_too_many_points_is_refused_at_once(points: int) -> None:
+    """More than MAX_ELLIPSE_POINTS is an ArgError, not an attempt to allocate terabytes."""
     terms = law_terms(Arm(1.0, 0.8), 0.0, 1.0, 1.0, 0.5, 0.0, 0.0, gain=1.0)
     with pytest.raises(ArgError, match=f"points must be at most {MAX_ELLIPSE_POINTS:,}"):
         terms.ellipse(0.2, points)  # 10**12 tried to allocate 7.28 TiB, 10**400 raised ValueError

@@ -245,7 +245,7 @@ def test_absurd_gain_never_escapes_as_value_error(edge: str, solver: str) -> Non
     assert np.all(np.isfinite(result.columns()))
 
 
-def test_the_reference_is_the_cursor_path_interpolated_over_the_whole_history() -> None:
+def test_the_reference_is_the_whole_cursor_path_interpolated() -> None:
     """Interpolating near the current time only must give exactly what the whole history gives."""
     live = LiveSimulator(ARM, vmax=1.0, h=0.001, solver="euler")
     live.start(0.0, 1.0, 0.3)
@@ -284,7 +284,8 @@ def error_norm(run: RunResult) -> np.ndarray:
     return np.hypot(run.dx, run.dy)
 
 
-def test_a_flick_released_far_behind_goes_on_for_5_over_k_with_x_star_held_at_the_release_point() -> None:
+def test_a_flick_released_far_behind_goes_on_for_5_over_k() -> None:
+    """x* is held at the release point, the arm closes in at every step, and the run ends there for good."""
     from core.live import CATCH_UP_TIME_CONSTANTS, CATCH_UP_TOLERANCE
 
     live = flicked()
@@ -309,7 +310,7 @@ def test_a_flick_released_far_behind_goes_on_for_5_over_k_with_x_star_held_at_th
     assert live.advance_to(5.0) == 601 and live.finish() is run
 
 
-def test_a_released_run_ends_at_the_first_sample_below_the_tolerance() -> None:
+def test_a_released_run_ends_at_the_first_sample_under_tolerance() -> None:
     from core.live import CATCH_UP_TOLERANCE
 
     live = flicked(hold=0.8)  # the lag has decayed to ~1e-4 m by the release at t = 0.9 s
@@ -335,7 +336,8 @@ def test_a_run_caught_up_at_its_release_ends_there_as_before() -> None:
     np.testing.assert_array_equal(released.columns(), plain.columns())
 
 
-def test_a_release_outside_the_ring_in_follow_mode_ends_at_the_time_bound() -> None:
+def test_in_follow_mode_a_release_outside_ends_at_the_time_bound() -> None:
+    """Released outside the ring, the arm waits at the edge: the error is the distance to the real cursor."""
     live = flicked(to=(2.5, 0.0), edge="follow", gain=4.0)
     live.release()
     run = live.finish()
@@ -382,7 +384,8 @@ def test_no_catch_up_after_an_error() -> None:
     assert live.finish().status == "POINT_NOT_REACHABLE_ERROR"
 
 
-def test_a_gain_beyond_the_stability_limit_still_ends_the_run_as_diverged() -> None:
+def test_a_gain_past_the_stability_limit_ends_as_diverged() -> None:
+    """Just under the limit its catch-up ends; beyond it the released run ends UNSTABLE_INTEGRATION_ERROR."""
     # Near the limit the catch-up is short: 5/K = 3.3 ms at K = 1500, the last step before it at 0.103 s.
     live = flicked(solver="euler", gain=1500.0)
     live.release()

@@ -124,7 +124,7 @@ def test_runs_are_bit_for_bit_what_they_were_before_chunking(case: str) -> None:
     assert digest(CASES[case]()) == DIGESTS[case]
 
 
-def test_runs_are_bit_for_bit_the_loop_over_the_whole_run_at_once() -> None:
+def test_runs_are_bit_for_bit_the_loop_over_the_whole_run() -> None:
     """Against :func:`integrate` over the whole reference in one go (the loop as it ran before chunks)."""
     reference = circle(3 * CHUNK_STEPS + 5, 1.0)
     for solver in ("euler", "rk4"):
@@ -153,7 +153,8 @@ def traced(make: Callable[[], object]) -> tuple[object, int, int]:
     return made, peak - before, after - before
 
 
-def test_a_long_run_peaks_under_120_bytes_a_sample_with_its_reference(monkeypatch: pytest.MonkeyPatch) -> None:
+def test_a_long_run_peaks_under_120_bytes_a_sample(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Its reference's arrays counted in; the code before chunks took 273 B a sample more."""
     # Smaller chunks, so a run short enough to trace (tracemalloc sees every float) is long beside them.
     monkeypatch.setattr(simulator_module, "CHUNK_STEPS", 512)
     simulate(ARM, circle(1000), 100.0, solver="euler")  # first-use allocations (imports, caches) out of the count
@@ -167,7 +168,7 @@ def test_a_long_run_peaks_under_120_bytes_a_sample_with_its_reference(monkeypatc
     assert (held + peak) / samples <= 120
 
 
-def test_nothing_of_a_run_stays_allocated_once_its_result_is_dropped() -> None:
+def test_nothing_of_a_run_stays_allocated_once_it_is_dropped() -> None:
     simulate(ARM, circle(1000), 100.0, solver="euler")
     reference = circle(50_000)
     _, _, kept = traced(lambda: len(simulate(ARM, reference, 100.0, solver="euler")))
@@ -189,7 +190,7 @@ def test_a_run_that_ends_early_keeps_only_its_own_samples() -> None:
         assert (column.base if column.base is not None else column).nbytes <= 8 * 1000 * 6
 
 
-def test_the_summaries_are_computed_once_and_kept_through_with_status(monkeypatch: pytest.MonkeyPatch) -> None:
+def test_summaries_are_computed_once_and_survive_with_status(monkeypatch: pytest.MonkeyPatch) -> None:
     run = simulate(ARM, circle(10_000), 100.0, solver="euler")
     first = (run.max_error, run.max_abs_dx, run.max_abs_dy)
     assert first[0] > 0.0 and first[1] > 0.0 and first[2] > 0.0

@@ -375,7 +375,8 @@ def test_csv_with_a_byte_order_mark_reads_like_plain_utf8(tmp_path) -> None:
     assert reference.x.tolist() == [0.5, 0.6]
 
 
-def test_from_csv_field_over_the_csv_limit_is_format_error_naming_the_line(tmp_path: Path) -> None:
+def test_from_csv_field_over_the_limit_is_an_error_at_its_line(tmp_path: Path) -> None:
+    """Longer than the csv module's limit: FILE_FORMAT_ERROR naming the line, without quoting the field in full."""
     with pytest.raises(FileFormatError, match="line 3: not valid CSV") as caught:
         Reference.from_csv(write(tmp_path / "ref.csv", "t,x,y\n0,1,0\n0.1," + "9" * 131_073 + ",0\n"))
     assert len(caught.value.message) < 400
@@ -436,7 +437,8 @@ def test_a_csv_whose_speeds_overflow_is_a_file_format_error(tmp_path: Path) -> N
         Reference.from_csv(times)
 
 
-def test_strokes_at_the_ends_of_the_float_range_are_arg_error_without_a_warning() -> None:
+def test_strokes_at_the_ends_of_the_floats_are_arg_errors() -> None:
+    """ArgError rather than numpy's overflow RuntimeWarnings; a bound that overflows is inf."""
     huge = 1.7976931348623157e308
     with pytest.raises(ArgError, match="span more seconds"):  # np.diff overflowed with a RuntimeWarning
         Stroke([-huge, huge], [1.0, 1.0], [0.0, 0.0])
@@ -452,9 +454,7 @@ def _long_reference(path: Path, rows: int, bad_line: int | None = None) -> Path:
     return write(path, "t,x,y\n" + "".join(lines))
 
 
-def test_a_long_csv_is_parsed_in_bulk_and_a_bad_line_found_in_its_part(
-    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
-) -> None:
+def test_a_long_csv_reads_in_bulk_and_names_a_bad_line_quickly(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     # 1,000,000 rows read at 75,000 a second, and a bad line 3 was reported only after 12.1 s: every line
     # went through the csv module, float() and numpy one by one. Now numpy parses the file in parts, and a
     # part it refuses is read line by line to name the line. Work is counted here; timings: bench_files.py.

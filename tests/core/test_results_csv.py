@@ -192,7 +192,8 @@ def test_run_result_basics() -> None:
     assert len(empty) == 0 and empty.max_error == 0.0 and empty.duration == 0.0
 
 
-def test_runs_are_written_under_their_own_numbers_and_read_back_with_them(tmp_path: Path) -> None:
+def test_runs_are_written_and_read_back_under_their_own_numbers(tmp_path: Path) -> None:
+    """Without numbers runs are numbered from 1 as before; numbers that do not match the runs are refused."""
     run = partial_run()
     path = write_csv(tmp_path / "numbered.csv", [run, run], numbers=[3, 7])
     lines = path.read_text(encoding="utf-8").splitlines()
@@ -206,7 +207,8 @@ def test_runs_are_written_under_their_own_numbers_and_read_back_with_them(tmp_pa
         write_csv(tmp_path / "wrong.csv", [run], numbers=[1, 2])
 
 
-def test_a_run_result_knows_its_reference_and_compares_itself_bit_for_bit() -> None:
+def test_a_run_result_knows_its_reference_and_compares_exactly() -> None:
+    """same_as is bit for bit: one ulp or another status makes a different run."""
     run = partial_run()
     np.testing.assert_allclose(run.x_ref, run.x - run.dx)
     np.testing.assert_allclose(run.y_ref, run.y - run.dy)
@@ -229,7 +231,8 @@ def test_read_csv_accepts_a_byte_order_mark_like_from_csv(tmp_path: Path) -> Non
         assert np.array_equal(getattr(run, name), getattr(expected, name)), name
 
 
-def test_a_field_longer_than_the_csv_module_s_limit_is_a_file_format_error(tmp_path: Path) -> None:
+def test_a_field_over_the_csv_limit_is_a_file_format_error(tmp_path: Path) -> None:
+    """Longer than the csv module's limit; the message names the line without quoting the field in full."""
     path = tmp_path / "long.csv"
     path.write_text(OLD_CONTENT + "1," + "9" * 131_073 + ",0,0,0,0,0,0\n", encoding="utf-8")
     with pytest.raises(FileFormatError) as caught:
@@ -239,7 +242,7 @@ def test_a_field_longer_than_the_csv_module_s_limit_is_a_file_format_error(tmp_p
 
 
 @pytest.mark.parametrize("cell", ["nan", "inf", "-inf", "1e400"])
-def test_a_cell_that_is_not_a_finite_number_is_a_file_format_error(tmp_path: Path, cell: str) -> None:
+def test_a_cell_not_a_finite_number_is_a_file_format_error(tmp_path: Path, cell: str) -> None:
     path = tmp_path / "cells.csv"
     path.write_text(OLD_CONTENT + f"1,0.1,{cell},0,0,0,0,0\n", encoding="utf-8")
     with pytest.raises(FileFormatError, match="line 3"):
@@ -247,7 +250,7 @@ def test_a_cell_that_is_not_a_finite_number_is_a_file_format_error(tmp_path: Pat
 
 
 @pytest.mark.parametrize("writer", ["write_csv", "read_csv", "read_numbered_csv", "from_csv"])
-def test_a_path_with_a_nul_byte_is_a_file_error_not_a_value_error(tmp_path: Path, writer: str) -> None:
+def test_a_path_with_a_nul_byte_is_file_error_not_value_error(tmp_path: Path, writer: str) -> None:
     path = str(tmp_path / "bad\x00name.csv")
     call = {
         "write_csv": lambda: write_csv(path, [example_run()]),
@@ -277,7 +280,7 @@ def test_run_results_refuse_what_is_not_a_run_as_arg_error() -> None:
         RunResult(np.zeros(2), np.zeros(3), *(np.zeros(2) for _ in range(5)))
 
 
-def test_write_csv_refuses_bad_arguments_before_touching_the_file(tmp_path: Path) -> None:
+def test_write_csv_refuses_bad_arguments_leaving_the_file_alone(tmp_path: Path) -> None:
     path = tmp_path / "runs.csv"
     path.write_text(OLD_CONTENT, encoding="utf-8")
     for runs, numbers in (([1, 2], None), ([partial_run()], ["1"]), ([partial_run()], [2.5]), (5, None)):
@@ -294,7 +297,8 @@ def test_a_run_number_beyond_64_bits_is_a_file_format_error(tmp_path: Path) -> N
         read_numbered_csv(path)
 
 
-def test_a_run_whose_span_or_error_is_beyond_the_floats_is_a_file_format_error(tmp_path: Path) -> None:
+def test_a_span_or_error_past_the_floats_is_a_file_format_error(tmp_path: Path) -> None:
+    """A run whose duration or |δ| overflows to inf is FILE_FORMAT_ERROR, with its figures given finite."""
     huge = "1.7976931348623157e+308"
     path = tmp_path / "runs.csv"
     for rows in ([f"3,{huge},0,0,1,0,0,0", f"3,-{huge},0,0,1,0,0,0"], [f"3,0,0,0,1,0,{huge},{huge}"]):
@@ -305,7 +309,8 @@ def test_a_run_whose_span_or_error_is_beyond_the_floats_is_a_file_format_error(t
         assert "inf" not in caught.value.message  # the figures are finite: 3.59539e+308 s, 2.54232e+308 m
 
 
-def test_write_csv_refuses_what_read_csv_would_so_every_file_reads_back(tmp_path: Path) -> None:
+def test_write_csv_refuses_what_read_csv_would_refuse(tmp_path: Path) -> None:
+    """So every file written reads back: a span or |δ| beyond the floats is an ArgError and nothing is written."""
     huge = 1.7976931348623157e308
     path = tmp_path / "runs.csv"
     path.write_text(OLD_CONTENT, encoding="utf-8")
@@ -326,7 +331,7 @@ def test_write_csv_refuses_what_read_csv_would_so_every_file_reads_back(tmp_path
     assert sorted(item.name for item in tmp_path.iterdir()) == ["runs.csv"]
 
 
-def test_rows_group_by_run_number_in_the_order_numbers_first_appear(tmp_path: Path) -> None:
+def test_rows_group_into_runs_in_the_order_numbers_first_appear(tmp_path: Path) -> None:
     # Rows of one number need not be consecutive (a file edited by hand): each run keeps its rows in file order.
     numbers = [5, 5, 2, 5, 2, 9, -1, 9]
     lines = [f"{number},{row},0,0,1,0,0,0" for row, number in enumerate(numbers)]

@@ -22,7 +22,7 @@ def saved_parameters(record: RunRecord) -> dict[str, object]:
 
 
 @pytest.mark.parametrize("law", [DampedLeastSquares(0.05), JacobianTranspose(20.0)], ids=lambda law: law.spec)
-def test_a_given_run_of_another_law_saves_it_and_replays_bit_for_bit(tmp_path: Path, law) -> None:
+def test_a_given_run_saves_its_law_and_replays_bit_for_bit(tmp_path: Path, law) -> None:
     record = RunRecord.given("0.7*cos(10*t)", "0.7*sin(10*t)+0.01", 0.0, 0.3, **PANEL, law=law.spec)
     assert record.parameters.law == law and saved_parameters(record)["law"] == law.spec
     loaded = through_file(tmp_path, record)
@@ -32,7 +32,7 @@ def test_a_given_run_of_another_law_saves_it_and_replays_bit_for_bit(tmp_path: P
     assert replayed.law == law
 
 
-def test_a_drawn_stroke_of_damped_least_squares_replays_bit_for_bit(tmp_path: Path) -> None:
+def test_a_damped_least_squares_stroke_replays_bit_for_bit(tmp_path: Path) -> None:
     times, xs, ys = drawn_stroke(3)
     record = RunRecord.stroke(times, xs, ys, **PANEL, law="dls:0.05")
     loaded = through_file(tmp_path, record)
@@ -40,7 +40,8 @@ def test_a_drawn_stroke_of_damped_least_squares_replays_bit_for_bit(tmp_path: Pa
     assert replay_run(loaded).law == DampedLeastSquares(0.05)
 
 
-def test_a_live_run_of_another_law_is_recorded_from_its_simulator_and_replays_bit_for_bit(tmp_path: Path) -> None:
+def test_a_live_run_of_another_law_replays_bit_for_bit(tmp_path: Path) -> None:
+    """Recorded from its simulator, with its law."""
     live = LiveSimulator(ARM, vmax=1.0, h=0.001, law="transpose:20")
     live.start(0.0, 1.2, 0.0)
     for k in range(1, 200):
@@ -51,7 +52,8 @@ def test_a_live_run_of_another_law_is_recorded_from_its_simulator_and_replays_bi
     assert_identical(replay_run(through_file(tmp_path, record)), run)
 
 
-def test_a_resolved_rate_run_is_written_as_before_the_law_could_be_chosen() -> None:
+def test_a_resolved_rate_run_is_saved_without_a_law() -> None:
+    """Written as runs were before the law could be chosen."""
     record = RunRecord.given("0.6*cos(t)", "0.6*sin(t)", 0.0, 0.1, **PANEL)
     assert record.parameters.law == ResolvedRate()
     assert "law" not in saved_parameters(record)
@@ -61,9 +63,8 @@ def test_a_resolved_rate_run_is_written_as_before_the_law_could_be_chosen() -> N
     ("law", "said"),
     [("newton", "runs[0].parameters.law is not a law: law must be one of"), (3, "runs[0].parameters.law must be text")],
 )
-def test_a_session_whose_law_cannot_be_read_is_a_file_format_error_naming_the_field(
-    tmp_path: Path, law: object, said: str
-) -> None:
+def test_an_unreadable_law_is_a_file_format_error_naming_it(tmp_path: Path, law: object, said: str) -> None:
+    """A session whose law cannot be read does not load, and the message says what is wrong with the field."""
     path = tmp_path / "s.json"
     save_session(path, Session(runs=(RunRecord.given("0.6*cos(t)", "0.6*sin(t)", 0.0, 0.1, **PANEL, law="dls:0.1"),)))
     document = json.loads(path.read_text())

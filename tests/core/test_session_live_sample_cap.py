@@ -49,7 +49,7 @@ def assert_replays(live: LiveSimulator) -> RunResult:
     return run
 
 
-def test_a_run_ended_by_the_sample_cap_replays_with_its_arg_error() -> None:
+def test_a_run_ended_by_the_sample_cap_replays_its_arg_error() -> None:
     live = LiveSimulator(ARM, vmax=10.0, h=1e-3)
     live.start(0.0, 1.0, 0.3)
     live.push(0.5, 1.0, 0.35)
@@ -65,7 +65,7 @@ def test_a_run_ended_by_the_sample_cap_replays_with_its_arg_error() -> None:
     assert live.cursor_samples[-1, 0] == 1e6  # the refused sample is part of the record
 
 
-def test_where_a_capped_run_ends_does_not_depend_on_when_it_was_advanced() -> None:
+def test_a_capped_run_ends_at_the_same_sample_however_advanced() -> None:
     pushes = [(0.1, 1.0, 0.32), (0.2, 1.02, 0.34)]
     early = capped_run(1e-3, pushes, [0.0, 0.0], beyond=1.0).finish()
     late = capped_run(1e-3, pushes, [0.1, 0.2], beyond=1.0).finish()

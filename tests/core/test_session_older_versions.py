@@ -18,9 +18,10 @@ def test_the_fixture_is_a_version_1_file_as_twolink_0_1_wrote_it() -> None:
     assert FORMAT_VERSION == 2 and 1 in CHANGES_SINCE
 
 
-def test_replay_of_a_version_1_file_runs_every_run_and_names_why_run_1_differs(
+def test_replaying_a_version_1_file_names_why_run_1_differs(
     capsys: pytest.CaptureFixture[str],
 ) -> None:
+    """twolink replay runs all five runs, and its one warning names MATLAB's colon."""
     assert main(["replay", str(VERSION_1)]) == 0
     captured = capsys.readouterr()
     assert len(captured.out.splitlines()) == 5
@@ -41,7 +42,7 @@ def test_a_version_1_file_is_saved_again_as_version_2(tmp_path: Path) -> None:
     assert load_session(again).version == FORMAT_VERSION
 
 
-def test_the_live_runs_of_a_version_1_file_still_end_at_their_release() -> None:
+def test_a_version_1_files_live_runs_still_end_at_their_release() -> None:
     """Saved before the catch-up existed: no catch_up in the file, and the replay ends where the run did."""
     from dataclasses import replace
 

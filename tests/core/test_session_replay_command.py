@@ -177,9 +177,8 @@ def test_replay_of_absurd_values_is_one_line_naming_the_field(
     assert not (tmp_path / "out.csv").exists()
 
 
-def test_replay_of_a_study_value_beyond_the_floats_is_a_file_format_error(
-    tmp_path: Path, capsys: pytest.CaptureFixture
-) -> None:
+def test_a_study_value_beyond_the_floats_is_a_file_format_error(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    """twolink replay exits 3 with one line naming the value, not an OverflowError."""
     import json
 
     from core.session import session_document

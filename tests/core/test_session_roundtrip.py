@@ -65,14 +65,16 @@ def test_given_run_that_failed_replays_its_partial_run(tmp_path: Path) -> None:
     assert_identical(replayed, original)
 
 
-def test_given_run_with_unreachable_first_point_replays_as_an_empty_failed_run(tmp_path: Path) -> None:
+def test_given_run_starting_out_of_reach_replays_as_empty_failed(tmp_path: Path) -> None:
+    """A first point outside the reachable ring: no samples and FIRST_POINT_NOT_REACHABLE_ERROR, through a file too."""
     record = RunRecord.given("2.5 + 0*t", "0*t", 0.0, 1.0, l1=L1, l2=L2, vmax=1.0, h=0.01)
     replayed = replay_run(through_file(tmp_path, record))
     assert len(replayed) == 0
     assert replayed.status == "FIRST_POINT_NOT_REACHABLE_ERROR" and "outside the reachable ring" in replayed.message
 
 
-def test_given_run_with_a_bad_expression_replays_with_its_error_not_an_exception() -> None:
+def test_given_run_with_a_bad_expression_replays_with_its_error() -> None:
+    """An expression that does not parse replays as an empty EXPRESSION_ERROR run, not an exception."""
     record = RunRecord.given("0.6*cos(t", "0*t", 0.0, 1.0, l1=L1, l2=L2, vmax=1.0, h=0.01)
     replayed = replay_run(record)
     assert len(replayed) == 0 and replayed.status == "EXPRESSION_ERROR"
@@ -223,7 +225,7 @@ CATCH_UP_CASES = {
 
 
 @pytest.mark.parametrize("case", CATCH_UP_CASES, ids=list(CATCH_UP_CASES))
-def test_a_live_run_that_caught_up_after_its_release_replays_bit_for_bit(tmp_path: Path, case: str) -> None:
+def test_a_live_run_caught_up_after_release_replays_bit_for_bit(tmp_path: Path, case: str) -> None:
     simulator = drive_live(**CATCH_UP_CASES[case], release=True)
     original = simulator.result()
     record = RunRecord.from_live_simulator(simulator)
@@ -266,7 +268,7 @@ def test_a_catch_up_cut_short_by_stop_replays_up_to_the_stop(tmp_path: Path) -> 
     assert loaded.summary.matches(replayed)
 
 
-def test_a_live_record_without_catch_up_still_ends_at_its_release(tmp_path: Path) -> None:
+def test_a_live_record_without_catch_up_ends_at_its_release(tmp_path: Path) -> None:
     """Every live run saved before the catch-up existed: its file has no catch_up, and it replays as it was."""
     old = drive_live(flick, duration=0.42)  # driven as before: finished at the release
     record = RunRecord.from_live_simulator(old)
@@ -286,7 +288,8 @@ def test_a_live_record_without_catch_up_still_ends_at_its_release(tmp_path: Path
     assert today.columns()[: len(replayed)].tobytes() == replayed.columns().tobytes()
 
 
-def test_live_run_out_of_the_ring_ends_with_point_not_reachable_and_replays_it(tmp_path: Path) -> None:
+def test_live_run_out_of_the_ring_replays_point_not_reachable(tmp_path: Path) -> None:
+    """A cursor leaving the ring ends the run with POINT_NOT_REACHABLE_ERROR where it crossed, and it replays so."""
     simulator = drive_live(outward_spiral)
     assert simulator.result().status == "POINT_NOT_REACHABLE_ERROR"
     replayed = replay_run(through_file(tmp_path, RunRecord.from_live_simulator(simulator)))
@@ -303,13 +306,15 @@ def test_live_run_in_follow_mode_keeps_going_inside_the_ring(tmp_path: Path) -> 
     assert replayed.max_error > 0.1  # the cursor went far outside: the error says so
 
 
-def test_live_record_from_explicit_samples_matches_from_live_simulator() -> None:
+def test_a_live_record_by_hand_matches_one_from_the_simulator() -> None:
+    """RunRecord.live of the cursor samples, with the summary, equals RunRecord.from_live_simulator."""
     simulator = drive_live(slow_circle, duration=0.3)
     by_hand = RunRecord.live(simulator.cursor_samples, l1=L1, l2=L2, vmax=1.0, h=0.001)
     assert by_hand.with_summary(simulator.result()) == RunRecord.from_live_simulator(simulator)
 
 
-def test_live_run_whose_first_point_is_unreachable_replays_as_empty_failed_run() -> None:
+def test_live_run_starting_out_of_reach_replays_as_empty_failed() -> None:
+    """A first point outside the reachable ring: no samples and FIRST_POINT_NOT_REACHABLE_ERROR, still an ONLINE run."""
     record = RunRecord.live([[0.0, 0.05, 0.0], [0.1, 0.5, 0.0]], l1=L1, l2=L2, vmax=1.0, h=0.001)
     replayed = replay_run(record)
     assert len(replayed) == 0 and replayed.status == "FIRST_POINT_NOT_REACHABLE_ERROR"
@@ -424,7 +429,8 @@ def test_offline_run_stopped_by_the_user_replays_up_to_the_stop(tmp_path: Path) 
     assert loaded.summary.matches(replayed)
 
 
-def test_stopped_after_belongs_to_offline_runs_and_catch_ups_only() -> None:
+def test_only_offline_runs_and_catch_ups_have_stopped_after() -> None:
+    """A live record takes stopped_after only with catch_up, and a given record refuses catch_up."""
     live = RunRecord.live([[0.0, 1.0, 0.0]], l1=L1, l2=L2, vmax=1.0, h=0.001)
     with pytest.raises(SimulationError, match="stopped_after"):
         RunRecord(live.mode, live.parameters, live.input, stopped_after=5)
@@ -434,7 +440,8 @@ def test_stopped_after_belongs_to_offline_runs_and_catch_ups_only() -> None:
         RunRecord(given.mode, given.parameters, given.input, catch_up=True)
 
 
-def test_run_numbers_round_trip_and_files_without_them_still_read(tmp_path: Path) -> None:
+def test_run_numbers_round_trip_and_older_files_still_read(tmp_path: Path) -> None:
+    """Files written before runs kept their numbers have none and still open."""
     import json
     from dataclasses import replace
 

@@ -61,7 +61,8 @@ def test_a_given_run_off_the_path_replays_bit_for_bit(tmp_path: Path, start: Sta
     assert loaded.summary is not None and loaded.summary.matches(replayed)
 
 
-def test_the_start_is_what_makes_the_replay_differ_from_a_run_on_the_path() -> None:
+def test_the_start_is_what_sets_a_replay_off_the_path() -> None:
+    """The same record without a start replays on the path; with an offset its first error is the offset."""
     record = RunRecord.given("0.6*cos(t)", "0.6*sin(t)", -0.1, 1.0, l1=L1, l2=L2, vmax=1.0, h=0.001)
     on_path = replay_run(record)
     off_path = replay_run(
@@ -70,7 +71,7 @@ def test_the_start_is_what_makes_the_replay_differ_from_a_run_on_the_path() -> N
     assert on_path.max_error < 1e-9 and off_path.dx[0] == pytest.approx(0.05, abs=1e-12)
 
 
-def test_a_loaded_csv_run_and_a_stroke_off_the_path_replay_bit_for_bit(tmp_path: Path) -> None:
+def test_csv_and_stroke_runs_off_the_path_replay_bit_for_bit(tmp_path: Path) -> None:
     reference = Reference.from_expression("1.2*cos(t/3)", "0.5*sin(t)", 0.0, 2.0, 0.01)
     samples = RunRecord.given_samples(
         reference.t,

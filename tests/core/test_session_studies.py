@@ -80,7 +80,7 @@ def test_sessions_without_studies_stay_at_version_2(tmp_path: Path) -> None:
     assert reopened.studies == () and reopened.version == 2
 
 
-def test_an_older_file_with_studies_or_a_newer_version_is_refused() -> None:
+def test_an_old_file_with_studies_or_a_newer_version_is_refused() -> None:
     document = session_document(session_with_studies())
     document["version"] = 2
     with pytest.raises(FileFormatError, match=r"studies appear in version 3 files only, but this file says version 2"):
@@ -136,7 +136,7 @@ def test_studies_must_be_a_list_of_study_records() -> None:
         session_from_json(json.dumps({**document, "studies": [3]}))
 
 
-def test_a_replay_reproduces_the_summaries_and_detects_a_changed_one() -> None:
+def test_a_replay_reproduces_the_summaries_and_spots_a_change() -> None:
     session = session_from_json(session_to_json(session_with_studies()))
     for recorded in session.studies:
         replayed, differing = replay_study(recorded)

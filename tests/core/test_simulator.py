@@ -103,7 +103,7 @@ def test_euler_reproduces_the_discrete_law_step_by_step(example_1: Reference, el
 
 
 @pytest.mark.parametrize("elbow", ["up", "down"])
-def test_run_starts_at_the_inverse_kinematics_of_the_first_sample(example_1: Reference, elbow: str) -> None:
+def test_run_starts_at_the_inverse_kinematics_of_its_first_point(example_1: Reference, elbow: str) -> None:
     run = simulate(ARM, example_1, vmax=1.0, elbow=elbow)
     assert (run.q1[0], run.q2[0]) == ARM.inverse(example_1.x[0], example_1.y[0], elbow)
     assert abs(run.dx[0]) < 1e-15 and abs(run.dy[0]) < 1e-15
@@ -237,7 +237,8 @@ def test_unknown_mode_is_mode_error() -> None:
         Simulator(Arm(1.0, 0.8), reference, vmax=10.0, mode="SIDEWAYS")
 
 
-def test_the_simulator_hands_out_rows_exactly_as_its_result_holds_them(example_1: Reference) -> None:
+def test_the_simulators_rows_are_exactly_its_results_columns(example_1: Reference) -> None:
+    """Handed out in pieces, they are the result's columns, and those of the same run computed in one go."""
     simulator = Simulator(ARM, example_1, vmax=1.0)
     pieces = [simulator.rows(0, 1)]
     while not simulator.finished:
@@ -277,7 +278,7 @@ def test_live_simulator_methods_refuse_bad_arguments() -> None:
         live.rows(b"x")  # type: ignore[arg-type]  # TypeError
 
 
-def test_live_runs_far_from_t_0_or_the_ring_end_without_a_warning() -> None:
+def test_live_runs_far_from_t_0_or_the_ring_end_without_warnings() -> None:
     live = LiveSimulator(ARM, vmax=5.0, h=0.01)
     with pytest.raises(ArgError, match="lost to rounding"):  # every sample was recorded at t = 1e17
         live.start(1e17, 1.0, 0.0)

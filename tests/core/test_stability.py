@@ -34,7 +34,7 @@ def test_the_limits_are_where_one_step_stops_shrinking_the_error() -> None:
         assert growth_per_step("euler", float(z), 1.0) == pytest.approx(abs(1.0 - z), rel=1e-12)
 
 
-def test_the_issue_s_case_euler_k_5000_ends_unstable_with_its_partial_run(example_1: Reference) -> None:
+def test_euler_at_k_5000_ends_unstable_with_its_partial_run(example_1: Reference) -> None:
     """Example 1, Euler, K = 5000 (K·h = 5): the run used to scribble over the ring and say ``ok``."""
     with pytest.raises(UnstableIntegrationError) as caught:
         simulate(ARM, example_1, vmax=1.0, gain=5000.0, solver="euler")
@@ -79,7 +79,7 @@ def test_no_preset_raises_the_alarm_at_its_defaults(preset: Preset, solver: str)
     assert result.status != RunStatus.UNSTABLE_INTEGRATION_ERROR
 
 
-def test_a_live_run_lagging_far_behind_under_saturation_is_not_called_unstable() -> None:
+def test_a_saturated_live_run_far_behind_is_not_called_unstable() -> None:
     """A jump far beyond vmax: |δ| stays above the threshold for a long time, but K·h is inside the limit."""
     live = LiveSimulator(ARM, vmax=0.2, h=0.001, gain=10.0)
     live.start(0.0, 1.0, 0.0)
@@ -91,7 +91,8 @@ def test_a_live_run_lagging_far_behind_under_saturation_is_not_called_unstable()
     assert np.hypot(result.dx, result.dy).max() > 100 * DIVERGED_SHARE * ARM.outer_radius
 
 
-def test_a_live_run_beyond_the_limit_ends_unstable_with_its_partial_run() -> None:
+def test_a_live_run_beyond_the_limit_ends_unstable_and_finite() -> None:
+    """The error carries its partial run, and the finished run is UNSTABLE_INTEGRATION_ERROR with finite samples."""
     live = LiveSimulator(ARM, vmax=1.0, h=0.001, gain=5000.0, solver="euler")
     live.start(0.0, 1.0, 0.0)
     live.push(0.5, 1.1, 0.1)

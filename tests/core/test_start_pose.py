@@ -76,7 +76,7 @@ def test_rk4_error_follows_the_exponential(reference: Reference, gain: float) ->
     assert rk4_worst(reference, gain) < RK4_TOLERANCE
 
 
-def test_rk4_error_keeps_its_direction_and_a_larger_gain_is_faster() -> None:
+def test_rk4_error_keeps_its_direction_and_more_gain_is_faster() -> None:
     offset = (0.03, -0.04)
     slow = simulate(ARM, line_reference(), VMAX, 5.0, start_offset=offset)
     fast = simulate(ARM, line_reference(), VMAX, 20.0, start_offset=offset)
@@ -96,7 +96,7 @@ def test_euler_error_is_the_discrete_law(offset: tuple[float, float]) -> None:
     np.testing.assert_allclose(run.dy, offset[1] * factor, rtol=0, atol=EULER_TOLERANCE * OFFSET)
 
 
-def test_euler_departs_from_the_discrete_law_only_by_the_kinematics_curvature() -> None:
+def test_euler_leaves_the_discrete_law_only_by_the_curvature() -> None:
     # The departure is second order in the joint step, so ten times smaller an offset, ten times smaller a share.
     gain = 10.0
     shares = []
@@ -198,7 +198,8 @@ def test_a_vector_and_a_list_are_pairs_too() -> None:
         StartPose()
 
 
-def test_an_offset_start_outside_the_ring_is_first_point_not_reachable() -> None:
+def test_an_offset_start_outside_the_ring_is_not_reachable() -> None:
+    """FIRST_POINT_NOT_REACHABLE_ERROR naming the start point, with an empty partial run."""
     with pytest.raises(
         FirstPointNotReachableError, match=r"start point \(1.6, 1.3\).*outside the reachable ring"
     ) as caught:
@@ -207,7 +208,7 @@ def test_an_offset_start_outside_the_ring_is_first_point_not_reachable() -> None
     assert partial is not None and len(partial) == 0 and partial.status == "FIRST_POINT_NOT_REACHABLE_ERROR"
 
 
-def test_an_unreachable_first_point_is_reported_before_the_start_pose() -> None:
+def test_an_unreachable_first_point_comes_before_the_start_pose() -> None:
     reference = Reference.from_samples([2.0, 2.0], [0.0, 0.0], h=0.1)
     with pytest.raises(FirstPointNotReachableError, match="First point"):
         simulate(ARM, reference, VMAX, start_q=(0.1, -1.0))

@@ -178,7 +178,7 @@ def test_a_finished_study_keeps_no_batch_table() -> None:
     assert run.done and batch._SPARE._spare is None
 
 
-def test_linear_values_between_the_ends_of_the_float_range_are_finite() -> None:
+def test_linear_values_between_the_ends_of_the_floats_are_finite() -> None:
     # The difference of the ends overflows: numpy's linspace gave (nan, -inf, -1e308) with warnings.
     with warnings.catch_warnings():
         warnings.simplefilter("error")

@@ -48,7 +48,7 @@ def test_figures_against_a_computation_of_their_own(keywords: dict[str, object])
     assert settled == pytest.approx(math.log(50.0) / gain, abs=0.02 + 2.0 / gain * 0.05)
 
 
-def test_a_run_on_its_path_is_settled_from_the_start_and_one_that_lags_never() -> None:
+def test_on_path_runs_settle_at_once_and_lagging_ones_never() -> None:
     assert summarize(simulate(ARM, REFERENCE, 1.0)).settling_time == 0.0
     lagging = summarize(simulate(ARM, REFERENCE, 1.0, gain=1.0, solver="euler"))  # Euler lags by ~1e-4 m at K = 1
     assert lagging.max_error > SETTLING_FLOOR and math.isnan(lagging.settling_time)

@@ -12,13 +12,13 @@ from core.checks import checked_choice, length_problem, number_problem, positive
 from core.session import DEFAULT_PARAMETERS
 
 
-def test_every_error_code_is_a_run_status_and_the_statuses_are_exactly_ok_stopped_and_the_codes():
+def test_the_run_statuses_are_ok_stopped_and_every_error_code():
     assert set(RunStatus) == {RunStatus.OK, RunStatus.STOPPED, *ERROR_CLASSES}
     assert all(ERROR_CLASSES[code].code == code for code in ERROR_CLASSES)
     assert [status for status in RunStatus if not status.failed] == [RunStatus.OK, RunStatus.STOPPED]
 
 
-def test_the_values_are_the_strings_of_the_files_and_the_originals_api():
+def test_the_values_are_the_files_and_the_originals_api_strings():
     assert [mode.value for mode in Mode] == ["OFFLINE_GIVEN", "OFFLINE_MANUAL", "ONLINE"]
     assert [mode.value for mode in PlotMode] == ["NO_PLOT", "PLOT_NO_LINKS", "PLOT_WITH_LINKS"]
     assert (Solver.RK4 == "rk4", Elbow.UP == "up", f"{Mode.LIVE}", str(RunStatus.OK)) == (True, True, "ONLINE", "ok")
@@ -63,7 +63,8 @@ def test_every_layer_uses_the_same_checker_and_the_same_words():
         Arm(1.0, 10**400)
 
 
-def test_a_choice_is_its_enum_member_or_an_arg_error_listing_the_choices():
+def test_a_bad_choice_is_an_arg_error_listing_the_choices():
+    """A good one is its enum member; the error says what it got, the text or the type."""
     assert checked_choice("solver", "euler", Solver) is Solver.EULER
     with pytest.raises(ArgError, match="solver must be one of rk4, euler; got the text 'rk5'"):
         checked_choice("solver", "rk5", Solver)
