@@ -10,7 +10,8 @@ import pytest
 from tests.app.helpers import DrivenClock, drag_to, draw, pixel_size, press, release, run_to_end, set_mode
 
 
-def test_a_stroke_drawn_with_the_mouse_is_kept_with_its_data_points(make_window):
+def test_a_stroke_drawn_with_the_mouse_keeps_its_data_points(make_window):
+    """Each point within a pixel of the one drawn, at the times drawn, and the view neither pans nor zooms."""
     clock = DrivenClock()
     window = make_window(clock)
     set_mode(window, "OFFLINE_MANUAL")
@@ -39,7 +40,8 @@ def test_a_stroke_drawn_with_the_mouse_is_kept_with_its_data_points(make_window)
     assert window.commands.run.isEnabled()
 
 
-def test_a_stroke_starting_outside_the_ring_is_refused_with_the_code_shown(make_window, qtbot):
+def test_a_stroke_starting_outside_the_ring_is_refused(make_window, qtbot):
+    """FIRST_POINT_NOT_REACHABLE_ERROR in the banner and the status bar; inside the base's hole is outside too."""
     clock = DrivenClock()
     window = make_window(clock)
     set_mode(window, "OFFLINE_MANUAL")
@@ -92,7 +94,8 @@ def test_draw_then_simulate_two_strokes_gives_two_runs(make_window, qtbot):
         np.testing.assert_array_equal(trace.getData()[0], model.run(row).result.x)
 
 
-def test_a_stroke_leaving_the_ring_runs_until_there_and_keeps_its_partial_data(make_window, qtbot):
+def test_a_stroke_leaving_the_ring_runs_until_there_and_is_kept(make_window, qtbot):
+    """POINT_NOT_REACHABLE_ERROR with its partial run; the whole stroke stays in view, marked where the run stopped."""
     clock = DrivenClock()
     window = make_window(clock)
     set_mode(window, "OFFLINE_MANUAL")
@@ -112,7 +115,7 @@ def test_a_stroke_leaving_the_ring_runs_until_there_and_keeps_its_partial_data(m
     assert stop_x[0] == pytest.approx(result.x[-1] - result.dx[-1])
 
 
-def test_moves_handled_in_a_burst_keep_the_times_the_windowing_system_gave_them(make_window):
+def test_moves_handled_in_a_burst_keep_their_own_times(make_window):
     """A busy event loop delivers several moves at once; their own timestamps keep the drawing speed honest."""
     clock = DrivenClock(1.0)
     window = make_window(clock)

@@ -56,7 +56,8 @@ def run_example(window, qtbot) -> Run:
     return window.model.runs[len(window.model.runs) - 1]
 
 
-def test_the_button_toggles_the_terms_drawn_at_the_last_sample_of_the_finished_run(window, qtbot, settings):
+def test_the_button_toggles_the_terms_at_a_finished_runs_end(window, qtbot, settings):
+    """The arrows and the ellipse at the last sample, and the legend; the choice goes to the settings."""
     overlay = window.canvas.law_overlay
     action = window.commands.show_law
     assert not action.isChecked() and not overlay.enabled
@@ -113,7 +114,8 @@ def test_the_terms_follow_every_frame_of_a_run_at_1x(make_window):
     window.commands.stop.trigger()
 
 
-def test_a_fast_live_drag_shows_the_feed_forward_clipped_to_vmax_and_a_correction_pulling_back(make_window):
+def test_a_fast_live_drag_shows_the_feed_forward_clipped_to_vmax(make_window):
+    """And a correction pulling back towards the cursor that left the tip behind."""
     clock = DrivenClock()
     window = make_window(clock)
     window.controls.mode_combo.setCurrentIndex(window.controls.mode_combo.findData("ONLINE"))
@@ -161,7 +163,8 @@ def test_the_choice_is_kept_for_the_next_launch(make_window, settings, qtbot):
     assert not make_window(window_settings=settings).canvas.law_overlay.enabled
 
 
-def test_any_sample_of_a_run_can_be_shown_and_a_run_without_its_parameters_says_so(window, qtbot):
+def test_any_sample_can_be_shown_unless_the_run_lacks_parameters(window, qtbot):
+    """A run without its parameters says so in the legend and draws nothing."""
     window.commands.show_law.trigger()
     run = run_example(window, qtbot)
     overlay, result = window.canvas.law_overlay, run.result
@@ -216,7 +219,8 @@ def test_clicking_the_legend_never_hides_an_arrow(window, qtbot):
     assert sample.item.isVisible()  # the legend's key too: not drawn as a crossed eye
 
 
-def test_while_a_run_goes_the_legend_numbers_change_a_few_times_a_second_and_the_arrows_every_frame(make_window):
+def test_the_arrows_move_every_frame_and_the_legend_less_often(make_window):
+    """While a run goes the legend's numbers change a few times a second; after it, they are the shown sample's."""
     from app.canvas.law_overlay import LABEL_EVERY_FRAMES
 
     clock = DrivenClock()

@@ -71,7 +71,7 @@ def paths() -> dict[str, np.ndarray]:
 
 @pytest.mark.parametrize("name", list(paths()))
 @pytest.mark.parametrize("tolerance", [0.0005, 0.003])
-def test_a_thinned_curve_stays_within_the_tolerance_of_the_full_one(name, tolerance):
+def test_a_thinned_curve_stays_within_tolerance_of_the_full_one(name, tolerance):
     full = paths()[name]
     x, y = thin_to_pixels(full[:, 0], full[:, 1], tolerance)
     drawn = np.column_stack((x, y))
@@ -127,7 +127,8 @@ def columns(x: np.ndarray, y: np.ndarray) -> np.ndarray:
     return np.column_stack((x, y))
 
 
-def test_playback_and_the_finished_run_draw_a_thinned_trace_within_one_pixel(make_window, qtbot):
+def test_playback_draws_a_thinned_trace_within_one_pixel(make_window, qtbot):
+    """And so does the finished run; the signal waiting for Run is drawn thinned too."""
     clock = DrivenClock()
     window = make_window(clock)
     choose(window.controls.preset_combo, "benchmark")

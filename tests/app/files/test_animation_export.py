@@ -97,7 +97,8 @@ def leftovers(folder) -> list[str]:
 # ----------------------------------------------------------------------------------------------- the GIF stream
 
 
-def test_a_streamed_gif_reads_back_pixel_for_pixel_with_delays_that_keep_to_the_rate():
+def test_a_streamed_gif_reads_back_pixel_for_pixel_at_its_rate():
+    """Delays that keep to the frame rate, an unchanged frame kept as a frame, and a frame of the wrong size refused."""
     buffer = io.BytesIO()
     stream = GifStream(buffer, 80, 60, 15)
     frames = []
@@ -141,9 +142,8 @@ def test_the_docstring_examples_give_what_they_say(module):
 # ----------------------------------------------------------------------------------------------- in the window
 
 
-def test_a_gif_from_the_menu_has_the_planned_frames_at_the_chosen_size_and_shows_the_arm(
-    make_window, out, save_as, qtbot
-):
+def test_a_gif_from_the_menu_has_the_planned_frames_and_the_arm(make_window, out, save_as, qtbot):
+    """The dialog's defaults and plan, the size chosen, the arm drawn, and the status bar's summary of the file."""
     window = make_window(DrivenClock())
     _, action = file_menu_action(window, "exportAnimationAction")
     assert not action.isEnabled()  # no run yet
@@ -174,7 +174,8 @@ def test_a_gif_from_the_menu_has_the_planned_frames_at_the_chosen_size_and_shows
     assert str(out / "arm.gif") in message
 
 
-def test_an_mp4_from_the_dialog_has_the_planned_frames_at_the_chosen_size(make_window, out, save_as, qtbot):
+def test_an_mp4_from_the_dialog_has_the_planned_frames_and_size(make_window, out, save_as, qtbot):
+    """An odd width is refused, naming the even ones to use; the file has the frames planned at the speed chosen."""
     window = make_window(DrivenClock())
     run_given_at_once(window)
     dialog = open_dialog_from_the_menu(window, qtbot)
@@ -215,7 +216,7 @@ def test_the_dialogs_cancel_writes_nothing(make_window, out, save_as, qtbot):
     assert window.files.animation.dialog is None and save_as.proposed == [] and leftovers(out) == []
 
 
-def test_cancelling_mid_export_leaves_the_earlier_file_and_no_temporary(make_window, out, save_as, qtbot):
+def test_cancelling_mid_export_leaves_only_the_earlier_file(make_window, out, save_as, qtbot):
     window = make_window(SteppingClock(0.1))  # every frame looks slow
     run_given_at_once(window)
     (out / "arm.gif").write_bytes(OLD_BYTES)
@@ -236,7 +237,8 @@ def test_cancelling_mid_export_leaves_the_earlier_file_and_no_temporary(make_win
     assert "Animation export cancelled" in window.statusBar().currentMessage()
 
 
-def test_the_export_goes_on_from_the_event_loop_and_replaces_the_earlier_file(make_window, out, save_as, qtbot):
+def test_an_export_goes_on_by_itself_and_replaces_the_old_file(make_window, out, save_as, qtbot):
+    """The event loop writes the rest and replaces the earlier file; a second export waits for the first to end."""
     window = make_window(SteppingClock(0.1))
     run_given_at_once(window)
     (out / "arm.gif").write_bytes(OLD_BYTES)
@@ -252,7 +254,7 @@ def test_the_export_goes_on_from_the_event_loop_and_replaces_the_earlier_file(ma
     assert len(gif_frames(out / "arm.gif")[0]) == 18
 
 
-def test_an_unwritable_folder_says_file_error_and_keeps_the_earlier_file(make_window, out, save_as, qtbot, monkeypatch):
+def test_an_unwritable_folder_is_file_error_keeping_the_old_file(make_window, out, save_as, qtbot, monkeypatch):
     window = make_window(DrivenClock())
     run_given_at_once(window)
     (out / "arm.gif").write_bytes(OLD_BYTES)
@@ -274,9 +276,8 @@ def test_an_unwritable_folder_says_file_error_and_keeps_the_earlier_file(make_wi
 
 
 @pytest.mark.parametrize("fails", ["frame", "rename"])
-def test_a_failed_write_says_file_error_and_leaves_the_earlier_file_and_no_temporary(
-    make_window, out, save_as, qtbot, monkeypatch, fails
-):
+def test_a_failed_write_is_file_error_leaving_only_the_old_file(make_window, out, save_as, qtbot, monkeypatch, fails):
+    """A full disk mid-GIF or a refused rename: FILE_ERROR, the earlier file unchanged and no temporary left."""
     window = make_window(DrivenClock())
     run_given_at_once(window)
     (out / "arm.gif").write_bytes(OLD_BYTES)
@@ -351,7 +352,8 @@ def test_with_no_run_there_is_a_message_and_no_dialog(make_window):
 # ----------------------------------------------------------------------------------------------- missing libraries
 
 
-def test_without_imageio_ffmpeg_the_menu_says_so_and_only_gif_is_offered(make_window, monkeypatch, qtbot):
+def test_without_imageio_ffmpeg_the_menu_says_so_and_offers_gif(make_window, monkeypatch, qtbot):
+    """The menu's tip gives the pip command for imageio-ffmpeg, and MP4 is disabled in the dialog."""
     monkeypatch.setitem(sys.modules, "imageio_ffmpeg", None)  # as if it were not installed
     window = make_window(DrivenClock())
     run_given_at_once(window)
@@ -370,7 +372,8 @@ def test_without_imageio_ffmpeg_the_menu_says_so_and_only_gif_is_offered(make_wi
     dialog.reject()
 
 
-def test_without_any_library_the_menu_item_is_disabled_and_names_the_packages(make_window, monkeypatch):
+def test_without_any_library_the_menu_item_names_the_packages(make_window, monkeypatch):
+    """Without pillow, imageio and imageio-ffmpeg the item is disabled and its tip gives the pip commands."""
     for module in ("PIL", "imageio", "imageio_ffmpeg"):
         monkeypatch.setitem(sys.modules, module, None)
     window = make_window(DrivenClock())
@@ -384,9 +387,8 @@ def test_without_any_library_the_menu_item_is_disabled_and_names_the_packages(ma
     assert "Cannot export animations" in window.statusBar().currentMessage()
 
 
-def test_a_library_that_fails_to_import_when_writing_says_file_error_with_the_pip_command(
-    make_window, out, save_as, qtbot, monkeypatch
-):
+def test_a_library_gone_when_writing_says_the_pip_command(make_window, out, save_as, qtbot, monkeypatch):
+    """A library that fails to import at export time is FILE_ERROR naming python -m pip install; nothing is written."""
     window = make_window(DrivenClock())
     run_given_at_once(window)
     dialog = open_dialog_from_the_menu(window, qtbot)
@@ -399,9 +401,8 @@ def test_a_library_that_fails_to_import_when_writing_says_file_error_with_the_pi
     assert leftovers(out) == []
 
 
-def test_an_ffmpeg_that_fails_mid_mp4_says_file_error_and_leaves_no_temporary(
-    make_window, out, save_as, qtbot, monkeypatch
-):
+def test_an_ffmpeg_failing_mid_mp4_leaves_only_the_old_file(make_window, out, save_as, qtbot, monkeypatch):
+    """FILE_ERROR naming the frame and ffmpeg's message; the earlier file is unchanged and no temporary is left."""
     from app.files.animation import export
 
     window = make_window(DrivenClock())
@@ -425,7 +426,7 @@ def test_an_ffmpeg_that_fails_mid_mp4_says_file_error_and_leaves_no_temporary(
     assert not window.long_work.busy
 
 
-def test_an_image_becomes_rgb_rows_without_padding_and_at_the_chosen_size(qtbot):
+def test_an_image_becomes_unpadded_rgb_rows_at_the_chosen_size(qtbot):
     from PySide6.QtGui import QColor, QImage
 
     from app.files.animation.export import image_to_rgb

@@ -57,7 +57,8 @@ def leftovers(folder) -> list[str]:
     return sorted(os.listdir(folder))
 
 
-def test_frames_are_planned_every_25th_of_a_simulated_second_to_the_last_sample():
+def test_frames_are_planned_at_25_a_second_to_the_last_sample():
+    """25 per simulated second, fewer for a run so long that it would pass MAX_FRAMES, and always the last sample."""
     t = -0.1 + np.arange(1101) * 0.001  # Example 1: -0.1 .. 1 s
     plan = plan_frames(t)
     assert plan.fps == 25.0 and len(plan) == 29
@@ -71,7 +72,7 @@ def test_frames_are_planned_every_25th_of_a_simulated_second_to_the_last_sample(
     assert frame_name(3, 1) == "run3_frame_0001.png"
 
 
-def test_exporting_a_run_writes_numbered_pngs_and_leaves_the_canvas_as_it_was(make_window, out, answer_folder):
+def test_a_run_exports_as_numbered_pngs_leaving_the_canvas_alone(make_window, out, answer_folder):
     window = make_window(DrivenClock())
     run_given_at_once(window)  # Example 1, selected once finished
     action = window.findChild(type(window.commands.export_frames), "exportFramesAction")
@@ -133,7 +134,8 @@ def test_with_no_run_there_is_a_message_and_nothing_is_written(make_window, out,
     assert leftovers(out) == []
 
 
-def test_cancelling_mid_export_leaves_no_frames_and_no_temporary_folder(make_window, out, answer_folder):
+def test_cancelling_mid_export_leaves_nothing_behind(make_window, out, answer_folder):
+    """No frames and no temporary folder, and the canvas as it was."""
     window = make_window(SteppingClock(0.1))  # every frame looks slow
     run_given_at_once(window)
     before = canvas_state(window.canvas)
@@ -165,9 +167,8 @@ def test_the_export_goes_on_from_the_event_loop_to_the_end(make_window, out, ans
     assert len(os.listdir(out / "run1_frames")) == 29
 
 
-def test_a_failing_frame_write_says_file_error_and_leaves_no_partial_folder(
-    make_window, out, answer_folder, monkeypatch, qtbot
-):
+def test_a_failing_frame_write_is_file_error_and_keeps_no_frames(make_window, out, answer_folder, monkeypatch, qtbot):
+    """No partial folder is left."""
     window = make_window(DrivenClock())
     run_given_at_once(window)
     written = []
@@ -189,9 +190,8 @@ def test_a_failing_frame_write_says_file_error_and_leaves_no_partial_folder(
     assert not window.long_work.exporting and not window.long_work.indicator.isVisible()
 
 
-def test_a_failing_rename_says_file_error_and_leaves_no_partial_folder(
-    make_window, out, answer_folder, monkeypatch, qtbot
-):
+def test_a_failing_rename_is_file_error_and_keeps_no_frames(make_window, out, answer_folder, monkeypatch, qtbot):
+    """No partial folder is left."""
     window = make_window(DrivenClock())
     run_given_at_once(window)
 

@@ -22,7 +22,7 @@ def run_once(window, qtbot, preset: str = "example1") -> None:
         window.commands.run.trigger()
 
 
-def test_a_failed_export_is_shown_and_leaves_the_earlier_file_intact(window, qtbot, tmp_path, monkeypatch, request):
+def test_a_failed_export_is_shown_and_leaves_the_earlier_file(window, qtbot, tmp_path, monkeypatch, request):
     run_once(window, qtbot)
     target = tmp_path / "results.csv"
     target.write_text("earlier results\n")
@@ -77,7 +77,7 @@ def test_a_reference_csv_is_loaded_and_simulated(window, qtbot, tmp_path, monkey
     assert window.controls.x_edit.isEnabled()
 
 
-def test_a_malformed_reference_csv_gives_file_format_error_with_the_line(window, qtbot, tmp_path, monkeypatch):
+def test_a_malformed_reference_csv_is_a_format_error_at_its_line(window, qtbot, tmp_path, monkeypatch):
     path = tmp_path / "bad.csv"
     path.write_text("t,x,y\n0,1,0\n0.1,one,0\n")
     monkeypatch.setattr(QFileDialog, "getOpenFileName", staticmethod(lambda *args, **kwargs: (str(path), "")))
@@ -126,7 +126,7 @@ def test_quitting_during_a_run_keeps_it_and_asks(window, qtbot, quit_questions):
     assert quit_questions
 
 
-def test_an_unexpected_exception_becomes_a_message_not_a_traceback(qtbot, settings, monkeypatch, quit_questions):
+def test_an_unexpected_exception_is_a_message_not_a_traceback(qtbot, settings, monkeypatch, quit_questions):
     monkeypatch.setattr(sys, "excepthook", sys.excepthook)
     window = gui.create_main_window(settings=settings)
     qtbot.addWidget(window)

@@ -106,7 +106,8 @@ def test_a_small_session_still_opens_before_open_session_returns(make_window, sm
     assert "Opened small.json: 1 run" in window.statusBar().currentMessage()
 
 
-def test_opening_a_long_session_shows_progress_and_restores_every_run(make_window, long_session, monkeypatch):
+def test_opening_a_long_session_shows_progress_and_restores_runs(make_window, long_session, monkeypatch):
+    """Every run; nothing changes until it is done, and what would change runs or files waits meanwhile."""
     path, session = long_session
     window = make_window(SteppingClock(0.1))
     open_from(monkeypatch, path)
@@ -174,7 +175,8 @@ def opened(make_window, long_session, monkeypatch):
     return window
 
 
-def test_rerunning_a_long_session_shows_progress_and_reports_bit_for_bit(make_window, long_session, monkeypatch):
+def test_rerunning_a_long_session_shows_progress_and_the_outcome(make_window, long_session, monkeypatch):
+    """The status bar says every run reproduced bit for bit."""
     window = opened(make_window, long_session, monkeypatch)
     window.commands.rerun_all.trigger()
     assert window.long_work.replaying and not window.commands.run.isEnabled()

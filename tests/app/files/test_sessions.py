@@ -105,7 +105,7 @@ def same_reference(left: core.Reference, right: core.Reference) -> bool:
     )
 
 
-def test_save_then_open_in_a_fresh_window_restores_identical_runs(make_window, tmp_path, monkeypatch, quit_questions):
+def test_save_then_open_in_a_new_window_restores_identical_runs(make_window, tmp_path, monkeypatch, quit_questions):
     clock = DrivenClock()
     window = make_window(clock)
     given_run(window)
@@ -167,7 +167,8 @@ def test_save_then_open_in_a_fresh_window_restores_identical_runs(make_window, t
     assert quit_questions == []
 
 
-def test_a_loaded_reference_csv_is_saved_with_its_samples_and_replays_exactly(make_window, tmp_path, monkeypatch):
+def test_a_loaded_reference_csv_is_saved_with_its_samples(make_window, tmp_path, monkeypatch):
+    """The session holds the samples, so it opens and replays exactly once the CSV is gone."""
     path = tmp_path / "reference.csv"
     t = np.arange(0, 301) * 0.002
     path.write_text("t,x,y\n" + "".join(f"{a!r},{1.0 + 0.2 * a!r},{0.3 * math.sin(a)!r}\n" for a in t.tolist()))
@@ -259,9 +260,8 @@ CORRUPTIONS = (
 
 
 @pytest.mark.parametrize("corruption", CORRUPTIONS)
-def test_a_bad_session_file_gives_file_format_error_and_changes_nothing(
-    make_window, qtbot, tmp_path, monkeypatch, corruption
-):
+def test_a_bad_session_file_changes_nothing(make_window, qtbot, tmp_path, monkeypatch, corruption):
+    """FILE_FORMAT_ERROR, and the runs, parameters, strokes and unexported count stay as they were."""
     clock = DrivenClock()
     window = make_window(clock)
     given_run(window)
@@ -341,7 +341,7 @@ def test_a_failed_save_shows_file_error_and_keeps_the_old_file(make_window, qtbo
     assert reported.args[0] == "FILE_ERROR"
 
 
-def test_session_actions_have_their_shortcuts_and_wait_for_a_run_to_end(make_window):
+def test_session_actions_have_shortcuts_and_wait_for_runs_to_end(make_window):
     window = make_window(DrivenClock())
     assert window.commands.save_session.shortcut().toString() == "Ctrl+S"
     assert window.commands.open_session.shortcut().toString() == "Ctrl+O"
@@ -357,7 +357,8 @@ def test_session_actions_have_their_shortcuts_and_wait_for_a_run_to_end(make_win
     assert window.commands.save_session.isEnabled() and window.commands.rerun_all.isEnabled()
 
 
-def test_a_twolink_0_1_session_opens_and_the_message_says_why_a_run_replayed_differently(window, monkeypatch):
+def test_a_twolink_0_1_session_opens_and_says_why_runs_differ(window, monkeypatch):
+    """The status bar names the run that replayed differently and why: MATLAB's colon, in twolink 0.1."""
     from tests.core.helpers import VERSION_1
 
     open_from(monkeypatch, VERSION_1)

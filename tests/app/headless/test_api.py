@@ -44,7 +44,8 @@ def example_1(**overrides) -> SimulationDescription:
 
 
 # --------------------------------------------------------------------------- Example 1, headless
-def test_example_1_headless_has_the_original_output_shapes_and_matches_core() -> None:
+def test_example_1_headless_has_the_originals_shapes_and_figures() -> None:
+    """Seven columns of one run each, equal to core.simulate with forward Euler, and the original's own max |δ|."""
     outputs = start_simulation(example_1())
     assert len(outputs) == 7
     # The original's ode1: forward Euler, step for step.
@@ -150,7 +151,8 @@ def test_a_hand_made_dict_with_plain_lists_and_two_runs() -> None:
     assert np.array_equal(q1[1], expected.q1)
 
 
-def test_h_step_above_a_hundredth_is_clamped_with_a_warning_and_the_signal_interpolated() -> None:
+def test_h_step_above_a_hundredth_is_clamped_with_a_warning() -> None:
+    """The warning points at the script's line, the signal is interpolated onto 0.01 s, and every mode clamps alike."""
     t = np.arange(0.0, 1.0 + 1e-9, 0.05)
     with pytest.warns(UserWarning, match=r"h_step = 0.05 s is more than 0.01 s: it is set to 0.01 s") as caught:
         sim = prepare_simulation("OFFLINE_GIVEN", "NO_PLOT", 1, 1, 0.8, 0.05, 0.0, 1.0, 1.0 + 0.1 * t, 0.2 + 0 * t)
@@ -174,7 +176,7 @@ def test_run_simulation_gives_run_results() -> None:
     )
 
 
-def test_a_too_fast_signal_stops_with_the_error_and_its_partial_run() -> None:
+def test_a_too_fast_signal_stops_with_its_error_and_partial_run() -> None:
     sim = example_1(xs=0.6 * np.cos(10 * T), ys=0.6 * np.sin(10 * T))
     with pytest.raises(SimulationError) as caught:
         start_simulation(sim)
@@ -293,7 +295,8 @@ def test_online_dict_needs_only_the_first_fields(monkeypatch: pytest.MonkeyPatch
 
 
 # --------------------------------------------------------------------------- the window path
-def test_window_modes_without_a_gui_entry_point_raise_a_clear_simulation_error(monkeypatch: pytest.MonkeyPatch) -> None:
+def test_window_modes_without_a_gui_raise_a_clear_error(monkeypatch: pytest.MonkeyPatch) -> None:
+    """GUI_UNAVAILABLE_ERROR, a SimulationError naming the mode that needs the window."""
     # A module without run_scripted stands in for a GUI package that cannot offer it (a broken install).
     monkeypatch.setitem(sys.modules, "app.window.gui", types.ModuleType("app.window.gui"))
     sim = prepare_simulation("OFFLINE_MANUAL", "PLOT_WITH_LINKS", 1, 1, 0.8, 0.001)
@@ -327,7 +330,7 @@ def test_given_signal_with_a_plot_goes_to_the_window(monkeypatch: pytest.MonkeyP
     assert np.array_equal(reference.x, XS) and reference.h == H_STEP and len(reference) == 1101
 
 
-def test_the_start_angle_left_of_the_base_is_the_original_s_atan2() -> None:
+def test_the_start_angle_left_of_the_base_is_the_originals_atan2() -> None:
     """q1 in (-pi, pi]: twolink 0.1 gave 3.822 here, the whole q1 column 2π off the original's."""
     t = colon(0.0, 0.001, 0.5)
     sim = prepare_simulation("OFFLINE_GIVEN", "NO_PLOT", 1, 1, 0.8, 0.001, 0.0, 0.5, -1.2 + 0 * t, 0.05 + 0 * t)
@@ -346,7 +349,7 @@ def test_an_integer_beyond_the_floats_in_the_signal_is_arg_error() -> None:
 @pytest.mark.parametrize(
     "field, value", [("sw", np.array([1, 1])), ("tmax", 10**400), ("xstar", (np.zeros((3, 3), dtype=complex),))]
 )
-def test_a_struct_field_that_cannot_be_read_is_invalid_struct_error(field: str, value: object) -> None:
+def test_an_unreadable_struct_field_is_invalid_struct_error(field: str, value: object) -> None:
     t = colon(0.0, 0.01, 0.02)
     fields = prepare_simulation("OFFLINE_GIVEN", "NO_PLOT", 5, 1, 0.8, 0.01, 0.0, 0.02, 1.0 + t, 0 * t).to_dict()
     fields[field] = value  # an ambiguous truth value, an OverflowError, a ComplexWarning

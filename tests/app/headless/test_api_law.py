@@ -25,7 +25,8 @@ def folded(**keywords: object) -> SimulationDescription:
     )  # fmt: skip
 
 
-def test_through_the_folded_pose_resolved_rate_stops_and_damped_least_squares_runs_to_the_end() -> None:
+def test_at_the_folded_pose_resolved_rate_stops_and_dls_goes_on() -> None:
+    """Headless, through start_simulation and run_simulation, the law given as text or as DampedLeastSquares."""
     with pytest.raises(SingularConfigurationError) as raised:
         start_simulation(folded())
     assert raised.value.partial is not None and len(raised.value.partial) == 100
@@ -41,7 +42,7 @@ def test_through_the_folded_pose_resolved_rate_stops_and_damped_least_squares_ru
     [(None, ResolvedRate()), ("resolved-rate", ResolvedRate()), ("dls:0.05", DampedLeastSquares(0.05)),
      (JacobianTranspose(0.5), JacobianTranspose(0.5)), (" Transpose:0.5 ", JacobianTranspose(0.5))],
 )  # fmt: skip
-def test_the_law_keyword_is_carried_in_the_description_and_its_dict(law: object, expected: object) -> None:
+def test_the_law_keyword_is_kept_in_the_description_and_its_dict(law: object, expected: object) -> None:
     description = folded(law=law)
     assert description.law == expected and description.to_dict()["law"] == expected
     assert SimulationDescription.from_struct(description.to_dict()).law == expected
@@ -69,7 +70,7 @@ def test_a_law_that_is_not_one_is_the_arg_error_of_a_bad_keyword(law: object, sa
     assert "\n" not in raised.value.message
 
 
-def test_a_dict_gives_the_law_as_text_and_is_checked_as_the_keyword() -> None:
+def test_a_dict_gives_the_law_as_text_checked_as_the_keyword() -> None:
     fields = folded().to_dict()
     (run,) = run_simulation({**fields, "law": "dls:0.05"})
     assert run.status is RunStatus.OK and run.law == DampedLeastSquares(0.05)
@@ -82,9 +83,8 @@ def test_a_dict_gives_the_law_as_text_and_is_checked_as_the_keyword() -> None:
 @pytest.mark.parametrize(
     ("mode", "plot_mode"), [("OFFLINE_MANUAL", "PLOT_NO_LINKS"), ("OFFLINE_GIVEN", "PLOT_WITH_LINKS")]
 )
-def test_the_window_refuses_a_law_it_cannot_run_instead_of_dropping_it(
-    monkeypatch: pytest.MonkeyPatch, mode: str, plot_mode: str
-) -> None:
+def test_the_window_refuses_a_law_it_cannot_run(monkeypatch: pytest.MonkeyPatch, mode: str, plot_mode: str) -> None:
+    """An ArgError naming the law rather than a run of another one; resolved rate, named or not, opens the window."""
     seen: list[SimulationDescription] = []
     fake_gui = types.ModuleType("app.window.gui")
 

@@ -82,7 +82,8 @@ def test_a_dict_with_a_bad_start_is_refused(value: object, code: str) -> None:
     assert caught.value.code == code
 
 
-def test_the_window_modes_take_the_start_and_hand_it_to_the_window(monkeypatch: pytest.MonkeyPatch) -> None:
+def test_the_window_modes_take_the_start_and_hand_it_on(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Given, drawn and live descriptions reach the window with their start_q or start_offset."""
     seen = []
     fake_gui = types.ModuleType("app.window.gui")
     fake_gui.run_scripted = lambda description: seen.append(description) or []  # type: ignore[attr-defined]

@@ -174,7 +174,7 @@ def test_negative_numbers_in_e_notation_are_numbers_not_options(tmp_path: Path) 
         (["--x", "1 + 0*t", "--y", "0*t", "--tmax", "1", "--out", "bad\x00name.csv"], "FILE_ERROR"),
     ],
 )
-def test_absurd_options_are_one_line_with_a_code_never_a_traceback(
+def test_absurd_options_are_one_line_with_a_code_no_traceback(
     arguments: list[str], code: str, capsys: pytest.CaptureFixture[str], tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     monkeypatch.chdir(tmp_path)
@@ -201,9 +201,10 @@ def test_a_bug_is_one_line_asking_for_a_report_not_a_traceback(
 FOLDED = ["--l1", "1", "--l2", "1", "--x", "maximum(0.5*(1-t), 1e-12)", "--y", "0*t", "--tmax", "1.49", "--h", "0.01"]
 
 
-def test_the_law_option_runs_damped_least_squares_through_the_pose_where_resolved_rate_stops(
+def test_law_dls_runs_through_the_pose_where_resolved_rate_stops(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
+    """Resolved rate exits 3 with SINGULAR_CONFIGURATION_ERROR; --law dls:0.05 runs all 150 samples."""
     # Into the origin of an equal-link arm and held there: the arm folds flat, where J^-1 does not exist.
     assert main(["simulate", *FOLDED, "--gain", "150", "--out", str(tmp_path / "rr.csv")]) == 3
     assert "SINGULAR_CONFIGURATION_ERROR" in capsys.readouterr().err

@@ -75,7 +75,7 @@ def test_ctrl_c_in_a_sweep_exits_130_and_keeps_the_earlier_files(tmp_path: Path)
     assert folder_files(tmp_path) == OLD  # and no temporary file left
 
 
-def test_ctrl_c_in_a_long_simulate_exits_130_and_keeps_the_earlier_file(tmp_path: Path) -> None:
+def test_ctrl_c_in_simulate_exits_130_and_keeps_the_earlier_file(tmp_path: Path) -> None:
     with_old_files(tmp_path)
     # 3,000,001 samples with RK4, step by step in Python: seconds of work.
     process = started(["simulate", *CIRCLE, "--tmax", "3000", "--out", "summary.csv"], tmp_path)

@@ -27,9 +27,10 @@ def no_run(*_args: object) -> None:
     raise AssertionError("a run started before the targets were checked")
 
 
-def test_runs_naming_a_folder_is_refused_before_any_run_and_out_is_untouched(
+def test_runs_naming_a_folder_is_refused_before_any_run(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
 ) -> None:
+    """FILE_ERROR saying it is a folder; the file --out names is untouched and no temporary is left."""
     (tmp_path / "summary.csv").write_text("the old summary\n")
     (tmp_path / "runs").mkdir()
     monkeypatch.setattr(app.headless.sweep, "simulate_batch", no_run)

@@ -18,9 +18,10 @@ FOLDED = ["--l1", "1", "--l2", "1", "--x", "maximum(0.5*(1-t), 1e-12)", "--y", "
 FOLDED_REFERENCE = Reference.from_expression("maximum(0.5*(1-t), 1e-12)", "0*t", 0.0, 1.49, 0.01)
 
 
-def test_through_the_folded_pose_resolved_rate_stops_and_a_dls_sweep_runs_to_the_end(
+def test_a_sweep_through_the_folded_pose_needs_dls_to_finish(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
+    """Resolved rate stops every run with SINGULAR_CONFIGURATION_ERROR; --law dls:0.05 runs each to the end."""
     stopped, damped = tmp_path / "rr.csv", tmp_path / "dls.csv"
     assert main(["sweep", *FOLDED, "--gain", "100,150", "--out", str(stopped)]) == 3
     assert (
@@ -35,9 +36,10 @@ def test_through_the_folded_pose_resolved_rate_stops_and_a_dls_sweep_runs_to_the
         assert int(row["samples"]) == 150
 
 
-def test_a_sweep_of_the_damping_gives_one_row_per_value_in_the_damping_column(
+def test_a_damping_sweep_gives_one_row_per_value_in_its_column(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
+    """λ = 0 is resolved rate and stops at the fold; each row is that damping's run alone."""
     summary = tmp_path / "summary.csv"
     assert main(["sweep", *FOLDED, "--gain", "150", "--damping", "0:0.1:5", "--out", str(summary)]) == 3
     out, err = capsys.readouterr()
@@ -53,7 +55,8 @@ def test_a_sweep_of_the_damping_gives_one_row_per_value_in_the_damping_column(
         assert_row_is(row, run)
 
 
-def test_a_sweep_of_alpha_runs_the_transpose_law_and_its_runs_csv_is_simulates(tmp_path: Path) -> None:
+def test_an_alpha_sweep_runs_the_transpose_law_as_simulate_does(tmp_path: Path) -> None:
+    """Its summary rows and its runs CSV are those of each run alone."""
     summary, runs = tmp_path / "summary.csv", tmp_path / "runs.csv"
     arguments = ["sweep", *CIRCLE, "--gain", "5", "--alpha", "0.5,2", "--out", str(summary), "--runs", str(runs)]
     assert main(arguments) == 0
@@ -65,7 +68,7 @@ def test_a_sweep_of_alpha_runs_the_transpose_law_and_its_runs_csv_is_simulates(t
         assert np.array_equal(written.q1, run.q1) and np.array_equal(written.dy, run.dy)
 
 
-def test_one_damping_value_is_the_law_of_a_sweep_of_another_parameter(tmp_path: Path) -> None:
+def test_one_damping_value_is_the_law_of_a_sweep_of_the_gain(tmp_path: Path) -> None:
     summary = tmp_path / "summary.csv"
     assert main(["sweep", *FOLDED, "--gain", "10:150:3", "--damping", "0.05", "--out", str(summary)]) == 0
     rows = rows_of(summary)

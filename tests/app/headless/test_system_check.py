@@ -54,7 +54,8 @@ def fake_ldd(report: str | None) -> tuple[list[Sequence[Path]], LddRunner]:
     return asked, ldd
 
 
-def test_the_missing_libraries_are_ldds_not_found_lines_once_each_in_order() -> None:
+def test_the_missing_libraries_are_ldds_not_found_lines_in_order() -> None:
+    """Each named once, in the order of ldd's report."""
     asked, ldd = fake_ldd(LDD_REPORT)
     assert missing_xcb_libraries([PLUGIN], ldd=ldd) == ["libxcb-cursor.so.0", "libxcb-xkb.so.1"]
     assert asked == [[PLUGIN]]
@@ -65,7 +66,7 @@ def test_nothing_is_missing_when_ldd_finds_every_library() -> None:
     assert missing_xcb_libraries([PLUGIN], ldd=ldd) == []
 
 
-def test_without_ldd_the_plugins_direct_needs_are_looked_up_by_name() -> None:
+def test_without_ldd_the_plugins_needs_are_looked_up_by_name() -> None:
     _, ldd = fake_ldd(None)
     looked_up: list[str] = []
 
@@ -78,7 +79,8 @@ def test_without_ldd_the_plugins_direct_needs_are_looked_up_by_name() -> None:
     assert "xcb-xkb" in looked_up and "xkbcommon-x11" in looked_up and "dbus-1" in looked_up
 
 
-def test_the_message_names_the_libraries_their_packages_and_the_apt_get_line() -> None:
+def test_the_message_names_each_library_its_package_and_apt_get() -> None:
+    """One line per library with its package, then the sudo apt-get install line for them all."""
     message = missing_packages_message(["libxcb-cursor.so.0", "libxcb-xkb.so.1", "libgthread-2.0.so.0"])
     assert "libxcb-cursor.so.0  (package libxcb-cursor0)" in message
     assert "libxcb-xkb.so.1  (package libxcb-xkb1)" in message
@@ -152,7 +154,8 @@ def test_offscreen_is_not_checked_at_all(monkeypatch: pytest.MonkeyPatch) -> Non
     shutil.which("ldd") is None or shutil.which("ldconfig") is None or not plugin_files(),
     reason="needs ldd, ldconfig and the PySide6 wheel's plugin",
 )
-def test_on_this_machine_ldd_reads_the_real_plugin_and_names_what_the_linker_cache_lacks() -> None:
+def test_on_this_machine_the_check_names_the_uncached_libraries() -> None:
+    """ldd reads the real xcb plugin; the check names exactly what it needs that ldconfig's cache lacks."""
     # Which libraries a machine has is its own business (a fresh CI machine has fewer than a desktop): the check
     # must name exactly the system libraries of ldd's report that ldconfig's cache does not hold.
     files = plugin_files()
@@ -181,7 +184,7 @@ def _environ_for_xcb(**extra: str) -> dict[str, str]:
     return {key: value for key, value in os.environ.items() if key not in hidden} | extra
 
 
-def test_the_entry_point_exits_with_the_message_before_qt_is_loaded() -> None:
+def test_the_entry_point_exits_with_the_message_before_qt_loads() -> None:
     environ = _environ_for_xcb(DISPLAY=":97")
     done = subprocess.run(
         [sys.executable, "-c", ENTRY], cwd=ROOT, env=environ, capture_output=True, text=True, timeout=60
@@ -205,7 +208,7 @@ def test_the_entry_point_exits_with_the_message_before_qt_is_loaded() -> None:
         (("-display",), {}, False),
     ],
 )
-def test_a_display_is_named_by_the_environment_or_qts_own_options(
+def test_a_display_is_named_by_the_environment_or_qt_options(
     arguments: tuple[str, ...], environ: dict[str, str], expected: bool
 ) -> None:
     assert has_display(arguments, environ) is expected
@@ -234,7 +237,8 @@ sys.exit(status)
 """
 
 
-def test_without_a_display_the_entry_point_says_so_and_how_to_get_one_before_qt_is_loaded() -> None:
+def test_without_a_display_the_entry_point_says_how_to_get_one() -> None:
+    """It exits with the message, naming xvfb-run, before Qt is loaded."""
     done = subprocess.run(
         [sys.executable, "-c", ENTRY_WITHOUT_DISPLAY],
         cwd=ROOT,

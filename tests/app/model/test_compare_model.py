@@ -21,7 +21,8 @@ def relative_luminance(rgb: tuple[int, int, int]) -> float:
     return 0.2126 * linear[0] + 0.7152 * linear[1] + 0.0722 * linear[2]
 
 
-def test_a_runs_colour_is_fixed_by_its_number_and_cycles_through_the_palette():
+def test_a_runs_colour_is_fixed_by_its_number_and_cycles():
+    """Through a palette of 6 to 10 named colours; neighbours in the table never share one."""
     size = len(RUN_PALETTE)
     assert 6 <= size <= 10
     assert [run_colour(n) for n in range(1, size + 1)] == list(RUN_PALETTE)
@@ -33,7 +34,8 @@ def test_a_runs_colour_is_fixed_by_its_number_and_cycles_through_the_palette():
     assert all(run_colour(n) != run_colour(n + 1) for n in range(1, 40))
 
 
-def test_the_palette_is_readable_on_white_and_apart_from_the_references_red():
+def test_the_palette_is_readable_on_white_and_apart_from_red():
+    """No two colours nearly alike, and the first five far from the references' red."""
     white = relative_luminance((255, 255, 255))
     for name, rgb in zip(COLOUR_NAMES, RUN_PALETTE, strict=True):
         # Every colour stands out from the white canvas at least as much as a mid grey line does (WCAG 3:1 is text).
@@ -66,7 +68,8 @@ def test_start_poses_are_told_in_a_few_words():
     assert len(start.widest) >= len(start_text(StartPose(offset=(-0.12345, -0.12345))))
 
 
-def test_each_column_tells_the_runs_parameter_and_a_run_without_parameters_shows_a_dash():
+def test_each_column_tells_the_runs_parameter_or_a_dash():
+    """A run without parameters (not made from a record) shows a dash in every column."""
     record = RunRecord.given(
         "0.6*cos(t)", "0.6*sin(t)", 0.0, 0.1, l1=1.2, l2=0.7, vmax=0.5, h=0.002, gain=25, solver="euler",
         start=StartPose(q=(0.9, -1.6)),
@@ -82,7 +85,8 @@ def test_each_column_tells_the_runs_parameter_and_a_run_without_parameters_shows
     assert {parameter_cell(from_csv, column) for column in PARAMETER_COLUMNS} == {UNKNOWN}
 
 
-def test_shown_columns_keep_the_menus_order_and_say_where_each_goes():
+def test_shown_columns_keep_the_menus_order_and_tell_their_place():
+    """Showing or hiding a column twice does nothing; an unknown column is a ValueError naming them all."""
     columns = ShownColumns()
     inserted: list[int] = []
     removed: list[int] = []

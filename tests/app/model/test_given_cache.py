@@ -38,7 +38,8 @@ def benchmark() -> Parameters:
     return with_preset(Parameters(), PRESETS_BY_KEY["benchmark"])
 
 
-def test_edits_that_leave_the_signal_alone_never_rebuild_or_recheck_it(counted):
+def test_edits_that_leave_the_signal_alone_never_rebuild_it(counted):
+    """Nor check it again: gain, solver, plot mode and speed are no inputs of the signal."""
     model = WindowModel(benchmark())
     assert counted == {"built": 1, "checked": 1}
     reference = model.given_reference
@@ -54,7 +55,7 @@ def test_edits_that_leave_the_signal_alone_never_rebuild_or_recheck_it(counted):
     assert model.given_reference is reference
 
 
-def test_an_edit_of_an_input_rebuilds_or_rechecks_only_what_it_changes(counted):
+def test_an_input_edit_rebuilds_or_rechecks_only_what_it_changes(counted):
     model = WindowModel(benchmark())
     model.set_parameters(replace(model.parameters, vmax=50.0))  # the same signal, checked again
     assert counted == {"built": 1, "checked": 2}
@@ -90,7 +91,8 @@ def test_field_problems_come_back_with_a_cached_signal(counted):
     assert not model.validation.ok and model.given_reference is None
 
 
-def test_a_loaded_signal_is_checked_once_for_edits_that_leave_it_alone(counted):
+def test_a_loaded_signal_is_not_checked_again_for_other_edits(counted):
+    """Gain and solver edits leave a loaded signal alone."""
     model = WindowModel(benchmark())
     t = np.arange(0.0, 2.0, 0.001)
     loaded = Reference.from_samples(1.0 + 0.2 * np.cos(t), 0.2 * np.sin(t), 0.001, tmin=0.0)

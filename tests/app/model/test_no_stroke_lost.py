@@ -48,7 +48,8 @@ def drawn(parameters: Parameters, *strokes: list[tuple[float, float]]) -> tuple[
     return model, errors
 
 
-def test_the_check_before_run_names_a_start_outside_the_ring_and_where_the_tip_was_asked_to_start():
+def test_the_check_before_run_names_a_start_outside_the_ring():
+    """The note says where the tip was asked to start; a smaller offset, or the default start, is fine."""
     model, _ = drawn(DRAWN, OUT, INSIDE)
     out, inside = model.pending.checks
     assert out is not None and inside is not None
@@ -67,7 +68,8 @@ def test_the_check_before_run_names_a_start_outside_the_ring_and_where_the_tip_w
     assert all(check is not None and check.ok for check in model.pending.checks)
 
 
-def test_a_singular_start_pose_is_named_too_and_a_first_point_outside_the_ring_comes_first():
+def test_a_singular_start_pose_is_named_too():
+    """A path whose own first point is outside the ring stops there first, whatever the start, as a run does."""
     arm = Arm(1.0, 0.8)
     t, x, y = np.arange(10) * 0.1, np.full(10, 1.2), np.linspace(0.0, 0.18, 10)
     singular = check_stroke(t, x, y, arm, 1.0, 0.001, start=Start(StartPose(q=(0.3, 0.0))))
@@ -79,7 +81,8 @@ def test_a_singular_start_pose_is_named_too_and_a_first_point_outside_the_ring_c
     assert outside.violation is not None and outside.violation.code is FIRST and outside.refused_start is None
 
 
-def test_every_stroke_becomes_a_row_and_one_message_names_every_stroke_that_could_not_run():
+def test_strokes_that_cannot_run_are_rows_named_in_one_message():
+    """Every stroke becomes a row with its record, the empty ones drawn with their strokes as paths."""
     model, errors = drawn(DRAWN, OUT, INSIDE, OUT_TOO)
     model.run()
     finish_running(model)
@@ -106,7 +109,8 @@ def test_every_stroke_becomes_a_row_and_one_message_names_every_stroke_that_coul
         assert restored_run(run.record, replayed) is not None and len(replayed) == len(run.result)
 
 
-def test_one_error_of_one_stroke_is_told_once_and_a_stroke_that_is_no_reference_is_a_row_too():
+def test_a_stroke_that_makes_no_reference_is_a_row_told_once():
+    """An empty ARG_ERROR row, its one error told once."""
     # At h = 1e-7 a 2 s stroke would be 20,000,000 samples: no reference can be made of it.
     model, errors = drawn(replace(DRAWN, h=1e-7, start=StartChoice()), line(1.2, 0.0, 0.0, 0.001, 21))
     assert model.pending.checks == [None]
@@ -123,7 +127,8 @@ def edits_of(model: WindowModel) -> list[Edit]:
     return made
 
 
-def test_undo_takes_back_the_runs_a_run_made_and_puts_its_very_strokes_back():
+def test_undoing_a_run_puts_its_very_strokes_back():
+    """The runs it made go, the strokes come back with their checks, and redo brings the very same runs back."""
     model, _ = drawn(DRAWN, OUT, INSIDE)
     made = edits_of(model)
     strokes = tuple(model.pending)
@@ -140,7 +145,8 @@ def test_undo_takes_back_the_runs_a_run_made_and_puts_its_very_strokes_back():
     assert model.runs.next_number == 3
 
 
-def test_stop_puts_back_the_strokes_it_did_not_run_and_undo_takes_back_only_what_ran():
+def test_stop_puts_back_the_strokes_it_did_not_run():
+    """Pending again with their checks; undo then takes back only the stroke that ran."""
     model, _ = drawn(replace(DRAWN, start=StartChoice()), INSIDE, OUT, OUT_TOO)
     made = edits_of(model)
     strokes = tuple(model.pending)

@@ -54,7 +54,7 @@ def test_steps_and_big_steps_stop_playing(run):
     assert playhead.index == 0
 
 
-def test_playing_moves_by_real_time_times_speed_and_pauses_at_the_end(run):
+def test_playing_moves_by_real_time_times_speed_until_the_end(run):
     playhead = Playhead()
     playhead.show(run)
     playhead.seek(0.0)
@@ -102,7 +102,7 @@ def test_sample_at_is_the_last_sample_at_or_before():
         sample_at(np.empty(0), 0.0)
 
 
-def test_a_run_shown_at_a_time_it_covers_stays_there_else_at_its_end(run):
+def test_a_run_is_shown_at_a_time_it_covers_else_at_its_end(run):
     playhead = Playhead()
     playhead.show(run, at=0.5)
     assert (playhead.index, playhead.time) == (500, 0.5) and not playhead.at_end

@@ -23,7 +23,7 @@ def test_a_field_is_a_finite_number_or_a_formula_of_numbers(text: str, value: fl
     assert parse_number(text) == value
 
 
-def test_the_pose_core_gets_and_the_texts_that_rebuild_it_bit_for_bit() -> None:
+def test_the_pose_core_gets_and_texts_rebuilding_it_bit_for_bit() -> None:
     assert StartChoice().pose() is None and StartChoice().keywords() == {}
     offset = StartChoice(StartKind.OFFSET, offset=("0.05", "-0.03"))
     assert offset.pose() == StartPose(offset=(0.05, -0.03)) and offset.keywords() == {"start_offset": (0.05, -0.03)}
@@ -53,7 +53,8 @@ def test_checks_before_run_name_the_field_and_the_code() -> None:
     assert validate(Parameters(mode="OFFLINE_MANUAL", start=far)).problems == {}
 
 
-def test_the_model_records_the_start_and_a_session_keeps_the_panels() -> None:
+def test_the_model_records_the_start_and_a_session_keeps_it() -> None:
+    """A session keeps the panel's start; a start on the path is not written, so such files read as before."""
     start = StartChoice(StartKind.OFFSET, offset=("0.02", "0.01"))
     model = WindowModel(Parameters(start=start, speed=math.inf, plot_mode="NO_PLOT"))
     record = session_mapping.given_record(model.parameters, model.given_reference, None)

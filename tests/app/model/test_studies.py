@@ -46,7 +46,7 @@ def test_the_base_is_the_run_that_run_would_make() -> None:
     assert study.record(1).parameters.retime_vmax == 2.0
 
 
-def test_other_modes_and_invalid_fields_are_refused_with_what_to_do() -> None:
+def test_other_modes_and_bad_fields_are_refused_with_what_to_do() -> None:
     model = WindowModel(Parameters(mode=Mode.DRAWN))
     with pytest.raises(ArgError, match="switch the mode to Given signal"):
         study_base(model)

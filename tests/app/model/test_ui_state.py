@@ -25,7 +25,7 @@ REPLAY = Work(WorkKind.REPLAY, "Opening a session")
         (WindowState(work=EXPORT), True, RUN_TIP),
     ],
 )
-def test_run_is_offered_only_when_it_can_run_and_its_tip_says_why_not(state, enabled, tip):
+def test_run_is_offered_only_if_it_can_run_and_says_why_not(state, enabled, tip):
     shown = ui_state(state)
     assert (shown.run_enabled, shown.run_tip) == (enabled, tip)
 
@@ -44,7 +44,8 @@ def test_with_no_runs_nothing_about_runs_is_offered():
     assert not shown.export_animation_enabled
 
 
-def test_a_playback_locks_the_panel_offers_pause_and_stop_and_keeps_export_csv():
+def test_a_playback_locks_the_panel_and_offers_pause_and_stop():
+    """Export CSV stays offered, to write what was made before; what changes runs or files waits."""
     shown = ui_state(WindowState(runs=1, activity=Activity.PLAYBACK, paused=True))
     assert shown.panel_locked and shown.pause_enabled and shown.paused and shown.stop_enabled
     assert shown.export_csv_enabled  # what was made before can be written meanwhile
@@ -66,7 +67,7 @@ def test_drawing_is_on_in_the_modes_that_draw(mode):
     assert not ui_state(WindowState(mode=Mode.GIVEN)).drawing_enabled
 
 
-def test_opening_a_session_blocks_every_change_to_runs_but_not_the_panel():
+def test_opening_a_session_blocks_changes_to_runs_not_the_panel():
     shown = ui_state(WindowState(runs=3, work=REPLAY))
     assert not (shown.rerun_enabled or shown.delete_enabled or shown.export_csv_enabled or shown.export_frames_enabled)
     assert not (shown.save_session_enabled or shown.open_session_enabled or shown.export_animation_enabled)

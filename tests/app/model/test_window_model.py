@@ -48,7 +48,8 @@ def drawn_model() -> WindowModel:
     return model
 
 
-def test_a_given_run_is_numbered_recorded_with_its_arm_and_selected():
+def test_a_given_run_is_numbered_recorded_and_selected():
+    """With its own arm, and the same numbers as core.simulate of the same reference."""
     model = WindowModel(FAST)
     events = Recorder(model)
     model.run()
@@ -90,7 +91,8 @@ def test_numbers_are_never_reused_and_follow_the_table():
     assert [run.number for run in model.runs_to_export()] == [3, 4]
 
 
-def test_selection_takes_known_numbers_in_table_order_and_says_when_it_changed():
+def test_selection_keeps_known_numbers_in_table_order():
+    """It tells only when it changed, and a focus outside the selection falls back to its last run."""
     model = WindowModel(FAST)
     for _ in range(2):
         model.run()
@@ -106,7 +108,8 @@ def test_selection_takes_known_numbers_in_table_order_and_says_when_it_changed()
     assert model.selection.numbers == () and model.selection.focus is None
 
 
-def test_a_drawn_stroke_is_checked_once_per_setting_and_the_checked_reference_is_the_one_that_runs():
+def test_a_drawn_stroke_runs_the_reference_it_was_checked_with():
+    """Checked again only when a setting of the check changes; the run replays from its Stroke record."""
     model = drawn_model()
     check = model.pending.checks[0]
     assert check is not None and check.ok
@@ -123,7 +126,8 @@ def test_a_drawn_stroke_is_checked_once_per_setting_and_the_checked_reference_is
     assert replay_run(model.runs[0].record).same_as(model.runs[0].result)
 
 
-def test_a_click_is_not_a_stroke_and_a_press_outside_the_ring_is_refused():
+def test_a_click_is_not_a_stroke_and_outside_the_ring_is_refused():
+    """A press outside the ring is FIRST_POINT_NOT_REACHABLE_ERROR; a click makes no stroke and says so."""
     model = WindowModel(replace(FAST, mode=Mode.DRAWN))
     events = Recorder(model)
     assert not model.press(0.0, 5.0, 0.0)
@@ -144,7 +148,7 @@ def test_fields_in_error_refuse_run_and_drawing_with_a_message():
     assert not ui_state(model.state()).run_enabled
 
 
-def test_a_live_run_follows_the_pushed_cursor_and_records_its_path():
+def test_a_live_run_follows_the_cursor_and_records_its_path():
     model = WindowModel(replace(Parameters(), mode=Mode.LIVE, h=0.001))
     assert model.press(0.0, 1.0, 0.3)
     job = model.running.job
@@ -187,7 +191,8 @@ def test_long_work_refuses_another_and_replaying_disables_run():
     assert not model.refuse_while_busy("export again") and ui_state(model.state()).run_enabled
 
 
-def test_a_session_of_the_window_holds_its_runs_with_their_numbers_and_restores_them():
+def test_the_windows_session_keeps_run_numbers_when_restored():
+    """A deleted run's number stays used: the restored window numbers on from 4 and selects its last run."""
     model = WindowModel(FAST)
     for _ in range(3):
         model.run()
@@ -204,7 +209,8 @@ def test_a_session_of_the_window_holds_its_runs_with_their_numbers_and_restores_
     assert fresh.runs.unexported_count() == 0
 
 
-def test_the_given_record_rebuilds_the_panels_reference_bit_for_bit_for_every_preset():
+def test_a_given_record_rebuilds_each_presets_reference_exactly():
+    """The expression input of every preset rebuilds the panel's reference bit for bit."""
     for preset in PRESETS:
         parameters = with_preset(Parameters(), preset)
         reference = validate(parameters).reference
@@ -216,7 +222,8 @@ def test_the_given_record_rebuilds_the_panels_reference_bit_for_bit_for_every_pr
         assert rebuilt.x.tobytes() == reference.x.tobytes() and rebuilt.y.tobytes() == reference.y.tobytes()
 
 
-def test_a_loaded_reference_becomes_the_given_signal_and_its_step_the_panels():
+def test_a_loaded_reference_becomes_the_given_signal_with_its_h():
+    """The panel takes the file's step h, and the run's record names the file."""
     model = drawn_model()
     reference = Reference.from_samples([1.0, 1.05, 1.1], [0.2, 0.2, 0.2], h=0.05)
     events = Recorder(model)

@@ -36,7 +36,8 @@ def settle(window, size: tuple[int, int]) -> None:
 
 
 @pytest.mark.parametrize("size", SIZES)
-def test_the_runs_table_shows_every_column_whole_without_scrolling_sideways(make_window, qtbot, size):
+def test_every_runs_table_column_shows_whole_without_scrolling(make_window, qtbot, size):
+    """Every cell and header fits its column; a status is short, with the code and its message in the tooltip."""
     window = make_window()
     run_given(window, qtbot)
     run_given(window, qtbot, "1.2 + 0.9*t")  # leaves the ring: POINT_NOT_REACHABLE_ERROR
@@ -67,7 +68,8 @@ def test_the_widest_numbers_fit_their_columns(make_window):
         assert metrics.horizontalAdvance(text) < header.sectionSize(column), text
 
 
-def test_a_layout_squeezed_at_800_by_500_is_repaired_at_the_next_launch(make_window, tmp_path):
+def test_a_squeezed_layout_is_repaired_at_the_next_launch(make_window, tmp_path):
+    """Squeezed at 800×500, the panel dragged narrow: next time the table fits and the canvas keeps its room."""
     settings = QSettings(str(tmp_path / "squeezed.ini"), QSettings.Format.IniFormat)
     first = make_window(window_settings=settings)
     settle(first, (800, 500))
@@ -106,7 +108,7 @@ def test_the_readouts_never_run_together(make_window, qtbot, size):
             assert not first.intersects(second), (first, second)
 
 
-def test_an_invalid_spin_box_is_framed_in_red_and_keeps_its_arrows(make_window):
+def test_an_invalid_spin_box_is_framed_red_and_keeps_its_arrows(make_window):
     window = make_window()
     gain = window.controls.gain_spin
     assert isinstance(gain, NumberField)

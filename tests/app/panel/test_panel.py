@@ -26,7 +26,7 @@ FIELDS = {
 }
 
 
-def test_widgets_have_the_names_units_tooltips_and_item_data_of_the_issue(window):
+def test_widgets_have_the_issues_names_units_tips_and_item_data(window):
     assert isinstance(window, QMainWindow) and window.objectName() == "mainWindow"
     assert window.findChild(object, "armCanvas") is window.canvas
     assert window.findChild(object, "timePlots") is window.time_plots
@@ -213,7 +213,7 @@ def wheel(widget, notches: int = -1) -> bool:
     return event.isAccepted()
 
 
-def test_the_wheel_scrolls_the_panel_past_fields_it_was_not_asked_to_change(window, qtbot):
+def test_the_wheel_scrolls_the_panel_past_unfocused_fields(window, qtbot):
     """Seen: scrolling the panel over Preset switched Example 1 to Straight line; over gain K, 10 became 7."""
     window.resize(1024, 640)
     controls = window.controls

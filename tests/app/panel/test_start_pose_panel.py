@@ -71,7 +71,8 @@ def drawn_envelope(window, run: core.RunResult, delta0: float, gain: float) -> n
     return values
 
 
-def test_an_offset_typed_in_the_panel_is_the_first_error_and_the_delta_plot_draws_its_envelope(window, qtbot):
+def test_a_typed_offset_is_the_first_error_with_its_envelope(window, qtbot):
+    """The run is core.simulate's with that start_offset, and the δ plot draws |δ0| e^(−K(t−t0)) dashed."""
     choose(window.controls.preset_combo, "example1")
     combo = start_combo(window)
     assert combo.currentData() == "path" and not edit(window, "startDxEdit").isVisible()
@@ -154,7 +155,8 @@ def test_a_bad_start_is_marked_red_with_its_reason_and_run_waits(window, qtbot, 
     assert marked.property("invalid") is False and window.commands.run.isEnabled()
 
 
-def test_a_drawn_stroke_whose_offset_start_leaves_the_ring_fails_at_run_with_its_code(make_window, qtbot):
+def test_an_offset_start_outside_the_ring_fails_a_drawn_stroke(make_window, qtbot):
+    """Not judged before there is a first point; at Run, FIRST_POINT_NOT_REACHABLE_ERROR advising a smaller offset."""
     clock = DrivenClock()
     window = make_window(clock)
     choose(window.controls.mode_combo, "OFFLINE_MANUAL")
@@ -178,7 +180,8 @@ def test_a_drawn_stroke_whose_offset_start_leaves_the_ring_fails_at_run_with_its
     assert "FIRST_POINT_NOT_REACHABLE_ERROR" in shown and "choose a smaller offset" in shown
 
 
-def test_the_start_is_locked_while_a_run_goes_and_the_envelope_grows_with_it(make_window, qtbot):
+def test_the_start_is_locked_while_a_run_goes(make_window, qtbot):
+    """The δ plot's envelope grows with the run, and Stop unlocks the start."""
     clock = DrivenClock()
     window = make_window(clock)
     choose(window.controls.preset_combo, "converge")
@@ -196,7 +199,8 @@ def test_the_start_is_locked_while_a_run_goes_and_the_envelope_grows_with_it(mak
     assert start_combo(window).isEnabled()
 
 
-def test_the_preset_converge_from_an_offset_follows_the_envelope_to_rk4_accuracy(window, qtbot):
+def test_converge_preset_follows_its_envelope_to_rk4_accuracy(window, qtbot):
+    """From the offset (0.05, −0.03) at K = 5, |δ| decays from 5.8 cm to under 0.4 mm along the drawn envelope."""
     choose(window.controls.preset_combo, "converge")
     parameters = window.model.parameters
     assert (parameters.gain, parameters.solver) == (5.0, "rk4")

@@ -64,7 +64,7 @@ def colour_pixels(image: QImage, rect: QRectF, rgb: tuple[int, int, int]) -> int
 
 
 # ------------------------------------------------------------------ colours in the table
-def test_each_run_shows_its_colour_in_its_row_named_in_the_tooltip(make_window, qtbot):
+def test_each_run_shows_its_colour_in_its_row_and_tooltip(make_window, qtbot):
     window = make_window()
     three_runs(window, qtbot)
     table = window.runs_table
@@ -89,7 +89,7 @@ def test_each_run_shows_its_colour_in_its_row_named_in_the_tooltip(make_window, 
 
 
 # ------------------------------------------------------------------ overlays on the canvas
-def test_ctrl_clicked_runs_are_overlaid_each_in_its_colour_with_a_legend(make_window, qtbot):
+def test_ctrl_clicked_runs_are_overlaid_in_colour_with_a_legend(make_window, qtbot):
     window = make_window()
     three_runs(window, qtbot)
     canvas = window.canvas
@@ -161,7 +161,8 @@ def test_the_overlay_items_are_made_once_and_reused(make_window, qtbot):
         np.testing.assert_array_equal(trace.getData()[0], result(window, number).x)
 
 
-def test_scrubbing_compared_runs_moves_the_arm_of_the_run_in_focus(make_window, qtbot):
+def test_scrubbing_compared_runs_moves_the_arm_in_focus(make_window, qtbot):
+    """The focused run's arm follows the playhead, drawn over the other runs' arms and every trace."""
     window = make_window()
     three_runs(window, qtbot)
     canvas = window.canvas
@@ -191,7 +192,8 @@ def test_scrubbing_compared_runs_moves_the_arm_of_the_run_in_focus(make_window, 
     np.testing.assert_array_equal(drawn[1][0].getData()[0], first.x)
 
 
-def test_the_time_scrubbed_stays_while_runs_are_added_to_and_taken_from_the_comparison(make_window, qtbot):
+def test_the_scrubbed_time_stays_as_compared_runs_come_and_go(make_window, qtbot):
+    """Ctrl-clicking runs in and out keeps the playhead's time; a plain click on another run shows it at its end."""
     window = make_window()
     three_runs(window, qtbot)
     playhead = window.model.playhead
@@ -226,7 +228,8 @@ def test_the_trace_plot_mode_overlays_traces_without_links(make_window, qtbot):
     assert all(curve_length(trace) > 0 and not links.isVisible() for _, trace, links in drawn)
 
 
-def test_a_running_run_is_drawn_in_its_colour_and_the_compared_runs_go(make_window, qtbot):
+def test_a_running_run_is_drawn_in_its_colour_alone(make_window, qtbot):
+    """The compared runs and their legend go while a new run plays."""
     clock = DrivenClock()
     window = make_window(clock)
     three_runs(window, qtbot)
@@ -246,7 +249,7 @@ def test_a_running_run_is_drawn_in_its_colour_and_the_compared_runs_go(make_wind
     window.stop()
 
 
-def test_a_large_selection_lists_the_first_runs_and_counts_the_others(make_window, qtbot):
+def test_a_large_legend_lists_the_first_runs_and_counts_the_rest(make_window, qtbot):
     window = make_window()
     arm = core.Arm(1.0, 0.8)
     reference = core.Reference.from_expression("0.6*cos(t)", "0.6*sin(t)", 0.0, 0.2, 0.01)
@@ -322,9 +325,8 @@ def write_session(path, l1: float = 1.0) -> None:
 
 
 @menu_on_offscreen
-def test_ticking_parameter_columns_in_the_header_menu_shows_each_runs_parameters(
-    make_window, qtbot, tmp_path, monkeypatch
-):
+def test_ticking_parameter_columns_shows_each_runs_parameters(make_window, qtbot, tmp_path, monkeypatch):
+    """Ticked in the table header's menu, shown in the menu's order; the table scrolls sideways only when it must."""
     window = make_window()
     write_session(tmp_path / "started.json")
     monkeypatch.setattr(
@@ -369,7 +371,7 @@ def test_ticking_parameter_columns_in_the_header_menu_shows_each_runs_parameters
 
 
 @menu_on_offscreen
-def test_a_start_offset_typed_in_the_panel_is_in_the_start_column(make_window, qtbot):
+def test_the_start_column_shows_the_offset_typed_in_the_panel(make_window, qtbot):
     window = make_window()
     run_given(window, qtbot, SIGNALS[0])
     choose(window.findChild(QComboBox, "startPoseCombo"), "offset")

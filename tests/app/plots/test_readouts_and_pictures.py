@@ -106,7 +106,8 @@ def test_export_picture_writes_a_png_of_the_canvas(make_window, tmp_path, answer
     assert [name for name in os.listdir(tmp_path) if name.endswith(".tmp")] == []
 
 
-def test_export_picture_writes_svg_of_the_time_plots_and_both_as_png(make_window, tmp_path, answer_save_dialog):
+def test_export_picture_writes_the_plots_as_svg_and_both_as_png(make_window, tmp_path, answer_save_dialog):
+    """A name without a suffix takes the filter's format, and a suffix given wins over the filter."""
     window = make_window(DrivenClock())
     run_given_at_once(window)
     svg = tmp_path / "plots.svg"
@@ -128,9 +129,8 @@ def test_export_picture_writes_svg_of_the_time_plots_and_both_as_png(make_window
     assert ElementTree.parse(canvas_svg).getroot().tag.endswith("svg")
 
 
-def test_a_failed_picture_export_keeps_the_old_file_and_says_file_error(
-    make_window, tmp_path, answer_save_dialog, monkeypatch, qtbot
-):
+def test_a_failed_picture_export_keeps_the_old_file(make_window, tmp_path, answer_save_dialog, monkeypatch, qtbot):
+    """FILE_ERROR with no temporary left; a missing folder is FILE_ERROR too, never a traceback."""
     window = make_window(DrivenClock())
     path = tmp_path / "picture.png"
     path.write_bytes(b"an older picture")

@@ -55,7 +55,8 @@ def test_a_finished_run_is_shown_at_its_end_and_the_bar_is_ready(scrubbed):
     assert bar.time_label.text() == f"t = {run.result.t[-1]:.3f} / {run.result.t[-1]:.3f} s  #{len(run.result)}"
 
 
-def test_clicking_the_slider_shows_the_arm_the_cursor_and_the_readouts_at_that_time(scrubbed, qtbot):
+def test_clicking_the_slider_shows_the_run_at_that_time(scrubbed, qtbot):
+    """The arm, the target, the plots' cursors and the readouts, at the time where the click lands."""
     window = scrubbed
     result = window.model.focus_run.result
     slider_click(window, qtbot, 0.5)
@@ -159,7 +160,8 @@ def test_dragging_the_plot_cursor_scrubs_the_run(scrubbed, qtbot):
     assert plots.panels[Panel.ANGLES].cursor.value() == pytest.approx(playhead.time)
 
 
-def test_joint_rates_singularity_and_speed_plots_show_what_the_run_did(scrubbed):
+def test_rates_singularity_and_speed_plots_show_what_the_run_did(scrubbed):
+    """Joint rates, |sin q2| and the tip's speed against vmax, each computed afresh from the run."""
     window = scrubbed
     choice = window.plot_choice
     for panel in (Panel.RATES, Panel.SINGULARITY, Panel.SPEED):

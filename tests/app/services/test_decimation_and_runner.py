@@ -21,7 +21,7 @@ from tests.app.helpers import DrivenClock
     blocks=st.lists(st.integers(min_value=0, max_value=700), min_size=1, max_size=30),
     capacity=st.integers(min_value=2, max_value=300),
 )
-def test_decimated_series_keeps_a_uniform_stride_and_the_latest_sample(blocks, capacity):
+def test_decimation_keeps_a_uniform_stride_and_the_latest_sample(blocks, capacity):
     series = DecimatedSeries(2, capacity)
     total = 0
     for size in blocks:
@@ -49,7 +49,7 @@ def test_growing_columns_keep_every_sample():
     np.testing.assert_array_equal(y, 3 * np.arange(1000))
 
 
-def test_the_runner_takes_time_from_its_clock_not_from_timer_ticks(qtbot):
+def test_the_runner_takes_time_from_its_clock_not_timer_ticks(qtbot):
     clock = DrivenClock()
     runner = Runner(clock)
     reference = Reference.from_expression("0.6*cos(t)", "0.6*sin(t)", 0.0, 2.0, 0.001)
@@ -72,7 +72,8 @@ def test_the_runner_takes_time_from_its_clock_not_from_timer_ticks(qtbot):
     assert not runner.timer.isActive() and not runner.is_running
 
 
-def test_a_compute_budget_bounds_each_frame_and_playback_slows_instead_of_jumping():
+def test_a_compute_budget_slows_playback_instead_of_jumping():
+    """Each frame computes a few chunks at most, never the whole run, and the job says it fell behind."""
     readings = itertools.count()
 
     def slow_clock() -> float:

@@ -42,7 +42,7 @@ def test_under_a_disabled_run_the_hint_says_why_and_is_in_view(small_window):
     assert hint.text() == "Type x(t) and y(t) or pick a preset, then Run (F5)."
 
 
-def test_the_check_note_is_in_view_at_1024_by_640_without_scrolling(small_window):
+def test_the_check_note_is_in_view_at_1024_by_640_unscrolled(small_window):
     window, clock = small_window
     set_mode(window, "OFFLINE_MANUAL")
     window.controls.vmax_spin.setValue(1.0)

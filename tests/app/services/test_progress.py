@@ -13,7 +13,8 @@ from core import RunResult, read_csv, write_csv
 from tests.app.helpers import SteppingClock, choose
 
 
-def test_a_long_run_computed_at_once_shows_progress_and_cancel_keeps_what_was_computed(make_window, qtbot):
+def test_a_long_run_shows_progress_and_cancel_keeps_the_samples(make_window, qtbot):
+    """A run computed at once: Cancel ends it and keeps what was computed as the run."""
     window = make_window(SteppingClock(0.005))
     controls = window.controls
     choose(controls.plot_mode_combo, "NO_PLOT")
@@ -71,7 +72,8 @@ def temporary_files(folder) -> list[str]:
     return [name for name in os.listdir(folder) if name.endswith(".tmp")]
 
 
-def test_a_long_export_goes_on_from_the_event_loop_with_progress_and_writes_the_same_file(export_window, tmp_path):
+def test_a_long_export_shows_progress_and_writes_the_same_file(export_window, tmp_path):
+    """It goes on from the event loop, and the file is the one write_csv writes, with no temporary left."""
     window, path = export_window
     assert window.files.export_results()
     work = window.long_work
@@ -105,7 +107,7 @@ def test_cancelling_an_export_leaves_the_earlier_file(export_window, tmp_path):
     assert "Export cancelled" in window.statusBar().currentMessage()
 
 
-def test_quitting_with_save_during_a_long_export_closes_once_it_is_written(export_window, quit_questions, monkeypatch):
+def test_quitting_with_save_mid_export_closes_once_it_is_written(export_window, quit_questions, monkeypatch):
     window, path = export_window
     from PySide6.QtWidgets import QMessageBox
 

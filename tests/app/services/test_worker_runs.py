@@ -65,7 +65,7 @@ def assert_same_samples(result, expected) -> None:
         np.testing.assert_array_equal(getattr(result, name), getattr(expected, name))
 
 
-def test_a_no_plot_run_is_computed_off_the_painting_thread_and_equals_simulate(window, qtbot, compute_threads):
+def test_a_no_plot_run_computed_on_a_worker_equals_simulate(window, qtbot, compute_threads):
     reference = set_circle(window, 30.0, solver="rk4")
     window.commands.run.trigger()
     job = window.runner.job
@@ -78,7 +78,8 @@ def test_a_no_plot_run_is_computed_off_the_painting_thread_and_equals_simulate(w
     assert not worker_threads()
 
 
-def test_the_window_keeps_painting_and_cancel_keeps_what_was_computed(window, qtbot):
+def test_the_window_keeps_painting_and_cancel_keeps_the_samples(window, qtbot):
+    """Cancel returns once the worker's chunk ends, keeping what was computed as a stopped run."""
     reference = set_circle(window, 2000.0)  # 2,000,001 samples: seconds of computing
     bar = window.findChild(QProgressBar, "progressBar")
     painted = PaintCounter(bar)
@@ -113,7 +114,8 @@ def test_playback_at_a_speed_is_computed_in_the_frame_loop(window, qtbot):
     assert window.model.runs[0].result.status == "stopped"
 
 
-def test_a_job_computed_ahead_plays_at_its_speed_and_stop_keeps_what_was_played(qtbot):
+def test_a_job_computed_ahead_still_plays_at_its_speed(qtbot):
+    """Pause and resume keep to the clock, and Stop keeps the samples played, as without a worker."""
     clock = DrivenClock()
     runner = Runner(clock)
     reference = Reference.from_expression("0.6*cos(t)", "0.6*sin(t)", 0.0, 30.0, 0.001)
@@ -145,7 +147,8 @@ def test_a_job_computed_ahead_plays_at_its_speed_and_stop_keeps_what_was_played(
     assert not worker_threads()
 
 
-def test_a_run_that_leaves_the_ring_reports_its_error_with_the_same_partial_run(window, qtbot):
+def test_a_run_leaving_the_ring_reports_the_same_partial_run(window, qtbot):
+    """POINT_NOT_REACHABLE_ERROR, with the very samples core.simulate's error carries as its partial run."""
     choose(window.controls.plot_mode_combo, "NO_PLOT")
     window.controls.tmin_spin.setValue(0.0)
     window.controls.tmax_spin.setValue(40.0)
@@ -193,7 +196,8 @@ def test_the_worker_hands_out_rows_in_order_and_cancel_ends_it():
         ComputeAhead(Simulator(Arm(1.0, 0.8), reference, 1.0), chunk=0)
 
 
-def test_a_worker_for_a_run_with_nothing_drawn_publishes_each_chunks_last_sample_only():
+def test_a_worker_with_nothing_drawn_hands_out_chunk_ends_only():
+    """The start pose and each chunk's last sample are handed out; the run itself is whole."""
     reference = Reference.from_expression("0.6*cos(t)", "0.6*sin(t)", 0.0, 5.0, 0.001)
     expected = simulate(Arm(1.0, 0.8), reference, vmax=1.0).columns()
     simulator = Simulator(Arm(1.0, 0.8), reference, 1.0)
@@ -209,7 +213,8 @@ def test_a_worker_for_a_run_with_nothing_drawn_publishes_each_chunks_last_sample
     np.testing.assert_array_equal(simulator.result().columns(), expected)  # the run itself is whole
 
 
-def test_a_no_plot_run_in_the_window_hands_its_frames_the_latest_sample_only(window, qtbot):
+def test_a_no_plot_run_in_the_window_reads_out_its_last_sample(window, qtbot):
+    """Its worker publishes the latest sample only, and the readouts show the run's last one."""
     set_circle(window, 30.0, solver="euler")  # No plot
     window.commands.run.trigger()
     job = window.runner.job

@@ -104,7 +104,8 @@ def plotted_points(plot) -> dict[int, tuple[float, float, str]]:
     return points
 
 
-def test_a_typed_study_plots_each_run_as_simulate_summarises_it_and_a_clicked_point_opens_the_run(make_window, qtbot):
+def test_a_typed_study_plots_each_run_as_simulate_summarises_it(make_window, qtbot):
+    """One point per run at (value, log10 max |δ|) in its status's item; a clicked point opens that run."""
     window = make_window()
     choose(window.controls.solver_combo, Solver.EULER)
     run_typed_study(window, qtbot, "gain", "1", "3000", "12")
@@ -152,7 +153,8 @@ def test_a_typed_study_plots_each_run_as_simulate_summarises_it_and_a_clicked_po
     assert window.runs_table.model().rowCount() == before + 1
 
 
-def test_the_dialog_says_to_switch_to_given_signal_or_which_field_is_wrong(make_window, qtbot):
+def test_the_dialog_says_to_switch_mode_or_which_field_is_wrong(make_window, qtbot):
+    """Drawn strokes need Given signal; a panel or study field in error is named, and nothing runs."""
     window = make_window()
     dialog = open_study_dialog(window, qtbot)
     choose(window.controls.mode_combo, Mode.DRAWN)
@@ -199,7 +201,7 @@ def test_cancel_mid_study_keeps_the_runs_done(make_window, qtbot):
     assert len(plotted_points(dialog.plot)) == done
 
 
-def test_a_study_is_saved_in_the_session_and_replayed_when_it_opens(make_window, qtbot, monkeypatch, tmp_path):
+def test_a_study_saved_in_a_session_is_replayed_when_it_opens(make_window, qtbot, monkeypatch, tmp_path):
     window = make_window()
     choose(window.controls.solver_combo, Solver.EULER)
     run_typed_study(window, qtbot, "vmax", "0.2", "2", "6")

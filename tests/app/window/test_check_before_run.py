@@ -26,7 +26,8 @@ def draw_window(make_window):
 EXAMPLES = ROOT / "resources" / "examples"
 
 
-def test_a_too_fast_part_is_coloured_and_the_note_says_when_and_how_fast(draw_window):
+def test_a_too_fast_part_is_coloured_and_noted_with_its_speed(draw_window):
+    """The note says when and how far over vmax, the error a run would stop with, and to tick Retime to vmax."""
     window, clock = draw_window
     draw(window, clock, SLOW_THEN_FAST, seconds_per_point=0.01)
     canvas = window.canvas
@@ -49,7 +50,8 @@ def test_a_too_fast_part_is_coloured_and_the_note_says_when_and_how_fast(draw_wi
     assert "Stroke 1:" in window.statusBar().currentMessage()
 
 
-def test_a_part_outside_the_ring_is_coloured_and_the_note_says_where_and_by_how_much(draw_window):
+def test_a_part_outside_the_ring_is_coloured_and_noted_where(draw_window):
+    """The note says where and by how much the stroke leaves the ring, and the error a run would stop with."""
     window, clock = draw_window
     # 0.5 m/s along x from r = 1.5 to r = 1.9: the ring ends at 1.8.
     draw(window, clock, [(1.5 + 0.005 * k, 0.0) for k in range(81)], seconds_per_point=0.01)
@@ -84,7 +86,7 @@ def test_the_colouring_follows_vmax_h_and_the_arm(draw_window):
     assert "leaves the ring" in window.check_note.text()
 
 
-def test_retime_colours_the_slowed_parts_then_runs_the_stroke_under_vmax(draw_window):
+def test_retime_colours_the_slowed_parts_and_runs_under_vmax(draw_window):
     window, clock = draw_window
     window.controls.plot_mode_combo.setCurrentIndex(window.controls.plot_mode_combo.findData("NO_PLOT"))
     check = window.controls.retime_check
@@ -117,7 +119,7 @@ def test_retime_colours_the_slowed_parts_then_runs_the_stroke_under_vmax(draw_wi
     assert not window.check_note.isVisible()
 
 
-def test_without_retime_the_same_stroke_stops_with_the_speed_error(draw_window, qtbot):
+def test_without_retime_the_stroke_stops_with_the_speed_error(draw_window, qtbot):
     window, clock = draw_window
     window.controls.plot_mode_combo.setCurrentIndex(window.controls.plot_mode_combo.findData("NO_PLOT"))
     draw(window, clock, SLOW_THEN_FAST, seconds_per_point=0.01)
@@ -126,7 +128,7 @@ def test_without_retime_the_same_stroke_stops_with_the_speed_error(draw_window, 
     assert reported.args[0] == "MAX_SPEED_EXCEEDED_ERROR"
 
 
-def test_the_given_signal_mode_shows_its_own_colouring_not_the_strokes(draw_window):
+def test_given_signal_mode_shows_its_own_colouring_not_strokes(draw_window):
     window, clock = draw_window
     draw(window, clock, SLOW_THEN_FAST, seconds_per_point=0.01)
     assert finite(window.canvas.too_fast_segments)[0].size > 0
@@ -153,7 +155,8 @@ def given_window(window):
     return window
 
 
-def test_a_given_signal_s_too_fast_and_outside_parts_are_coloured_with_the_note_in_view(given_window):
+def test_a_given_signals_too_fast_and_outside_parts_are_coloured(given_window):
+    """With the note in view: when and how fast, where the run will stop, and Retime to vmax enabled."""
     window = given_window
     canvas = window.canvas
     fast_x, _ = finite(canvas.too_fast_segments)
@@ -169,7 +172,8 @@ def test_a_given_signal_s_too_fast_and_outside_parts_are_coloured_with_the_note_
     assert list(x) == [pytest.approx(1.6, abs=1e-9)]
 
 
-def test_retime_to_vmax_works_for_a_given_signal_and_replays_from_its_session(given_window, tmp_path, monkeypatch):
+def test_retime_to_vmax_works_for_a_given_signal_and_replays(given_window, tmp_path, monkeypatch):
+    """The retimed run stays under vmax and its session record rebuilds it bit for bit."""
     window = given_window
     window.controls.x_edit.setText("1.0 + 0.5*t + 0.7*maximum(t - 1, 0)")  # 1.2 m/s for the last 0.2 s
     assert "MAX_SPEED_EXCEEDED_ERROR" in window.check_note.text()
@@ -191,7 +195,8 @@ def test_retime_to_vmax_works_for_a_given_signal_and_replays_from_its_session(gi
     assert replay_run(run.record).same_as(result)  # the record rebuilds the retimed run bit for bit
 
 
-def test_the_shipped_reference_csv_runs_at_the_defaults_and_the_fields_show_what_it_uses(make_window, monkeypatch):
+def test_the_shipped_reference_csv_runs_at_the_defaults(make_window, monkeypatch):
+    """The fields show the file's h and t range, also when the shipped session opens it."""
     from tests.app.helpers import open_from
 
     window = make_window(DrivenClock())

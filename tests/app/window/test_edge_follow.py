@@ -34,7 +34,7 @@ def test_stop_is_the_default_and_the_combo_offers_follow(live_window):
     assert combo.isEnabled() and combo.toolTip()
 
 
-def test_a_drag_out_of_the_ring_follows_the_edge_and_records_the_error(live_window):
+def test_a_drag_outside_follows_the_edge_and_records_the_error(live_window):
     window, clock = live_window
     choose_edge(window, "follow")
     canvas = window.canvas

@@ -102,7 +102,8 @@ def test_no_plot_computes_at_once_and_shows_the_run_when_done(window, qtbot):
     assert len(window.time_plots.q1_curve.xData) == 6001
 
 
-def test_a_reference_faster_than_vmax_stops_with_the_code_and_keeps_the_partial_run(window, qtbot):
+def test_a_too_fast_reference_stops_and_keeps_its_partial_run(window, qtbot):
+    """MAX_SPEED_EXCEEDED_ERROR, told before the run and in the banner; with vmax fixed the next run is ok."""
     choose(window.controls.preset_combo, "benchmark")
     window.controls.vmax_spin.setValue(5.0)  # the circle moves at 7 m/s
     assert "MAX_SPEED_EXCEEDED_ERROR" in window.check_note.text()  # said over the canvas, in view
@@ -124,7 +125,7 @@ def test_a_reference_faster_than_vmax_stops_with_the_code_and_keeps_the_partial_
     assert not window.banner.isVisible()
 
 
-def test_a_first_point_outside_the_ring_is_reported_before_any_step(window, qtbot):
+def test_a_first_point_outside_the_ring_is_told_before_any_step(window, qtbot):
     window.controls.x_edit.setText("2.5 + 0*t")
     assert window.commands.run.isEnabled()
     with qtbot.waitSignal(window.messages.error_reported) as reported:
@@ -137,7 +138,7 @@ def test_a_first_point_outside_the_ring_is_reported_before_any_step(window, qtbo
     assert not window.runner.is_running
 
 
-def test_selecting_a_run_shows_it_on_the_canvas_and_in_the_time_plots(window, qtbot):
+def test_selecting_a_run_shows_it_on_the_canvas_and_time_plots(window, qtbot):
     as_fast_as_possible(window)
     for preset in ("example1", "line"):
         choose(window.controls.preset_combo, preset)

@@ -76,7 +76,8 @@ def test_the_guide_tab_is_reached_and_left_too(three_runs_selected, qtbot):
     assert not focusable_controls(window) - set(visited)
 
 
-def test_in_the_runs_table_arrows_move_and_tab_keys_keep_the_selection(three_runs_selected, qtbot):
+def test_in_the_runs_table_tab_keys_keep_the_selection(three_runs_selected, qtbot):
+    """Tab and Shift+Tab leave and come back, Ctrl+Tab does neither, and the arrows still move within the table."""
     window = three_runs_selected
     table = window.runs_table
     table.setFocus(Qt.FocusReason.TabFocusReason)

@@ -92,7 +92,8 @@ def test_live_follow_lags_behind_a_fast_drag_then_converges(live_window):
     assert reference_y[-1] == pytest.approx(0.6, abs=pixel)
 
 
-def test_a_drag_out_of_the_ring_ends_the_run_with_the_code_and_keeps_the_data(live_window, qtbot):
+def test_a_drag_out_of_the_ring_ends_the_run_and_keeps_the_data(live_window, qtbot):
+    """POINT_NOT_REACHABLE_ERROR in the banner; moves after the end change nothing and a new press runs again."""
     window, clock = live_window
     canvas = window.canvas
     press(canvas, 1.0, 0.5)
@@ -147,7 +148,7 @@ def test_live_follow_at_h_1e_5_keeps_up_with_euler(live_window):
     assert len(window.canvas.trace.getData()[0]) <= 40_001
 
 
-def test_a_steady_drag_under_vmax_is_tracked_exactly_between_frames(live_window):
+def test_a_steady_drag_under_vmax_is_tracked_exactly(live_window):
     """Mouse events (125 Hz) and frames (60 Hz) interleave; a drag at 0.6 m/s must not look faster than it is."""
     window, clock = live_window
     canvas = window.canvas
@@ -171,7 +172,8 @@ def test_a_steady_drag_under_vmax_is_tracked_exactly_between_frames(live_window)
     assert window.runner.job.max_lag < 0.010
 
 
-def test_nothing_moves_under_a_held_button_a_drag_after_an_error_is_recorded_where_it_was_dragged(live_window):
+def test_a_drag_after_an_error_is_recorded_where_it_was_dragged(live_window):
+    """Nothing moves under the held button, and the error's banner goes at the release, not under it."""
     from PySide6.QtWidgets import QApplication
 
     window, clock = live_window
@@ -245,7 +247,8 @@ def watch_the_catch_up(window, clock, frames: int = 100) -> list[tuple[int, floa
     return seen
 
 
-def test_after_a_fast_flick_the_arm_is_seen_catching_up_until_the_time_bound(live_window):
+def test_after_a_fast_flick_the_arm_is_seen_catching_up(live_window):
+    """Frame by frame until the time bound of 5/K after the release, the lag decaying as e^(−Kt)."""
     from core.live import CATCH_UP_TOLERANCE
     from core.session import replay_run
 
@@ -274,7 +277,8 @@ def test_after_a_fast_flick_the_arm_is_seen_catching_up_until_the_time_bound(liv
     assert replay_run(run.record).columns().tobytes() == result.columns().tobytes()
 
 
-def test_a_flick_held_until_the_arm_is_close_ends_caught_up_below_the_tolerance(live_window):
+def test_a_flick_held_until_the_arm_is_close_ends_caught_up(live_window):
+    """Its catch-up ends before the time bound, with |δ| below CATCH_UP_TOLERANCE."""
     from core.live import CATCH_UP_TOLERANCE
 
     window, clock = live_window
@@ -287,7 +291,8 @@ def test_a_flick_held_until_the_arm_is_close_ends_caught_up_below_the_tolerance(
     assert result.ok and result.error_norm[-1] < CATCH_UP_TOLERANCE <= result.error_norm[-2]
 
 
-def test_a_press_while_the_previous_run_catches_up_ends_it_at_once_and_starts_the_next(live_window):
+def test_a_press_during_a_catch_up_ends_it_and_starts_the_next(live_window):
+    """The run catching up is computed to its end at once and recorded whole; the next starts at the press."""
     from core.session import replay_run
 
     window, clock = live_window

@@ -50,7 +50,8 @@ def offset_window(make_window, qtbot):
     return window, clock
 
 
-def test_a_start_outside_the_ring_is_coloured_and_named_on_the_stroke_before_run(offset_window):
+def test_an_unreachable_start_is_coloured_and_named_before_run(offset_window):
+    """On the stroke, from its first point to the offset start, and in the note; Run itself stays allowed."""
     window, clock = offset_window
     draw(window, clock, OUT, seconds_per_point=0.1)
     draw(window, clock, INSIDE, seconds_per_point=0.1)
@@ -69,7 +70,8 @@ def test_a_start_outside_the_ring_is_coloured_and_named_on_the_stroke_before_run
     assert window.commands.run.isEnabled()  # said before Run: Run itself is still allowed
 
 
-def test_every_stroke_stays_a_row_every_error_is_told_and_ctrl_z_brings_the_strokes_back(offset_window, qtbot):
+def test_every_stroke_stays_a_row_and_ctrl_z_brings_them_back(offset_window, qtbot):
+    """Every error is told, the last naming both strokes that could not run."""
     window, clock = offset_window
     for points in (OUT, INSIDE, OUT_TOO):
         draw(window, clock, points, seconds_per_point=0.1)

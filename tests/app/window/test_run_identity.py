@@ -30,7 +30,8 @@ def selected_rows(window) -> list[int]:
     return sorted(index.row() for index in window.runs_table.selectionModel().selectedRows())
 
 
-def test_an_old_run_is_drawn_with_the_arm_it_ran_with_not_the_panels(make_window):
+def test_an_old_run_is_drawn_with_the_arm_it_ran_with(make_window):
+    """Not the panel's arm, which draws only the ring: where the next stroke may go."""
     window = make_window(DrivenClock())
     run_at_once(window)  # Example 1: l1 = 1, l2 = 0.8
     result = window.runs_table.table_model.run(0).result
@@ -71,7 +72,7 @@ def test_exporting_run_3_alone_writes_run_3_as_the_table_says(make_window, tmp_p
     assert [number for number, _ in read_numbered_csv(tmp_path / "three.csv")] == [2, 3]
 
 
-def test_a_session_round_trip_keeps_the_run_numbers_and_numbering_goes_on(make_window, tmp_path, monkeypatch):
+def test_a_session_keeps_the_run_numbers_and_numbering_goes_on(make_window, tmp_path, monkeypatch):
     window = make_window(DrivenClock())
     for _ in range(3):
         run_at_once(window)
@@ -123,7 +124,7 @@ def test_clear_deselects_the_rows_and_the_view_hears_of_it(make_window, tmp_path
     assert [number for number, _ in read_numbered_csv(tmp_path / "all.csv")] == [1, 2]
 
 
-def test_run_deselects_the_rows_shown_before_and_the_view_hears_of_it(make_window):
+def test_run_deselects_the_rows_shown_and_the_view_hears_of_it(make_window):
     window = make_window(DrivenClock())
     run_at_once(window)
     told = watch_deselections(window)
@@ -134,7 +135,7 @@ def test_run_deselects_the_rows_shown_before_and_the_view_hears_of_it(make_windo
     assert selected_rows(window) == [1]
 
 
-def test_a_live_press_deselects_the_rows_and_the_view_hears_of_it(make_window):
+def test_a_live_press_deselects_rows_and_the_view_hears_of_it(make_window):
     clock = DrivenClock()
     window = make_window(clock)
     run_at_once(window)

@@ -88,7 +88,8 @@ def close_when_idle_after_runs(count: int) -> Callable[[ScriptedWindow], None]:
     return act
 
 
-def test_run_scripted_given_with_links_animates_example_1_and_returns_core_simulate(inside_the_window, user_settings):
+def test_run_scripted_animates_example_1_as_core_simulates_it(inside_the_window, user_settings):
+    """Given signal with links, over several frames, returning the run core.simulate gives."""
     seen = {}
 
     def watch(window: ScriptedWindow) -> None:
@@ -119,9 +120,8 @@ def test_run_scripted_given_with_links_animates_example_1_and_returns_core_simul
     assert user_settings.value("parameters/mode") == "ONLINE" and float(user_settings.value("parameters/vmax")) == 3.0
 
 
-def test_start_simulation_given_without_links_returns_the_original_shapes_through_the_window(
-    inside_the_window, user_settings
-):
+def test_start_simulation_in_the_window_returns_headless_outputs(inside_the_window, user_settings):
+    """Given signal without links: the original's seven columns of one run, equal to the headless run's."""
     inside_the_window(close_when_idle_after_runs(1))
     outputs = start_simulation(example_1("PLOT_NO_LINKS"))
     headless = start_simulation(example_1("NO_PLOT"))
@@ -155,7 +155,7 @@ def test_stop_while_idle_returns_the_runs_made(inside_the_window, tmp_path):
     assert run.y[-1] == pytest.approx(0.08, abs=0.01)
 
 
-def test_closing_mid_run_returns_the_partial_run_and_runs_no_more(inside_the_window, tmp_path):
+def test_closing_mid_run_returns_the_stopped_partial_run(inside_the_window, tmp_path):
     def close_soon(window: ScriptedWindow) -> None:
         QTimer.singleShot(100, window, window.close)
 
@@ -178,7 +178,8 @@ def test_closing_mid_run_returns_the_partial_run_and_runs_no_more(inside_the_win
     assert run.status == "stopped" and 0 < len(run) < 6001
 
 
-def test_errors_of_a_scripted_run_are_shown_in_the_window_and_the_run_is_returned(inside_the_window, user_settings):
+def test_a_scripted_run_shows_its_error_and_is_returned(inside_the_window, user_settings):
+    """A too-fast signal sent to the window is shown there and comes back as its partial run."""
     reported = []
 
     def watch(window: ScriptedWindow) -> None:

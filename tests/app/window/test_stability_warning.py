@@ -17,7 +17,8 @@ def set_euler_gain(window, gain: float) -> None:
 
 
 @pytest.mark.parametrize("mode", ["OFFLINE_GIVEN", "OFFLINE_MANUAL", "ONLINE"])
-def test_the_gain_field_and_the_note_warn_in_every_mode_and_run_stays_allowed(window, mode):
+def test_an_unstable_gain_is_warned_in_every_mode_not_refused(window, mode):
+    """At the gain field and in the note, naming the solver's limit; Run stays allowed and RK4 is suggested."""
     set_mode(window, mode)
     gain = window.controls.gain_spin
     set_euler_gain(window, 5000.0)  # K·h = 5 at h = 1 ms
@@ -50,7 +51,7 @@ def test_the_warning_follows_h(window):
     assert window.controls.gain_spin.property("warned") is True
 
 
-def test_a_diverging_given_signal_ends_unstable_with_its_samples_kept(window, qtbot):
+def test_a_diverging_given_signal_ends_unstable_keeping_samples(window, qtbot):
     choose(window.controls.preset_combo, "example1")
     choose(window.controls.speed_combo, math.inf)
     set_euler_gain(window, 5000.0)

@@ -101,7 +101,8 @@ def active_window(make_window, qtbot):
 # ----------------------------------------------------------------------------------------------- strokes
 
 
-def test_ctrl_z_takes_back_the_last_stroke_and_ctrl_shift_z_puts_it_back_bit_for_bit(active_window, qtbot):
+def test_ctrl_z_and_ctrl_shift_z_take_back_and_restore_a_stroke(active_window, qtbot):
+    """The last stroke, put back bit for bit, with the menu's texts and the canvas following."""
     window, clock = active_window()
     choose(window.controls.mode_combo, "OFFLINE_MANUAL")
     assert not window.commands.undo.isEnabled() and window.commands.undo.text() == "Undo"
@@ -131,7 +132,8 @@ def test_ctrl_z_takes_back_the_last_stroke_and_ctrl_shift_z_puts_it_back_bit_for
     assert len(window.model.runs) == 2
 
 
-def test_ctrl_z_after_run_takes_its_runs_out_and_brings_the_strokes_back_then_the_earlier_edits(active_window, qtbot):
+def test_ctrl_z_after_run_takes_its_runs_out_and_strokes_back(active_window, qtbot):
+    """Redo makes the very same runs again; more Ctrl+Z takes back the strokes, then the deletion made before them."""
     window, clock = active_window()
     run_at_once(window)
     run_at_once(window)
@@ -169,7 +171,8 @@ def test_ctrl_z_after_run_takes_its_runs_out_and_brings_the_strokes_back_then_th
 # ----------------------------------------------------------------------------------------------- runs
 
 
-def test_delete_run_2_then_ctrl_z_brings_it_back_at_row_2_with_its_number_and_result(active_window, qtbot):
+def test_ctrl_z_brings_a_deleted_run_back_at_its_row_and_number(active_window, qtbot):
+    """Delete run 2, then Ctrl+Z: row 2 again, with its very result, selected and traced on the canvas."""
     window, _ = active_window()
     for _ in range(3):
         run_at_once(window)
@@ -200,9 +203,8 @@ def test_delete_run_2_then_ctrl_z_brings_it_back_at_row_2_with_its_number_and_re
     assert table_numbers(window) == ["1", "3", "4"]
 
 
-def test_undone_deletions_keep_whether_the_runs_were_exported_and_quitting_asks_accordingly(
-    active_window, qtbot, tmp_path, monkeypatch, quit_questions
-):
+def test_undone_deletions_keep_which_runs_were_exported(active_window, qtbot, tmp_path, monkeypatch, quit_questions):
+    """So quitting after Undo asks about the one run never exported, as it would have before the deletion."""
     window, _ = active_window()
     run_at_once(window)
     run_at_once(window)
@@ -268,7 +270,7 @@ def test_undo_is_disabled_while_a_run_goes(active_window, qtbot):
 # ----------------------------------------------------------------------------------------------- Clear
 
 
-def test_clear_then_ctrl_z_brings_back_the_strokes_and_the_runs_shown(active_window, qtbot):
+def test_clear_then_ctrl_z_brings_back_strokes_and_runs_shown(active_window, qtbot):
     window, clock = active_window()
     choose(window.controls.mode_combo, "OFFLINE_MANUAL")
     choose(window.controls.speed_combo, math.inf)
@@ -300,7 +302,7 @@ def test_clear_then_ctrl_z_brings_back_the_strokes_and_the_runs_shown(active_win
     assert window.model.pending.strokes == () and window.model.selection.numbers == ()
 
 
-def test_clear_says_what_it_clears_and_that_ctrl_z_brings_it_back(window, qtbot):
+def test_clear_says_what_it_clears_and_that_ctrl_z_undoes_it(window, qtbot):
     # Tooltips are wrapped at about 60 characters; the status tip is one line.
     assert window.commands.clear.toolTip() == wrap_tip(CLEAR_TIP)
     assert window.commands.clear.statusTip() == CLEAR_TIP
@@ -326,7 +328,8 @@ def test_edit_menu_has_undo_and_redo_with_the_standard_keys(window):
 # ----------------------------------------------------------------------------------------------- the guide
 
 
-def test_f1_shows_the_guide_with_every_error_code_and_the_shortcuts_of_the_actions(active_window, qtbot):
+def test_f1_shows_the_guide_with_every_error_code_and_shortcut(active_window, qtbot):
+    """A tab as wide as the panel, generated from the actions: a shortcut changed is a guide changed."""
     window, _ = active_window()
     assert not window.guide.isVisible()
     qtbot.keyClick(window, Qt.Key.Key_F1)
@@ -375,7 +378,8 @@ def hover(canvas, x: float, y: float) -> QPoint:
     return point
 
 
-def test_hovering_over_the_canvas_shows_x_y_r_of_the_pointer_without_moving_anything(make_window):
+def test_hovering_the_canvas_shows_x_y_r_and_moves_nothing(make_window):
+    """The pointer's x, y and r to a pixel; no widget or view range moves, and leaving the canvas shows dashes."""
     window = make_window(DrivenClock())
     canvas, readouts = window.canvas, window.readouts
     labels = readouts.pointer_labels
@@ -401,7 +405,8 @@ def test_hovering_over_the_canvas_shows_x_y_r_of_the_pointer_without_moving_anyt
     assert [widget.geometry() for widget in widgets] == geometry
 
 
-def test_the_pointer_readout_follows_a_stroke_being_drawn_and_leaves_the_run_readouts_alone(make_window):
+def test_the_pointer_readout_follows_a_stroke_being_drawn(make_window):
+    """The run's readouts stay at dashes while the stroke is drawn."""
     clock = DrivenClock()
     window = make_window(clock)
     choose(window.controls.mode_combo, "OFFLINE_MANUAL")
