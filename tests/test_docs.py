@@ -35,7 +35,7 @@ def _anchors(path: Path) -> set[str]:
 
 
 @pytest.mark.parametrize("page", PAGES, ids=lambda page: page.name)
-def test_every_relative_link_of_a_page_reaches_a_file_and_its_heading(page: Path) -> None:
+def test_every_relative_link_reaches_a_file_and_its_heading(page: Path) -> None:
     broken = []
     for target in LINK.findall(_prose(page)):
         if re.match(r"[a-z]+:", target):  # https:, mailto:: not ours to check offline
@@ -49,7 +49,8 @@ def test_every_relative_link_of_a_page_reaches_a_file_and_its_heading(page: Path
     assert broken == []
 
 
-def test_the_guides_error_help_is_the_error_table_of_the_file_formats_page_word_for_word() -> None:
+def test_the_guides_error_help_is_the_file_formats_error_table() -> None:
+    """Word for word, and naming every error code."""
     rows = re.findall(r"^\| `([A-Z_]+)` \| (.*?) \| (.*?) \|$", (ROOT / "docs" / "file-formats.md").read_text(), re.M)
     table = {code: (meaning, remedy) for code, meaning, remedy in rows}
     assert table == ERROR_HELP

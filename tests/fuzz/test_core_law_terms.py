@@ -26,7 +26,7 @@ values = st.one_of(st.floats(), st.sampled_from(SPECIAL_NUMBERS), st.sampled_fro
     st.sampled_from(["OFFLINE_GIVEN", "ONLINE"]),
     st.integers(-12, 12),
 )
-def test_a_run_with_any_parameters_gives_finite_terms_or_arg_error(
+def test_a_run_with_any_parameters_has_finite_terms_or_arg_error(
     parameters: dict[str, Any], mode: str, index: int
 ) -> None:
     settings: dict[str, Any] = {"l1": RUN.l1, "l2": RUN.l2, "vmax": RUN.vmax, "h": RUN.h, "gain": RUN.gain}
