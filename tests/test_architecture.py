@@ -33,6 +33,8 @@ CLASS_LINES = 400
 # A module of core holds one idea: past this many lines it is two (issue 18).
 CORE_MODULE_LINES = 700
 APP_FUNCTION_LINES = 60
+# A test's name says the behaviour it checks in plain words, short enough to read in a report (issue 18).
+TEST_NAME_CHARACTERS = 60
 
 
 def qt_free_modules() -> list[str]:
@@ -215,5 +217,26 @@ def test_no_function_of_the_app_is_over_60_lines_of_code() -> None:
         for name, node in _definitions("app/**/*.py")
         if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef))
         and (lines := _code_lines(ROOT / name.split(":")[0], node)) > APP_FUNCTION_LINES
+    }
+    assert long == {}
+
+
+def _test_functions(path: Path) -> list[str]:
+    """The names of the test functions pytest would collect in ``path``: those at module level and in classes."""
+    tree = parsed(path)
+    definitions = [*tree.body, *(node for c in tree.body if isinstance(c, ast.ClassDef) for node in c.body)]
+    return [
+        node.name
+        for node in definitions
+        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)) and node.name.startswith("test")
+    ]
+
+
+def test_every_test_is_named_in_at_most_60_characters() -> None:
+    long = {
+        f"{path.relative_to(ROOT)}:{name}": len(name)
+        for path in sorted((ROOT / "tests").rglob("*.py"))
+        for name in _test_functions(path)
+        if len(name) > TEST_NAME_CHARACTERS
     }
     assert long == {}
