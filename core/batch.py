@@ -376,54 +376,85 @@ _WORK_ROWS = 11
 _GUARD_CHUNK = 32
 
 
+class _EulerViews(NamedTuple):
+    """The Euler loop's work rows and every view a step computes through, made once per batch, grouped by stage.
+
+    Each group is a tuple its stage unpacks once into locals before the first step, so a step
+    neither slices nor looks up anything but its own sample's block, reference values and det row.
+    """
+
+    inputs: tuple[Block, ...]  # iterated together, one item a step: the table's blocks, -x*, -y*, vx, vy
+    angles: tuple[Block, ...]  # q1, q2, q1 + q2, [q1 + q2, q1]
+    links: tuple[Block, ...]  # [cos q12, cos q1], [sin q12, sin q1], all four, their lengths l2, l1, l2, l1
+    tip: tuple[Block, ...]  # j11 = l2 c12, l1 c1, b = l2 s12, l1 s1 (the links times their lengths), x, y
+    det: tuple[Block, ...]  # b x, y j11, h, h / det, -h / det
+    command: tuple[Block, ...]  # dx, dy, -K (two rows), [dx, dy], [ux, uy], ux, uy
+    rate: tuple[Block, ...]  # j11 ux, b uy, [x, y], [x ux, y uy], x ux, y uy, the numerators q1, q2, both, both steps
+    pose: tuple[Block, ...]  # a sample's rows as the table has them (q1, q2, x, y, dx, dy), [q1, q2] in them
+    guard: tuple[Block, ...]  # the chunk's det J a step, the highest and the lowest det J so far, a chunk's extreme
+
+    @classmethod
+    def of(cls, batch: _Batch) -> _EulerViews:
+        """The views for ``batch``, the pose in them at each run's first pose."""
+        targets, speeds = batch.targets
+        width = batch.size
+        work = np.empty((_WORK_ROWS, width))
+        pose = work[_POSE : _POSE + ROWS]
+        pose[Q : Q + 2] = batch.table[0, Q : Q + 2]
+        links = work[_LINKS : _LINKS + 4]
+        lengths = np.ascontiguousarray(batch.lengths[[2, 0, 3, 1]])  # l2, l1, l2, l1
+        tip, error = pose[X : Y + 1], pose[DX : DY + 1]
+        products, command, numerators, step, terms, tip_terms = (np.empty((2, width)) for _ in range(6))
+        # One reference for the batch: its values as numbers (rows of one would take numpy's slow path, broadcasting).
+        column = slice(None) if targets.shape[-1] > 1 else 0
+        references = (targets[:, 0, column], targets[:, 1, column], speeds[:, 0, column], speeds[:, 1, column])
+        extremes = (np.full(width, -np.inf), np.full(width, np.inf), np.empty(width))
+        return cls(
+            inputs=(batch.table, *references),
+            angles=(pose[Q], pose[Q + 1], work[_SUM], work[_SUM : _POSE + 1]),
+            links=(links[:2], links[2:], links, lengths),
+            tip=(*links, *tip),
+            det=(*products, batch.h, *step),
+            command=(*error, np.repeat(batch.minus_gain[None], 2, axis=0), error, command, *command),
+            rate=(*terms, tip, tip_terms, *tip_terms, *numerators, numerators, step),
+            pose=(pose, pose[Q : Q + 2]),
+            guard=(np.empty((_GUARD_CHUNK, width)), *extremes),
+        )
+
+
 def _euler(batch: _Batch) -> FloatArray:
     """``q += numerator * (h / det J)`` for every run and step; returns each run's smallest ``|det J|``, the guard.
 
     The guard is that of :func:`_suspects` (Euler's loop tests nothing itself): 0 for a run whose
     det J changed sign (it went through a singular pose) or overflowed (NaN).
     """
-    targets, speeds = batch.targets
-    table, width, steps = batch.table, batch.size, batch.steps
-    h, minus_gain = batch.h, np.repeat(batch.minus_gain[None], 2, axis=0)
-    lengths = np.ascontiguousarray(batch.lengths[[2, 0, 3, 1]])  # l2, l1, l2, l1
-    work = np.empty((_WORK_ROWS, width))
-    pose = work[_POSE : _POSE + ROWS]
-    pose[Q : Q + 2] = table[0, Q : Q + 2]
-    q12, q1, q2, q = work[_SUM], pose[Q], pose[Q + 1], pose[Q : Q + 2]
-    angles = work[_SUM : _POSE + 1]  # q1 + q2, q1
-    links = work[_LINKS : _LINKS + 4]  # cos q12, cos q1, sin q12, sin q1 -> j11 = l2 c12, l1 c1, b = l2 s12, l1 s1
-    cosines, sines = links[:2], links[2:]
-    j11, l1_c1, b, l1_s1 = links
-    tip, error = pose[X : Y + 1], pose[DX : DY + 1]
-    x, y = tip
-    dx, dy = error
-    products, command, numerators, step = (np.empty((2, width)) for _ in range(4))
-    bx, y_j11 = products
-    ux, uy = command
-    q1_step, q2_step = step  # h / det, -h / det
-    j11_ux, b_uy = np.empty((2, width))
-    tip_terms = np.empty((2, width))  # x ux, y uy
-    (x_ux, y_uy), (q1_numerator, q2_numerator) = tip_terms, numerators
-    dets = np.empty((_GUARD_CHUNK, width))  # det J of the chunk's steps
-    highest, lowest = np.full(width, -np.inf), np.full(width, np.inf)  # of det J
-    chunk_extreme = np.empty(width)
-    # One reference for the batch: its values as numbers (rows of one would take numpy's slow path, broadcasting).
-    column = slice(None) if targets.shape[-1] > 1 else 0
-    x_targets, y_targets = targets[:, 0, column], targets[:, 1, column]
-    x_speeds, y_speeds = speeds[:, 0, column], speeds[:, 1, column]
+    views = _EulerViews.of(batch)
+    _euler_steps(views, batch.steps)
+    _pose, q = views.pose
+    batch.table[batch.steps, Q : Q + 2] = q
+    _dets, highest, lowest, _extreme = views.guard
+    # Of one sign throughout: the smaller extreme's size; through 0 (or NaN): 0.
+    guard: FloatArray = np.where(lowest > 0.0, lowest, np.where(highest < 0.0, -highest, 0.0))
+    return guard
+
+
+def _euler_steps(views: _EulerViews, steps: int) -> None:
+    """Take ``steps`` Euler steps through ``views``: each sample's rows into the table, the range of det J into the guard."""
+    q1, q2, q12, angles = views.angles
+    cosines, sines, links, lengths = views.links
+    j11, l1_c1, b, l1_s1, x, y = views.tip
+    bx, y_j11, h, q1_step, q2_step = views.det
+    dx, dy, minus_gain, error, command, ux, uy = views.command
+    j11_ux, b_uy, tip, tip_terms, x_ux, y_uy, q1_numerator, q2_numerator, numerators, step = views.rate
+    pose, q = views.pose
+    dets, highest, lowest, chunk_extreme = views.guard
     add, subtract, multiply, divide, negative = np.add, np.subtract, np.multiply, np.divide, np.negative
     cos, sin, copyto = np.cos, np.sin, np.copyto  # locals: looked up once
     for start in range(0, steps, _GUARD_CHUNK):
         end = min(start + _GUARD_CHUNK, steps)
-        step_inputs = (
-            table[start:end],
-            x_targets[start:end],
-            y_targets[start:end],
-            x_speeds[start:end],
-            y_speeds[start:end],
-        )
+        chunk = [values[start:end] for values in views.inputs]
         # The last chunk may be shorter than the ring of dets: zip stops with the chunk.
-        for block, x_target, y_target, x_speed, y_speed, det in zip(*step_inputs, dets, strict=False):
+        for block, x_target, y_target, x_speed, y_speed, det in zip(*chunk, dets, strict=False):
             add(q1, q2, q12)
             cos(angles, cosines)
             sin(angles, sines)
@@ -451,10 +482,6 @@ def _euler(batch: _Batch) -> FloatArray:
         filled = dets[: end - start]  # NaN stays NaN
         np.maximum(highest, filled.max(axis=0, out=chunk_extreme), out=highest)
         np.minimum(lowest, filled.min(axis=0, out=chunk_extreme), out=lowest)
-    table[steps, Q : Q + 2] = q
-    # Of one sign throughout: the smaller extreme's size; through 0 (or NaN): 0.
-    guard: FloatArray = np.where(lowest > 0.0, lowest, np.where(highest < 0.0, -highest, 0.0))
-    return guard
 
 
 def _rk4(batch: _Batch, law: _Law) -> tuple[FloatArray, Block]:

@@ -176,9 +176,8 @@ def test_no_module_of_core_is_over_700_lines() -> None:
     assert long == {}
 
 
-# Functions of core past the mark, to split (shrink this list, never grow it): the batch's Euler step is one loop of
-# preallocated views, written for numpy's fast paths, which the compiled kernels (issue 20) are to replace.
-CORE_FUNCTIONS_TO_SPLIT = {"core/batch.py:_euler"}
+# Functions of core past the mark, to split: none is left, and the list stays empty (never grow it).
+CORE_FUNCTIONS_TO_SPLIT: set[str] = set()
 
 
 def _code_lines(path: Path, node: ast.AST) -> int:
