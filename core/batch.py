@@ -35,21 +35,24 @@ Block = np.ndarray[Any, np.dtype[np.float64]]
 class _BatchRun(Simulator):
     """A run of a batch: a Simulator whose samples the batch loop writes into its columns instead of its own loop.
 
-    ``batch_count`` is how many samples the batch left in the columns (1: none beyond the
+    ``batch_columns`` are the run's columns in the batch's table (None: it took no step
+    together), ``batch_count`` how many samples the batch left in them (1: none beyond the
     start), ``batch_singular`` whether the run stopped at a singular or non-finite pose.
     """
 
+    batch_columns: Block | None = None
     batch_count = 1
     batch_singular = False
 
-    def _new_columns(self, samples: int) -> Block:
-        # The start's column only: the batch's table takes the place of the rest (a run's own block, 48 B a sample,
-        # would be made and dropped for nothing).
+    def new_columns(self, samples: int) -> Block:
+        """The start's column only: the batch's table takes the place of the rest."""
+        # A run's own block, 48 B a sample, would be made and dropped for nothing.
         return np.empty((6, 1))
 
-    def _integrate_to(self, end: int) -> bool:
-        if self.batch_count > self._count:
-            self._count = self._tips = self.batch_count
+    def integrate_chunk(self, end: int) -> bool:
+        """The batch's samples, adopted at once: Simulator.advance then judges them as its own loop's."""
+        if self.batch_columns is not None:
+            self.adopt_samples(self.batch_columns, self.batch_count)
         return self.batch_singular
 
 
@@ -231,7 +234,7 @@ class _Batch:
     def __init__(self, runs: list[_BatchRun]) -> None:
         self.runs = runs
         self.size = len(runs)
-        self.stops = np.array([run._stop for run in runs])
+        self.stops = np.array([run.computable_samples for run in runs])
         self.steps = int(self.stops.max()) - 1
         l1 = np.array([run.arm.l1 for run in runs])
         l2 = np.array([run.arm.l2 for run in runs])
@@ -245,8 +248,7 @@ class _Batch:
         shape = (self.steps + 1, ROWS, self.size)
         self.memory = _SPARE.take(shape[0] * shape[1] * shape[2])
         self.table = self.memory[: shape[0] * shape[1] * shape[2]].reshape(shape)
-        self.table[0, Q] = [run._columns[0, 0] for run in runs]
-        self.table[0, Q + 1] = [run._columns[1, 0] for run in runs]
+        self.table[0, Q : Q + 2] = np.array([run.first_angles for run in runs]).T
         shared = all(run.reference is runs[0].reference for run in runs)
         self.references = [runs[0].reference] if shared else [run.reference for run in runs]
 
@@ -600,7 +602,7 @@ def _checked_count(batch: _Batch, column: int, smallest: Block | None, solver: S
     if kept and not singular:
         singular = not (math.isfinite(q1[kept - 1]) and math.isfinite(q2[kept - 1]))
     if singular:
-        # As Simulator._integrate_to: keep only finite samples so results never hold NaN or inf.
+        # As Simulator.integrate_chunk: keep only finite samples so results never hold NaN or inf.
         bad = _first(~(np.isfinite(q1) & np.isfinite(q2)), kept)
         kept = kept if bad is None else bad
     run = batch.runs[column]
@@ -616,9 +618,9 @@ def _step_together(runs: list[_BatchRun], solver: Solver) -> None:
     """The loop for every run that has steps to take; each gets its samples in its columns (see :class:`_BatchRun`)."""
     stepping = []
     for run in runs:
-        if run._stop > 1 and not abs(math.sin(float(run._columns[1, 0]))) > SINGULAR_TOLERANCE:
+        if run.computable_samples > 1 and not abs(math.sin(run.first_angles[1])) > SINGULAR_TOLERANCE:
             run.batch_singular = True  # a singular first pose: integrate() takes no step
-        elif run._stop > 1:
+        elif run.computable_samples > 1:
             stepping.append(run)
     if not stepping:
         return
@@ -635,7 +637,7 @@ def _step_together(runs: list[_BatchRun], solver: Solver) -> None:
         np.add(last[X : Y + 1], batch.targets[0][batch.steps], out=last[DX : DY + 1])
         suspect = _suspects(batch, guard, solver)
     for column, run in enumerate(stepping):
-        run._columns = batch.table[:, 0:6, column].T
+        run.batch_columns = batch.table[:, 0:6, column].T
         run.batch_count = int(batch.stops[column])
         if suspect[column]:
             run.batch_count, run.batch_singular = _checked_count(batch, column, smallest, solver)

@@ -383,7 +383,7 @@ class Simulator:
         self._diverged_at = DIVERGED_SHARE * arm.outer_radius
         n = len(reference)
         # q1, q2, x, y, dx, dy of every sample, filled as the run advances.
-        self._columns = self._new_columns(n)
+        self._columns = self.new_columns(n)
         self._count = 0
         # Samples before this one have their tip and error computed too (done in one go per advance).
         self._tips = 0
@@ -402,8 +402,12 @@ class Simulator:
         if self._stop > 0:
             self._place()
 
-    def _new_columns(self, samples: int) -> Table:
-        """The block the run fills: six rows of ``samples``."""
+    def new_columns(self, samples: int) -> Table:
+        """Hook: the block the run fills, six rows (q1, q2, x, y, dx, dy) of ``samples``, made as the run is.
+
+        A subclass whose samples are computed elsewhere returns one of a single sample, the start's
+        (the constructor writes it), and hands over the full block with :meth:`adopt_samples`.
+        """
         return _empty_block((6, samples))
 
     def _place(self) -> None:
@@ -427,6 +431,29 @@ class Simulator:
         return self._count
 
     @property
+    def computable_samples(self) -> int:
+        """How many samples the run can compute: all of its reference's, or those before its first violation."""
+        return self._stop
+
+    @property
+    def first_angles(self) -> tuple[float, float]:
+        """The joint angles (q1, q2) of the first sample: the run's start pose."""
+        return float(self._columns[0, 0]), float(self._columns[1, 0])
+
+    def adopt_samples(self, columns: Table, count: int) -> None:
+        """Take ``columns`` (six rows, as :meth:`new_columns`) as the run's block, its first ``count`` samples complete.
+
+        For a subclass whose samples, tips and errors included, are computed elsewhere from
+        :attr:`first_angles` (:mod:`core.batch` steps many runs at once). Called from
+        :meth:`integrate_chunk`, so that :meth:`advance` judges them as its own loop's
+        (singular poses, divergence, violations). A ``count`` no larger than the run's changes
+        no count: the tips of its samples are then computed from the angles as usual.
+        """
+        self._columns = columns
+        if count > self._count:
+            self._count = self._tips = count
+
+    @property
     def finished(self) -> bool:
         """True once the run reached its last sample or stopped with an error."""
         return self.error is not None or self._count >= len(self.reference)
@@ -447,7 +474,7 @@ class Simulator:
             # In chunks: a long run never holds more than a chunk of its samples as Python floats.
             while self._count < end and not singular:
                 start = self._count
-                singular = self._integrate_to(min(end, start + CHUNK_STEPS))
+                singular = self.integrate_chunk(min(end, start + CHUNK_STEPS))
                 if self._unstable is not None:
                     self._stop_if_diverged(start, singular)
             if singular:
@@ -463,8 +490,12 @@ class Simulator:
             self._fail(self.violation.to_error())
         return self._count
 
-    def _integrate_to(self, end: int) -> bool:
-        """Samples up to ``end`` by the control law (fewer at a singular pose); True when it stopped singular."""
+    def integrate_chunk(self, end: int) -> bool:
+        """Hook of :meth:`advance`: the samples up to ``end`` by the control law (fewer at a singular pose), stored.
+
+        Returns True when the run stopped singular; :meth:`advance` then fails the run. A subclass
+        may override it to adopt samples computed elsewhere (:meth:`adopt_samples`).
+        """
         start, reference = self._count, self.reference
         q1, q2 = float(self._columns[0, start - 1]), float(self._columns[1, start - 1])
         # Made for this chunk and dropped after it: lists of floats cost 32 bytes a value.

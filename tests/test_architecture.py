@@ -1,4 +1,5 @@
-"""The rules of the house, checked: layers and who may import whom, no import cycles, no Qt where none may be, sizes."""
+"""The rules of the house, checked: layers and who may import whom, no import cycles, no Qt where none may be, sizes,
+and no module of core reaching into another's private state."""
 
 from __future__ import annotations
 
@@ -109,6 +110,120 @@ def test_no_core_module_imports_qt_or_the_app() -> None:
                 if name.split(".")[0] in (*QT, "app"):
                     offenders.append(f"{path.name}: {name}")
     assert offenders == []
+
+
+def _is_private(name: str) -> bool:
+    """``_name`` or ``__name``, not a dunder such as ``__init__``."""
+    return name.startswith("_") and not (name.startswith("__") and name.endswith("__"))
+
+
+def _on_self(node: ast.Attribute) -> bool:
+    return isinstance(node.value, ast.Name) and node.value.id in {"self", "cls"}
+
+
+def _owned(scope: ast.Module | ast.ClassDef) -> set[str]:
+    """The private names ``scope`` defines or assigns in its body; for a class, also those its methods set on self or cls."""
+    names = set()
+    for statement in scope.body:
+        if isinstance(statement, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)):
+            names.add(statement.name)
+        elif isinstance(statement, (ast.Assign, ast.AnnAssign)):
+            targets = statement.targets if isinstance(statement, ast.Assign) else [statement.target]
+            names |= {node.id for target in targets for node in ast.walk(target) if isinstance(node, ast.Name)}
+    if isinstance(scope, ast.ClassDef):
+        stored = [
+            node for node in ast.walk(scope) if isinstance(node, ast.Attribute) and isinstance(node.ctx, ast.Store)
+        ]
+        names |= {node.attr for node in stored if _on_self(node)}
+    return {name for name in names if _is_private(name)}
+
+
+def _classes(tree: ast.AST) -> list[ast.ClassDef]:
+    return [node for node in ast.walk(tree) if isinstance(node, ast.ClassDef)]
+
+
+def _imported_classes(tree: ast.Module, trees: dict[str, ast.Module]) -> dict[str, ast.ClassDef]:
+    """The classes of the other modules in ``trees`` that ``tree`` imports by name, by the name it gives them."""
+    classes = {}
+    for node in tree.body:
+        if isinstance(node, ast.ImportFrom) and node.module in trees:
+            defined = {item.name: item for item in trees[node.module].body if isinstance(item, ast.ClassDef)}
+            classes |= {
+                alias.asname or alias.name: defined[alias.name] for alias in node.names if alias.name in defined
+            }
+    return classes
+
+
+def _inherited(cls: ast.ClassDef, imported: dict[str, ast.ClassDef]) -> set[str]:
+    """The private names of the bases of ``cls`` that come from other modules."""
+    bases = [imported[base.id] for base in cls.bases if isinstance(base, ast.Name) and base.id in imported]
+    return set().union(*map(_owned, bases))
+
+
+def _subclass_reaches(cls: ast.ClassDef, imported: dict[str, ast.ClassDef]) -> list[tuple[int, str]]:
+    """Where ``cls`` uses on self or cls, or overrides, a private name of a base class from another module."""
+    inherited = _inherited(cls, imported)
+    on_self = [node for node in ast.walk(cls) if isinstance(node, ast.Attribute) and _on_self(node)]
+    methods = [node for node in cls.body if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef))]
+    return [(node.lineno, f"{cls.name} uses self.{node.attr}") for node in on_self if node.attr in inherited] + [
+        (node.lineno, f"{cls.name} overrides {node.name}") for node in methods if node.name in inherited
+    ]
+
+
+def reaches_into(trees: dict[str, ast.Module]) -> list[str]:
+    """Where a module of ``trees`` uses another's private state, as ``module:line what``.
+
+    Two patterns: ``x._name`` on anything but self or cls where only another module defines
+    ``_name``; and, in a subclass of another module's class, that class's private names used on
+    self or cls or overridden (a subclass goes through the base's public hooks).
+    """
+    imported = {name: _imported_classes(tree, trees) for name, tree in trees.items()}
+    defined = {
+        name: _owned(tree).union(*(_owned(cls) - _inherited(cls, imported[name]) for cls in _classes(tree)))
+        for name, tree in trees.items()
+    }
+    found = []
+    for name, tree in trees.items():
+        elsewhere = set().union(*(names for other, names in defined.items() if other != name)) - defined[name]
+        attributes = [node for node in ast.walk(tree) if isinstance(node, ast.Attribute) and not _on_self(node)]
+        hits = [(node.lineno, ast.unparse(node)) for node in attributes if node.attr in elsewhere]
+        hits += [hit for cls in _classes(tree) for hit in _subclass_reaches(cls, imported[name])]
+        found += [f"{name}:{line} {what}" for line, what in sorted(hits)]
+    return found
+
+
+def test_no_core_module_reaches_into_another_modules_private_state() -> None:
+    trees = {name: parsed(path) for name, path in modules().items() if name.split(".")[0] == "core"}
+    assert reaches_into(trees) == []
+
+
+REACHING_BASE = """
+class Base:
+    def __init__(self):
+        self._count = 0
+
+    def _hook(self):
+        return self._count
+"""
+REACHING_USER = """
+from base import Base
+
+class Sub(Base):
+    def _hook(self):
+        self._count = 1
+
+class Own:
+    def __init__(self, other):
+        self._own = other._own
+
+def read(run, own):
+    return run._count, own._own, run.__class__
+"""
+
+
+def test_reaching_into_another_modules_private_state_is_found() -> None:
+    trees = {"base": ast.parse(REACHING_BASE), "user": ast.parse(REACHING_USER)}
+    assert reaches_into(trees) == ["user:5 Sub overrides _hook", "user:6 Sub uses self._count", "user:13 run._count"]
 
 
 PROBE = """
