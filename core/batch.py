@@ -35,21 +35,24 @@ Block = np.ndarray[Any, np.dtype[np.float64]]
 class _BatchRun(Simulator):
     """A run of a batch: a Simulator whose samples the batch loop writes into its columns instead of its own loop.
 
-    ``batch_count`` is how many samples the batch left in the columns (1: none beyond the
+    ``batch_columns`` are the run's columns in the batch's table (None: it took no step
+    together), ``batch_count`` how many samples the batch left in them (1: none beyond the
     start), ``batch_singular`` whether the run stopped at a singular or non-finite pose.
     """
 
+    batch_columns: Block | None = None
     batch_count = 1
     batch_singular = False
 
-    def _new_columns(self, samples: int) -> Block:
-        # The start's column only: the batch's table takes the place of the rest (a run's own block, 48 B a sample,
-        # would be made and dropped for nothing).
+    def new_columns(self, samples: int) -> Block:
+        """The start's column only: the batch's table takes the place of the rest."""
+        # A run's own block, 48 B a sample, would be made and dropped for nothing.
         return np.empty((6, 1))
 
-    def _integrate_to(self, end: int) -> bool:
-        if self.batch_count > self._count:
-            self._count = self._tips = self.batch_count
+    def integrate_chunk(self, end: int) -> bool:
+        """The batch's samples, adopted at once: Simulator.advance then judges them as its own loop's."""
+        if self.batch_columns is not None:
+            self.adopt_samples(self.batch_columns, self.batch_count)
         return self.batch_singular
 
 
@@ -231,7 +234,7 @@ class _Batch:
     def __init__(self, runs: list[_BatchRun]) -> None:
         self.runs = runs
         self.size = len(runs)
-        self.stops = np.array([run._stop for run in runs])
+        self.stops = np.array([run.computable_samples for run in runs])
         self.steps = int(self.stops.max()) - 1
         l1 = np.array([run.arm.l1 for run in runs])
         l2 = np.array([run.arm.l2 for run in runs])
@@ -245,8 +248,7 @@ class _Batch:
         shape = (self.steps + 1, ROWS, self.size)
         self.memory = _SPARE.take(shape[0] * shape[1] * shape[2])
         self.table = self.memory[: shape[0] * shape[1] * shape[2]].reshape(shape)
-        self.table[0, Q] = [run._columns[0, 0] for run in runs]
-        self.table[0, Q + 1] = [run._columns[1, 0] for run in runs]
+        self.table[0, Q : Q + 2] = np.array([run.first_angles for run in runs]).T
         shared = all(run.reference is runs[0].reference for run in runs)
         self.references = [runs[0].reference] if shared else [run.reference for run in runs]
 
@@ -376,54 +378,85 @@ _WORK_ROWS = 11
 _GUARD_CHUNK = 32
 
 
+class _EulerViews(NamedTuple):
+    """The Euler loop's work rows and every view a step computes through, made once per batch, grouped by stage.
+
+    Each group is a tuple its stage unpacks once into locals before the first step, so a step
+    neither slices nor looks up anything but its own sample's block, reference values and det row.
+    """
+
+    inputs: tuple[Block, ...]  # iterated together, one item a step: the table's blocks, -x*, -y*, vx, vy
+    angles: tuple[Block, ...]  # q1, q2, q1 + q2, [q1 + q2, q1]
+    links: tuple[Block, ...]  # [cos q12, cos q1], [sin q12, sin q1], all four, their lengths l2, l1, l2, l1
+    tip: tuple[Block, ...]  # j11 = l2 c12, l1 c1, b = l2 s12, l1 s1 (the links times their lengths), x, y
+    det: tuple[Block, ...]  # b x, y j11, h, h / det, -h / det
+    command: tuple[Block, ...]  # dx, dy, -K (two rows), [dx, dy], [ux, uy], ux, uy
+    rate: tuple[Block, ...]  # j11 ux, b uy, [x, y], [x ux, y uy], x ux, y uy, the numerators q1, q2, both, both steps
+    pose: tuple[Block, ...]  # a sample's rows as the table has them (q1, q2, x, y, dx, dy), [q1, q2] in them
+    guard: tuple[Block, ...]  # the chunk's det J a step, the highest and the lowest det J so far, a chunk's extreme
+
+    @classmethod
+    def of(cls, batch: _Batch) -> _EulerViews:
+        """The views for ``batch``, the pose in them at each run's first pose."""
+        targets, speeds = batch.targets
+        width = batch.size
+        work = np.empty((_WORK_ROWS, width))
+        pose = work[_POSE : _POSE + ROWS]
+        pose[Q : Q + 2] = batch.table[0, Q : Q + 2]
+        links = work[_LINKS : _LINKS + 4]
+        lengths = np.ascontiguousarray(batch.lengths[[2, 0, 3, 1]])  # l2, l1, l2, l1
+        tip, error = pose[X : Y + 1], pose[DX : DY + 1]
+        products, command, numerators, step, terms, tip_terms = (np.empty((2, width)) for _ in range(6))
+        # One reference for the batch: its values as numbers (rows of one would take numpy's slow path, broadcasting).
+        column = slice(None) if targets.shape[-1] > 1 else 0
+        references = (targets[:, 0, column], targets[:, 1, column], speeds[:, 0, column], speeds[:, 1, column])
+        extremes = (np.full(width, -np.inf), np.full(width, np.inf), np.empty(width))
+        return cls(
+            inputs=(batch.table, *references),
+            angles=(pose[Q], pose[Q + 1], work[_SUM], work[_SUM : _POSE + 1]),
+            links=(links[:2], links[2:], links, lengths),
+            tip=(*links, *tip),
+            det=(*products, batch.h, *step),
+            command=(*error, np.repeat(batch.minus_gain[None], 2, axis=0), error, command, *command),
+            rate=(*terms, tip, tip_terms, *tip_terms, *numerators, numerators, step),
+            pose=(pose, pose[Q : Q + 2]),
+            guard=(np.empty((_GUARD_CHUNK, width)), *extremes),
+        )
+
+
 def _euler(batch: _Batch) -> FloatArray:
     """``q += numerator * (h / det J)`` for every run and step; returns each run's smallest ``|det J|``, the guard.
 
     The guard is that of :func:`_suspects` (Euler's loop tests nothing itself): 0 for a run whose
     det J changed sign (it went through a singular pose) or overflowed (NaN).
     """
-    targets, speeds = batch.targets
-    table, width, steps = batch.table, batch.size, batch.steps
-    h, minus_gain = batch.h, np.repeat(batch.minus_gain[None], 2, axis=0)
-    lengths = np.ascontiguousarray(batch.lengths[[2, 0, 3, 1]])  # l2, l1, l2, l1
-    work = np.empty((_WORK_ROWS, width))
-    pose = work[_POSE : _POSE + ROWS]
-    pose[Q : Q + 2] = table[0, Q : Q + 2]
-    q12, q1, q2, q = work[_SUM], pose[Q], pose[Q + 1], pose[Q : Q + 2]
-    angles = work[_SUM : _POSE + 1]  # q1 + q2, q1
-    links = work[_LINKS : _LINKS + 4]  # cos q12, cos q1, sin q12, sin q1 -> j11 = l2 c12, l1 c1, b = l2 s12, l1 s1
-    cosines, sines = links[:2], links[2:]
-    j11, l1_c1, b, l1_s1 = links
-    tip, error = pose[X : Y + 1], pose[DX : DY + 1]
-    x, y = tip
-    dx, dy = error
-    products, command, numerators, step = (np.empty((2, width)) for _ in range(4))
-    bx, y_j11 = products
-    ux, uy = command
-    q1_step, q2_step = step  # h / det, -h / det
-    j11_ux, b_uy = np.empty((2, width))
-    tip_terms = np.empty((2, width))  # x ux, y uy
-    (x_ux, y_uy), (q1_numerator, q2_numerator) = tip_terms, numerators
-    dets = np.empty((_GUARD_CHUNK, width))  # det J of the chunk's steps
-    highest, lowest = np.full(width, -np.inf), np.full(width, np.inf)  # of det J
-    chunk_extreme = np.empty(width)
-    # One reference for the batch: its values as numbers (rows of one would take numpy's slow path, broadcasting).
-    column = slice(None) if targets.shape[-1] > 1 else 0
-    x_targets, y_targets = targets[:, 0, column], targets[:, 1, column]
-    x_speeds, y_speeds = speeds[:, 0, column], speeds[:, 1, column]
+    views = _EulerViews.of(batch)
+    _euler_steps(views, batch.steps)
+    _pose, q = views.pose
+    batch.table[batch.steps, Q : Q + 2] = q
+    _dets, highest, lowest, _extreme = views.guard
+    # Of one sign throughout: the smaller extreme's size; through 0 (or NaN): 0.
+    guard: FloatArray = np.where(lowest > 0.0, lowest, np.where(highest < 0.0, -highest, 0.0))
+    return guard
+
+
+def _euler_steps(views: _EulerViews, steps: int) -> None:
+    """Take ``steps`` Euler steps through ``views``: each sample's rows into the table, the range of det J into the guard."""
+    q1, q2, q12, angles = views.angles
+    cosines, sines, links, lengths = views.links
+    j11, l1_c1, b, l1_s1, x, y = views.tip
+    bx, y_j11, h, q1_step, q2_step = views.det
+    dx, dy, minus_gain, error, command, ux, uy = views.command
+    j11_ux, b_uy, tip, tip_terms, x_ux, y_uy, q1_numerator, q2_numerator, numerators, step = views.rate
+    pose, q = views.pose
+    dets, highest, lowest, chunk_extreme = views.guard
     add, subtract, multiply, divide, negative = np.add, np.subtract, np.multiply, np.divide, np.negative
     cos, sin, copyto = np.cos, np.sin, np.copyto  # locals: looked up once
     for start in range(0, steps, _GUARD_CHUNK):
         end = min(start + _GUARD_CHUNK, steps)
-        step_inputs = (
-            table[start:end],
-            x_targets[start:end],
-            y_targets[start:end],
-            x_speeds[start:end],
-            y_speeds[start:end],
-        )
+        chunk = [values[start:end] for values in views.inputs]
         # The last chunk may be shorter than the ring of dets: zip stops with the chunk.
-        for block, x_target, y_target, x_speed, y_speed, det in zip(*step_inputs, dets, strict=False):
+        for block, x_target, y_target, x_speed, y_speed, det in zip(*chunk, dets, strict=False):
             add(q1, q2, q12)
             cos(angles, cosines)
             sin(angles, sines)
@@ -451,10 +484,6 @@ def _euler(batch: _Batch) -> FloatArray:
         filled = dets[: end - start]  # NaN stays NaN
         np.maximum(highest, filled.max(axis=0, out=chunk_extreme), out=highest)
         np.minimum(lowest, filled.min(axis=0, out=chunk_extreme), out=lowest)
-    table[steps, Q : Q + 2] = q
-    # Of one sign throughout: the smaller extreme's size; through 0 (or NaN): 0.
-    guard: FloatArray = np.where(lowest > 0.0, lowest, np.where(highest < 0.0, -highest, 0.0))
-    return guard
 
 
 def _rk4(batch: _Batch, law: _Law) -> tuple[FloatArray, Block]:
@@ -573,7 +602,7 @@ def _checked_count(batch: _Batch, column: int, smallest: Block | None, solver: S
     if kept and not singular:
         singular = not (math.isfinite(q1[kept - 1]) and math.isfinite(q2[kept - 1]))
     if singular:
-        # As Simulator._integrate_to: keep only finite samples so results never hold NaN or inf.
+        # As Simulator.integrate_chunk: keep only finite samples so results never hold NaN or inf.
         bad = _first(~(np.isfinite(q1) & np.isfinite(q2)), kept)
         kept = kept if bad is None else bad
     run = batch.runs[column]
@@ -589,9 +618,9 @@ def _step_together(runs: list[_BatchRun], solver: Solver) -> None:
     """The loop for every run that has steps to take; each gets its samples in its columns (see :class:`_BatchRun`)."""
     stepping = []
     for run in runs:
-        if run._stop > 1 and not abs(math.sin(float(run._columns[1, 0]))) > SINGULAR_TOLERANCE:
+        if run.computable_samples > 1 and not abs(math.sin(run.first_angles[1])) > SINGULAR_TOLERANCE:
             run.batch_singular = True  # a singular first pose: integrate() takes no step
-        elif run._stop > 1:
+        elif run.computable_samples > 1:
             stepping.append(run)
     if not stepping:
         return
@@ -608,7 +637,7 @@ def _step_together(runs: list[_BatchRun], solver: Solver) -> None:
         np.add(last[X : Y + 1], batch.targets[0][batch.steps], out=last[DX : DY + 1])
         suspect = _suspects(batch, guard, solver)
     for column, run in enumerate(stepping):
-        run._columns = batch.table[:, 0:6, column].T
+        run.batch_columns = batch.table[:, 0:6, column].T
         run.batch_count = int(batch.stops[column])
         if suspect[column]:
             run.batch_count, run.batch_singular = _checked_count(batch, column, smallest, solver)
