@@ -202,7 +202,7 @@ def reaches_into(trees: dict[str, ast.Module]) -> list[str]:
     return found
 
 
-def test_no_core_module_reaches_into_another_modules_private_state() -> None:
+def test_no_core_module_reaches_into_private_state() -> None:
     trees = {name: parsed(path) for name, path in modules().items() if name.split(".")[0] == "core"}
     assert reaches_into(trees) == []
 
