@@ -67,7 +67,11 @@ class SamplesInput:
 
     @classmethod
     def from_reference(cls, reference: Reference, name: str = "") -> SamplesInput:
-        """The samples of a reference (e.g. one read by ``Reference.from_csv``), exactly."""
+        """The samples of a reference (e.g. one read by ``Reference.from_csv``), exactly.
+
+        Its ``t, x, y`` only: a feed-forward speed given to the reference (``Reference.from_workspace``)
+        is not kept, and :meth:`reference` takes the forward difference again.
+        """
         return cls(reference.t, reference.x, reference.y, reference.h, name)
 
     def reference(self) -> Reference:

@@ -1,10 +1,10 @@
-"""Reference signals x*(t), y*(t): uniform samples with step h and their forward-difference speed."""
+"""Reference signals x*(t), y*(t): uniform samples with step h and their feed-forward speed (the forward difference)."""
 
 from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import InitVar, dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -44,6 +44,8 @@ _GRID_TOLERANCE = 1e-9
 RETIME_MARGIN = 0.99
 # MATLAB's colon counts the end point when it is this close (relative) to a whole number of steps.
 _COLON_TOLERANCE = 2.0 * np.finfo(float).eps
+# A table whose times are this close (relative) to h apart is on the grid of h: read as it is.
+_ON_GRID_TOLERANCE = 1e-9
 
 
 def _colon_plan(tmin: float, tmax: float, h: float) -> tuple[int, float]:
@@ -135,6 +137,43 @@ def forward_difference(values: FloatArray, h: float) -> FloatArray:
     return speed
 
 
+def _read_like_from_workspace(times: FloatArray, values: FloatArray, at: FloatArray) -> FloatArray:
+    """``values`` sampled at ``times`` (increasing), read at ``at`` as Simulink's From Workspace block reads a table
+    with linear interpolation and linear extrapolation: a straight line between samples, the first or last
+    segment continued beyond the ends (a single sample holds its value).
+
+    Example:
+        >>> _read_like_from_workspace(np.array([0.0, 0.2]), np.array([1.0, 2.0]), np.array([0.1, 0.3])).tolist()
+        [1.5, 2.5]
+    """
+    if times.size == 1:
+        return np.full(at.shape, float(values[0]))
+    read = np.interp(at, times, values)
+    before, after = at < times[0], at > times[-1]
+    read[before] = values[0] + (at[before] - times[0]) * ((values[1] - values[0]) / (times[1] - times[0]))
+    read[after] = values[-1] + (at[after] - times[-1]) * ((values[-1] - values[-2]) / (times[-1] - times[-2]))
+    return read
+
+
+def _workspace_table(name: str, table: object) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """The columns ``t``, then two values, of a ``[t a b]`` table (``(n, 3)``), each finite, ``t`` increasing."""
+    array = number_array(name, table)
+    if array.ndim != 2 or array.shape[1] != 3 or array.shape[0] == 0:
+        raise InvalidInputSizeError(f"{name} must be a table of rows [t a b], shape (n, 3); got shape {array.shape}.")
+    t = _reference_column(f"{name} t", array[:, 0])
+    first, second = (_reference_column(f"{name} column {k}", array[:, k], t) for k in (1, 2))
+    backwards = np.flatnonzero(~(np.diff(t) > 0.0))
+    if backwards.size:
+        k = int(backwards[0]) + 1
+        raise ArgError(f"The times of {name} must increase: t = {t[k]:g} s at row {k + 1} follows {t[k - 1]:g} s.")
+    return t, first, second
+
+
+def _on_grid(t: FloatArray, h: float) -> bool:
+    """True when the times ``t`` are ``h`` apart (a single sample is on every grid)."""
+    return bool(np.all(np.abs(np.diff(t) - h) <= _ON_GRID_TOLERANCE * h))
+
+
 def _reference_column(name: str, values: object, t: FloatArray | None = None) -> FloatArray:
     """One of a reference's t, x, y: a vector of finite numbers, copied (ARG_ERROR, INFINITE_SIGNAL_ERROR).
 
@@ -198,7 +237,12 @@ class Reference:
     """Uniform samples ``t, x, y`` (step ``h``) of a desired tip path, and its speed ``vx, vy``.
 
     ``source`` says where it came from (``"expression"``, ``"csv"``, ``"stroke"``,
-    ``"samples"``) for the GUI and for sessions.
+    ``"samples"``) for the GUI and for sessions. ``vx, vy`` are the feed-forward speed the
+    runs use and the speed checks judge: the forward difference of ``x, y`` at ``h``, unless
+    given as ``feed_forward=(vx, vy)`` (one value per sample, as :meth:`from_workspace` gives
+    them). A given feed-forward is the reference's own: :meth:`retimed` and the session's
+    samples (:class:`core.inputs.SamplesInput`) keep ``t, x, y`` only, so their speed is the
+    forward difference again.
     """
 
     t: FloatArray
@@ -206,6 +250,7 @@ class Reference:
     y: FloatArray
     h: float
     source: str = "samples"
+    feed_forward: InitVar[tuple[Samples, Samples] | None] = None
     vx: FloatArray = field(init=False, repr=False)
     vy: FloatArray = field(init=False, repr=False)
     # The first violation for each (l1, l2, vmax): a reference never changes, and the window
@@ -214,7 +259,7 @@ class Reference:
         default_factory=dict, init=False, repr=False, compare=False
     )
 
-    def __post_init__(self) -> None:
+    def __post_init__(self, feed_forward: tuple[Samples, Samples] | None) -> None:
         object.__setattr__(self, "h", positive_number("h", self.h, "s"))
         if not isinstance(self.source, str):
             raise ArgError(f"source must be text, found {shown(self.source)}.")
@@ -237,8 +282,7 @@ class Reference:
                 f"t must increase from one sample to the next: t = {self.t[k]:g} s at sample {k + 1} follows "
                 f"{self.t[k - 1]:g} s{hint}."
             )
-        vx = forward_difference(self.x, self.h)
-        vy = forward_difference(self.y, self.h)
+        vx, vy = self._speeds(feed_forward)
         for axis, speed in (("x", vx), ("y", vy)):
             fast = np.flatnonzero(~np.isfinite(speed))
             if fast.size:
@@ -251,6 +295,19 @@ class Reference:
         vy.setflags(write=False)
         object.__setattr__(self, "vx", vx)
         object.__setattr__(self, "vy", vy)
+
+    def _speeds(self, feed_forward: tuple[Samples, Samples] | None) -> tuple[FloatArray, FloatArray]:
+        """The feed-forward speed: ``feed_forward`` checked (one finite value per sample), else the forward difference."""
+        if feed_forward is None:
+            return forward_difference(self.x, self.h), forward_difference(self.y, self.h)
+        if not (isinstance(feed_forward, (tuple, list)) and len(feed_forward) == 2):
+            raise ArgError(f"feed_forward must be two arrays (vx, vy) or None, found {shown(feed_forward)}.")
+        vx, vy = _reference_column("vx", feed_forward[0], self.t), _reference_column("vy", feed_forward[1], self.t)
+        if not vx.size == vy.size == self.t.size:
+            raise InvalidInputSizeError(
+                f"feed_forward needs one speed per sample: t has {self.t.size}, vx {vx.size}, vy {vy.size}."
+            )
+        return vx, vy
 
     def __len__(self) -> int:
         return int(self.t.size)
@@ -301,6 +358,36 @@ class Reference:
         # Finite samples are the constructor's check, the one gate for every builder.
         t = colon(tmin, h, float(tmax)) if tmax is not None else _time_grid(tmin, x.size, h)
         return cls(t=t, x=x, y=y, h=h, source=source)
+
+    @classmethod
+    def from_workspace(cls, signal: object, speed: object, h: float) -> Reference:
+        """The original's model reading ``xstar`` (rows ``[t x y]``) and ``xstardot`` (rows ``[t vx vy]``) every ``h``.
+
+        Its From Workspace blocks interpolate each table linearly between its rows and extrapolate
+        linearly past its ends; the runs take ``x*`` and the feed-forward ``ẋ*`` so read. The samples
+        are MATLAB's ``t0:h:t_last`` from the signal's first time to the last grid time at or before
+        its last one. A signal already ``h`` apart is used as it is (so is the speed table on the
+        same times): a given signal at its own step runs exactly as :meth:`from_samples` makes it. A
+        signal every 0.02 s read at h = 0.01 s gets, at each midpoint, the mean of its neighbours' x*
+        and the mean of their two forward differences as ẋ*.
+
+        Example:
+            >>> signal = [[0.0, 0.5, 0.0], [0.2, 0.7, 0.0], [0.4, 0.7, 0.0]]
+            >>> speed = [[0.0, 1.0, 0.0], [0.2, 0.0, 0.0], [0.4, 0.0, 0.0]]
+            >>> ref = Reference.from_workspace(signal, speed, h=0.1)
+            >>> ref.x.round(6).tolist(), ref.vx.round(6).tolist()
+            ([0.5, 0.6, 0.7, 0.7, 0.7], [1.0, 0.5, 0.0, 0.0, 0.0])
+        """
+        h = positive_number("h", h, "s")
+        t_signal, x, y = _workspace_table("xstar", signal)
+        t_speed, vx, vy = _workspace_table("xstardot", speed)
+        on_grid = _on_grid(t_signal, h)
+        t = t_signal if on_grid else colon(float(t_signal[0]), h, float(t_signal[-1]))
+        if not on_grid:
+            x, y = _read_like_from_workspace(t_signal, x, t), _read_like_from_workspace(t_signal, y, t)
+        if not np.array_equal(t_speed, t):
+            vx, vy = _read_like_from_workspace(t_speed, vx, t), _read_like_from_workspace(t_speed, vy, t)
+        return cls(t=t, x=x, y=y, h=h, source="samples", feed_forward=(vx, vy))
 
     @classmethod
     def from_expression(cls, x_expr: str, y_expr: str, tmin: float, tmax: float, h: float) -> Reference:
