@@ -57,7 +57,6 @@ from core import (
 )
 from core.checks import checked_choice, finite_number, link_length, number_array, positive_number
 from core.law import Law, ResolvedRate, parse_law
-from core.reference import colon
 from core.simulator import singular_start, start_angles
 from core.start import Pair, StartKeywords
 from core.vocabulary import FloatArray
@@ -112,23 +111,27 @@ def prepare_simulation(
 ) -> SimulationDescription:
     """Check the parameters and, for OFFLINE_GIVEN, the signal; return the description ``start_simulation`` runs.
 
-    As the original: the numbers are checked first, then the plot mode, then the mode;
-    ``tmin``, ``tmax``, ``xs``, ``ys`` are for OFFLINE_GIVEN only (ignored otherwise), and
-    ``xs``, ``ys`` must have the length of MATLAB's ``tmin:h_step:tmax``; an ``h_step`` over
-    0.01 s is set to 0.01 s with a warning, the signal then interpolated at that step; the
-    runs integrate with forward Euler (the original's ``ode1``; ``solver="rk4"`` for the
-    continuous law). ``start_offset=(dx0, dy0)`` or ``start_q=(q1, q2)`` (at most one; every
-    mode, the window shows it as its start pose) start the runs off their path, as in :func:`core.simulate`; ``q1_initial``,
-    ``q2_initial`` then hold that pose. ``law`` is the control law of the runs (:mod:`core.law`: a law or its text
-    form, ``"dls:0.05"``; None: resolved rate, the original's); the window runs resolved rate only, so
-    :func:`start_simulation` refuses another law where it opens the window. Raises ARG_ERROR, PLOT_MODE_ERROR, MODE_ERROR,
-    INVALID_INPUT_SIZE_ERROR, INFINITE_SIGNAL_ERROR or FIRST_POINT_NOT_REACHABLE_ERROR, as the
-    original did, and SINGULAR_CONFIGURATION_ERROR for a singular start pose.
+    As the original: the numbers are checked first (vmax, h_step, l1, l2), then the plot mode,
+    then the mode; ``tmin``, ``tmax``, ``xs``, ``ys`` are for OFFLINE_GIVEN only (ignored
+    otherwise), and ``xs``, ``ys`` must be rows of the length of MATLAB's ``tmin:h_step:tmax``
+    (``tmin == tmax`` is one sample; ``tmax`` is kept as given); an ``h_step`` over 0.01 s is
+    set to 0.01 s with a warning, the signal keeping its own samples, read at 0.01 s as the
+    original's model reads them (:meth:`core.Reference.from_workspace`); the start angle q1 is
+    the original's, in [−π, π]; the runs integrate with forward Euler (the original's ``ode1``;
+    ``solver="rk4"`` for the continuous law). ``start_offset=(dx0, dy0)`` or ``start_q=(q1, q2)``
+    (at most one; every mode, the window shows it as its start pose) start the runs off their path,
+    as in :func:`core.simulate`; ``q1_initial``, ``q2_initial`` then hold that pose. ``law`` is the
+    control law of the runs (:mod:`core.law`: a law or its text form, ``"dls:0.05"``; None:
+    resolved rate, the original's); the window runs resolved rate only, so
+    :func:`start_simulation` refuses another law where it opens the window. Raises ARG_ERROR,
+    PLOT_MODE_ERROR, MODE_ERROR, INVALID_INPUT_SIZE_ERROR, INFINITE_SIGNAL_ERROR or
+    FIRST_POINT_NOT_REACHABLE_ERROR, as the original did, and SINGULAR_CONFIGURATION_ERROR for a
+    singular start pose.
     """
     vmax = positive_number("vmax", vmax, "m/s")
+    h_step = positive_number("h_step", h_step, "s")
     l1 = link_length("l1", l1)
     l2 = link_length("l2", l2)
-    h_step = positive_number("h_step", h_step, "s")
     number_of_plot_mode = plot_mode_num_of(plot_mode)
     chosen_mode = checked_mode(mode)
     check_mode_pair(chosen_mode, number_of_plot_mode)
@@ -141,23 +144,26 @@ def prepare_simulation(
     )
     if chosen_mode is not Mode.GIVEN:
         return SimulationDescription(**description, **settings)
-    reference = _given_signal(given_step, tmin, tmax, xs, ys)
-    if h_step != given_step:
-        reference = _resampled(reference, h_step)
-    return _given_description(description, settings, reference, start)
+    # The signal at its own step, as the original's xstar and xstardot: the runs read it at h_step.
+    reference, given_tmax = _given_signal(given_step, tmin, tmax, xs, ys)
+    return _given_description(description, settings, reference, given_tmax, start)
 
 
 def _given_description(
-    description: dict[str, Any], settings: dict[str, Any], reference: Reference, start: StartPose | None
+    description: dict[str, Any],
+    settings: dict[str, Any],
+    reference: Reference,
+    tmax: float,
+    start: StartPose | None,
 ) -> SimulationDescription:
-    """The OFFLINE_GIVEN description of one run of ``reference``, with the pose it starts from."""
+    """The OFFLINE_GIVEN description of one run of ``reference`` (``tmax`` as given), with the pose it starts from."""
     arm = Arm(description["l1"], description["l2"])
     q1_initial, q2_initial = _first_pose(arm, reference, settings["elbow"], start)
     return SimulationDescription(
         **description,
         n=1,
         tmin=(float(reference.t[0]),),
-        tmax=(float(reference.t[-1]),),
+        tmax=(tmax,),
         q1_initial=(q1_initial,),
         q2_initial=(q2_initial,),
         xstar=(read_only(np.column_stack((reference.t, reference.x, reference.y))),),
@@ -182,22 +188,15 @@ def _clamped_step(h_step: float) -> float:
     if h_step <= MAX_H_STEP:
         return h_step
     warnings.warn(
-        f"h_step = {h_step:g} s is more than {MAX_H_STEP:g} s: it is set to {MAX_H_STEP:g} s, and the signal "
-        "is interpolated at that step (as the original did).",
+        f"h_step = {h_step:g} s is more than {MAX_H_STEP:g} s: it is set to {MAX_H_STEP:g} s; the signal keeps "
+        "its own samples and the runs read it between them, linearly (as the original did).",
         stacklevel=3,  # at the caller of prepare_simulation
     )
     return MAX_H_STEP
 
 
-def _resampled(reference: Reference, h: float) -> Reference:
-    """The signal at the step ``h`` on ``tmin:h:tmax``, linear between its own samples (the original's model
-    interpolates the signal it is given)."""
-    t = colon(reference.tmin, h, reference.tmax)
-    return Reference(t=t, x=np.interp(t, reference.t, reference.x), y=np.interp(t, reference.t, reference.y), h=h)
-
-
-def _given_signal(h_step: float, tmin: object, tmax: object, xs: object, ys: object) -> Reference:
-    """The OFFLINE_GIVEN signal, with the original's checks and messages."""
+def _given_signal(h_step: float, tmin: object, tmax: object, xs: object, ys: object) -> tuple[Reference, float]:
+    """The OFFLINE_GIVEN signal and ``tmax`` as given, with the original's checks and messages."""
     missing = [name for name, value in (("tmin", tmin), ("tmax", tmax), ("xs", xs), ("ys", ys)) if value is None]
     if missing:
         raise ArgError(f"OFFLINE_GIVEN needs tmin, tmax, xs and ys; missing {', '.join(missing)}.")
@@ -208,13 +207,24 @@ def _given_signal(h_step: float, tmin: object, tmax: object, xs: object, ys: obj
     try:
         # Through core's number gate first: text, None, booleans and integers beyond the floats are ARG_ERROR.
         x_values, y_values = row_vector("xs", number_array("xs", xs)), row_vector("ys", number_array("ys", ys))
-        return Reference.from_samples(x_values, y_values, h_step, tmin=start, tmax=end)
+        if start == end:
+            return _one_sample(x_values, y_values, h_step, start), end
+        return Reference.from_samples(x_values, y_values, h_step, tmin=start, tmax=end), end
     except InvalidInputSizeError as error:
         raise InvalidInputSizeError(
             f"At least one component of the given reference signal has invalid dimension: {error.message}"
         ) from None
     except InfiniteSignalError as error:
         raise InfiniteSignalError(f"Reference signal 1 is not finite: {error.message}") from None
+
+
+def _one_sample(xs: FloatArray, ys: FloatArray, h_step: float, tmin: float) -> Reference:
+    """``tmin:h_step:tmin``, the original's one-sample signal (core's colon asks for ``tmax > tmin``)."""
+    if xs.size != 1 or ys.size != 1:
+        raise InvalidInputSizeError(
+            f"tmin:h:tmax = {tmin:g}:{h_step:g}:{tmin:g} has 1 sample, but xs has {xs.size} and ys {ys.size}."
+        )
+    return Reference.from_samples(xs, ys, h_step, tmin=tmin)
 
 
 def _first_pose(arm: Arm, reference: Reference, elbow: Elbow, start: StartPose | None) -> tuple[float, float]:
@@ -232,7 +242,42 @@ def _first_pose(arm: Arm, reference: Reference, elbow: Elbow, start: StartPose |
     singular = singular_start(start, q2)
     if singular is not None:
         raise singular
+    if start is None and elbow is Elbow.UP:
+        q1 = original_side_of_pi(arm, x0, y0, q1)
     return q1, q2
+
+
+def original_side_of_pi(arm: Arm, x: float, y: float, q1: float) -> float:
+    """``q1`` of core's inverse kinematics (``atan2``, in (−π, π]) on the side of ±π the original puts it.
+
+    The original's ``pos2angle`` computes ``q1 = 2*atan(num/den)``, in [−π, π]. The two agree
+    except where the elbow lies on the negative x-axis (``(x + l1)^2 + y^2 = l2^2``, q1 = ±π):
+    there the sign is that of ``den`` as it rounds (−1.1e-16 at (−0.36, 0.48) for l1 = 1,
+    l2 = 0.8: −π; exactly 0 at (−1, 0.8): +π), and a run's whole q1 column follows it. There the
+    original's value is returned, elsewhere ``q1``.
+
+    Example:
+        >>> arm = Arm(1.0, 0.8)
+        >>> arm.inverse(-0.36, 0.48)[0], original_side_of_pi(arm, -0.36, 0.48, arm.inverse(-0.36, 0.48)[0])
+        (3.141592653589793, -3.141592653589793)
+    """
+    l1, l2 = arm.l1, arm.l2
+    # den in the original's order, term by term: its sign, as it rounds, is the point.
+    den = l1**2 + 2 * l1 * x - l2**2 + x**2 + y**2
+    r2 = x * x + y * y
+    square = ((l1 + l2) ** 2 - r2) * (r2 - (l1 - l2) ** 2)  # the original's sqrt argument, factored
+    if square < 0.0:  # outside the ring, where the original's q1 is complex (refused before it gets here)
+        return q1
+    num = 2 * l1 * y + math.sqrt(square)
+    if den == 0.0:
+        if num == 0.0:
+            return q1  # 0/0: no angle at all in the original
+        ratio = math.copysign(math.inf, num) * math.copysign(1.0, den)  # MATLAB's x/0 = ±Inf
+    else:
+        ratio = num / den
+    original = 2.0 * math.atan(ratio)
+    # Only a choice of side: the original's value where the two are 2π apart (both at ±π).
+    return original if abs(abs(q1 - original) - 2.0 * math.pi) < 1e-6 else q1
 
 
 def run_simulation(sim: SimulationDescription | Mapping[str, Any]) -> list[RunResult]:
@@ -286,8 +331,6 @@ def start_simulation(sim: SimulationDescription | Mapping[str, Any]) -> Outputs:
 
 def _run_headless(description: SimulationDescription) -> list[RunResult]:
     arm = description.arm()
-    start = description.start
-    keywords: StartKeywords = {} if start is None else start.keywords()
     return [
         simulate(
             arm,
@@ -297,11 +340,25 @@ def _run_headless(description: SimulationDescription) -> list[RunResult]:
             description.solver,
             description.elbow,
             description.mode,
-            **keywords,
+            **_start_keywords(description, arm, reference),
             law=description.law,
         )
         for reference in description.references()
     ]
+
+
+def _start_keywords(description: SimulationDescription, arm: Arm, reference: Reference) -> StartKeywords:
+    """Where a headless run starts: the description's start off the path, else on it, with q1 on the original's
+    side of ±π (given to core as ``start_q`` only where that is not core's own inverse kinematics)."""
+    start = description.start
+    if start is not None:
+        return start.keywords()
+    x0, y0 = float(reference.x[0]), float(reference.y[0])
+    if description.elbow is not Elbow.UP or not arm.reachable(x0, y0):
+        return {}
+    q1, q2 = arm.inverse(x0, y0, Elbow.UP)
+    original = original_side_of_pi(arm, x0, y0, q1)
+    return {} if original == q1 else {"start_q": (original, q2)}
 
 
 def _run_in_window(description: SimulationDescription) -> list[RunResult]:

@@ -75,14 +75,20 @@ def check_mode_pair(mode: Mode, plot_mode_num: int) -> None:
 
 
 def row_vector(name: str, values: object) -> FloatArray:
-    """``xs`` or ``ys`` as a flat float array; a matrix that is not one row or one column is refused."""
+    """``xs`` or ``ys`` as a flat float array: a list, a 1-D array or one row (1×N); a column or a matrix is refused.
+
+    The original refuses a column (N×1) with INVALID_INPUT_SIZE_ERROR, as here. It reads a 2×N
+    ``xs`` as x and y (its second row taken for y, ``ys`` for a third column nobody reads):
+    refused here too, so a signal is never half-read.
+    """
     try:
         array = np.asarray(values, dtype=float)
     except (TypeError, ValueError):
         raise ArgError(f"{name} must be a row vector of numbers.") from None
-    if array.ndim > 2 or (array.ndim == 2 and min(array.shape) > 1):
+    if array.ndim > 2 or (array.ndim == 2 and array.shape[0] > 1):
+        kind = "a column" if array.ndim == 2 and array.shape[1] == 1 else "an array"
         raise InvalidInputSizeError(
-            f"{name} must be a row vector, got an array of shape {array.shape}. "
+            f"{name} must be a row vector, got {kind} of shape {array.shape}. "
             "Each component must be a row vector with floor((tmax-tmin)/h)+1 columns."
         )
     return array.reshape(-1)
@@ -98,8 +104,10 @@ def read_only(array: np.ndarray[Any, Any]) -> np.ndarray[Any, np.dtype[np.float6
 class SimulationDescription:
     """What ``prepare_simulation`` returns: the original's ``sim_struct`` fields, plus this project's settings.
 
-    ``tmin``, ``tmax``, ``q1_initial``, ``q2_initial`` have one entry per run and
-    ``xstar[i]`` / ``xstardot[i]`` are ``(samples, 3)`` arrays ``[t x y]`` and ``[t xdot ydot]``
+    ``tmin``, ``tmax``, ``q1_initial``, ``q2_initial`` have one entry per run (``tmax`` as
+    given, which may lie past the last sample) and ``xstar[i]`` / ``xstardot[i]`` are
+    ``(samples, 3)`` arrays ``[t x y]`` and ``[t xdot ydot]`` on the signal's own grid (coarser
+    than ``h_step`` when a larger step was clamped; :meth:`references` reads them at ``h_step``)
     (filled for OFFLINE_GIVEN only: in the other modes the curves are drawn in the window
     that :func:`start_simulation` opens, so ``n`` is 0). ``gain``, ``solver``, ``elbow``,
     ``edge``, ``start_offset``, ``start_q`` and ``law`` are this project's additions, with the
@@ -154,10 +162,15 @@ class SimulationDescription:
         return StartPose.of(self.start_offset, self.start_q)
 
     def references(self) -> list[Reference]:
-        """The given reference signals (OFFLINE_GIVEN), one per run, with step ``h_step``."""
+        """The given reference signals (OFFLINE_GIVEN), one per run, at step ``h_step``.
+
+        ``xstar[i]`` and ``xstardot[i]`` are read as the original's model reads them
+        (:meth:`core.Reference.from_workspace`): as they are when their times are ``h_step``
+        apart, else interpolated linearly between their rows (an ``h_step`` clamped to 0.01 s).
+        """
         return [
-            Reference(t=samples[:, 0], x=samples[:, 1], y=samples[:, 2], h=self.h_step, source="samples")
-            for samples in self.xstar
+            Reference.from_workspace(signal, speed, self.h_step)
+            for signal, speed in zip(self.xstar, self.xstardot, strict=True)
         ]
 
     def to_dict(self) -> dict[str, Any]:
@@ -176,7 +189,7 @@ class SimulationDescription:
             )
         sim = {FIELD_ALIASES.get(str(name), name): value for name, value in sim.items()}
         missing = [name for name in REQUIRED_FIELDS if name not in sim]
-        if "sw" in sim and sim["sw"] == 1:
+        if _reads_offline_fields(sim.get("sw")):
             missing += [name for name in OFFLINE_FIELDS if name not in sim]
         if missing:
             raise InvalidStructError(f"{_STRUCT_MESSAGE}: missing {', '.join(repr(name) for name in missing)}.")
@@ -190,7 +203,8 @@ class SimulationDescription:
             if not isinstance(value, (int, np.integer)) or isinstance(value, (bool, np.bool_)):
                 raise InvalidStructError(f"Field {name!r} of sim_struct must be a whole number, got {shown(value)}.")
         if switch not in MODE_BY_SWITCH:
-            raise ModeError(f"Given mode is not valid: sw = {shown(switch)} (use 1, 2 or -1).")
+            # The original's start_simulation: ARG_ERROR, in one check with l1, l2 and h_step.
+            raise ArgError(f"At least one invalid simulation parameter: sw = {shown(switch)} (use 1, 2 or -1).")
         if plot_number not in (0, 1, 2):
             raise PlotModeError(f"Given plot mode is not valid: plot_mode_num = {shown(plot_number)} (use 0, 1 or 2).")
         check_mode_pair(MODE_BY_SWITCH[int(switch)], int(plot_number))
@@ -199,6 +213,12 @@ class SimulationDescription:
         if switch == 1:
             offline = _struct_runs(sim)
         return cls(**values, sw=int(switch), plot_mode_num=int(plot_number), **offline, **extras)
+
+
+def _reads_offline_fields(switch: object) -> bool:
+    """True for an ``sw`` whose description must have the Given-signal fields: 1, and, as the original reads them for
+    every ``sw > 0``, any other positive number but 2 (twolink draws mode 2's strokes in the window, so it has none)."""
+    return _is_number(switch) and switch > 0 and switch != 2  # type: ignore[operator]  # a real number
 
 
 def _struct_extras(sim: Mapping[str, Any]) -> dict[str, Any]:
@@ -292,6 +312,11 @@ def _struct_runs(sim: Mapping[str, Any]) -> dict[str, Any]:
     fields_by_run: dict[str, Any] = {"n": runs}
     for name in ("tmin", "tmax", "q1_initial", "q2_initial"):
         fields_by_run[name] = _per_run_numbers(sim, name, runs)
+    for index, (start, end) in enumerate(zip(fields_by_run["tmin"], fields_by_run["tmax"], strict=True), start=1):
+        if end < start:  # the original's check; tmin == tmax is one sample
+            raise ArgError(
+                f"At least one invalid simulation parameter: run {index} has tmax = {end!r} s before tmin = {start!r} s."
+            )
     xstar = _per_run_tables(sim, "xstar", runs)
     xstardot = _per_run_tables(sim, "xstardot", runs)
     for index, (signal, speed) in enumerate(zip(xstar, xstardot, strict=True), start=1):

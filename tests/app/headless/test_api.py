@@ -155,10 +155,12 @@ def test_h_step_above_a_hundredth_is_clamped_with_a_warning_and_the_signal_inter
     with pytest.warns(UserWarning, match=r"h_step = 0.05 s is more than 0.01 s: it is set to 0.01 s") as caught:
         sim = prepare_simulation("OFFLINE_GIVEN", "NO_PLOT", 1, 1, 0.8, 0.05, 0.0, 1.0, 1.0 + 0.1 * t, 0.2 + 0 * t)
     assert caught[0].filename == __file__  # the warning points at the script's line, as MATLAB's would
-    assert sim.h_step == 0.01 and sim.xstar[0].shape == (101, 3)
+    # As the original's struct: the signal on its own grid (21 rows), read every 0.01 s by the runs.
+    assert sim.h_step == 0.01 and sim.xstar[0].shape == sim.xstardot[0].shape == (21, 3)
     np.testing.assert_allclose(sim.xstar[0][:, 1], 1.0 + 0.1 * sim.xstar[0][:, 0], atol=1e-15)
     (run,) = run_simulation(sim)
     assert run.h == 0.01 and len(run) == 101 and run.ok
+    np.testing.assert_allclose(run.x_ref, 1.0 + 0.1 * run.t, atol=1e-15)
     # The original's other modes keep the step too, clamped the same way.
     with pytest.warns(UserWarning):
         assert prepare_simulation("ONLINE", "PLOT_NO_LINKS", 1, 1, 0.8, 0.02).h_step == 0.01
@@ -224,11 +226,6 @@ def test_prepare_simulation_errors_have_the_original_codes(overrides: dict, code
     assert phrase in caught.value.message
 
 
-def test_a_column_vector_is_accepted_like_a_row_vector() -> None:
-    sim = example_1(xs=XS.reshape(-1, 1), ys=YS.reshape(1, -1))
-    assert sim.xstar[0].shape == (1101, 3)
-
-
 def full_dict() -> dict:
     return example_1().to_dict()
 
@@ -268,7 +265,7 @@ def with_value(name: str, value: object) -> dict:
         (with_value("h_step", 0.0), "ARG_ERROR"),
         (with_value("n", 0), "ARG_ERROR"),
         (with_value("solver", "rk5"), "ARG_ERROR"),
-        (with_value("sw", 3), "MODE_ERROR"),
+        (with_value("sw", 3), "ARG_ERROR"),  # the original's code for sw (test_api_fidelity.py)
         (with_value("plot_mode_num", 5), "PLOT_MODE_ERROR"),
         ({**full_dict(), "sw": -1, "plot_mode_num": 0}, "MODE_ERROR"),
         (with_value("xstar", [np.full((5, 3), np.inf)]), "INFINITE_SIGNAL_ERROR"),

@@ -15,6 +15,7 @@ from app.headless.api import prepare_simulation, run_simulation, start_simulatio
 from app.window import gui
 from app.window.scripted import ScriptedWindow
 from core import COLUMNS, Arm, simulate
+from tests.app.headless.original_oracle import original_run
 from tests.app.helpers import DrivenClock, drag_to, press, release
 
 TMIN, TMAX, H_STEP = -0.1, 1.0, 0.001
@@ -203,3 +204,15 @@ def test_errors_of_a_scripted_run_are_shown_in_the_window_and_the_run_is_returne
     (run,) = run_simulation(sim)
     assert run.status == "MAX_SPEED_EXCEEDED_ERROR" and 0 < len(run) < 1001
     assert reported == ["MAX_SPEED_EXCEEDED_ERROR"]
+
+
+@pytest.mark.filterwarnings("ignore:h_step = .* is more than:UserWarning")
+def test_a_clamped_step_runs_in_the_window_as_the_original(inside_the_window, user_settings):
+    """h_step 0.02 clamped to 0.01: the window reads the signal between its samples as the original's model did."""
+    inside_the_window(close_when_idle_after_runs(1))
+    t = np.arange(51) * 0.02
+    xs, ys = 0.6 * np.cos(t), 0.6 * np.sin(t)
+    outputs = start_simulation(prepare_simulation("OFFLINE_GIVEN", "PLOT_NO_LINKS", 1, 1, 0.8, 0.02, 0.0, 1.0, xs, ys))
+    original = original_run(t, xs, ys, 0.02)
+    for column, name in zip(outputs, COLUMNS, strict=True):
+        np.testing.assert_allclose(column[0], getattr(original, name), rtol=0, atol=1e-15, err_msg=name)
