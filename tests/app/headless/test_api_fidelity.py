@@ -43,7 +43,7 @@ def test_example_1_is_the_original_to_the_last_digits() -> None:
 
 
 @CLAMPED
-def test_a_step_over_a_hundredth_keeps_the_signal_on_its_grid_and_reads_it_between() -> None:
+def test_a_clamped_step_keeps_the_signal_on_its_own_grid() -> None:
     """h_step 0.02 on 0:0.02:1: twolink differentiated the signal resampled at 0.01 (max |δx| 2.82e-4 m, the
     original 5.77e-4 m, 3.9e-4 rad apart in q2); the original's model reads x* and ẋ* between the samples."""
     t = colon(0.0, 0.02, 1.0)
