@@ -3,7 +3,8 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
+from functools import partial
 
 from PySide6.QtCore import QPoint, QPointF, Qt, Signal
 from PySide6.QtGui import QBrush, QColor, QMouseEvent, QPainterPath, QPen
@@ -14,7 +15,7 @@ import pyqtgraph as pg
 
 from app.canvas.decimation import GrowingColumns, PixelTrace, thin_to_pixels
 from app.canvas.law_overlay import LawOverlay
-from app.canvas.run_overlays import RunDrawing, RunOverlays, link_points
+from app.canvas.run_overlays import Curve, RunDrawing, RunOverlays, link_points
 from app.model import Run
 from app.model.given_cache import LastResult
 from app.model.texts import wrap_tip
@@ -93,6 +94,23 @@ def _joined(curves: Sequence[tuple[np.ndarray, np.ndarray]], tolerance: float = 
     return np.concatenate(xs), np.concatenate(ys)
 
 
+def _drawing(run: Run, show_links: bool, tolerance: float, reference: Curve, labels: Mapping[int, str]) -> RunDrawing:
+    """What the canvas draws of a finished run: its trace thinned to ``tolerance``, its arm at its end when
+    ``show_links``, its ``reference`` (thinned already) and its legend label from ``labels`` (else ``run N``)."""
+    result = run.result
+    links = None
+    if show_links and run.arm is not None and len(result):
+        links = link_points(run.arm, float(result.q1[-1]), float(result.q2[-1]))
+    trace = _joined([(result.x, result.y)] if len(result) else [], tolerance)
+    return RunDrawing(run.number, trace, links, reference, labels.get(run.number, f"run {run.number}"))
+
+
+def _stop_points(runs: Sequence[Run]) -> tuple[list[float], list[float]]:
+    """Where each run ended by an error stopped: its reference point at its last sample."""
+    stops = [run.result for run in runs if len(run.result) and run.result.failed]
+    return [float(r.x[-1] - r.dx[-1]) for r in stops], [float(r.y[-1] - r.dy[-1]) for r in stops]
+
+
 def _singular_band_path(arm: Arm, conditioning: float) -> QPainterPath:
     """Bands just inside the outer circle and just outside the inner one, where |sin q2| < ``conditioning``."""
     # The radii of the band edges are where the arm's own kinematics put the tip at that |sin q2|.
@@ -150,7 +168,7 @@ class ArmCanvas(pg.PlotWidget):
         self._set_up_axes()
         self._add_ring_items()
         self._add_curves()
-        self.overlays = RunOverlays(self.getPlotItem(), self.trace, self.links)
+        self.overlays = RunOverlays(self.getPlotItem(), self.trace, self.links, self.run_references)
         #: The law's terms at the tip (View → Show the law's terms), above every curve.
         self.law_overlay = LawOverlay(self.getPlotItem())
         self.set_arm(self._arm)
@@ -212,8 +230,9 @@ class ArmCanvas(pg.PlotWidget):
         dashed = pg.mkPen(RETIMED_COLOR, width=4, style=Qt.PenStyle.DashLine)
         self.retimed_segments = pg.PlotDataItem(pen=dashed, connect="finite")
         self.unreachable_segments = pg.PlotDataItem(pen=pg.mkPen(UNREACHABLE_COLOR, width=4), connect="finite")
-        # As thin as a run's trace, which covers it where the arm tracks it: a compared run's colour shows whole
-        # there, and the red only where the arm is off its path.
+        # The reference of the run shown (of the one in focus, when runs are compared: the others' are the
+        # overlays'). As thin as a run's trace, which covers it where the arm tracks it: the run's colour shows whole
+        # there, and the reference only where the arm is off its path.
         self.run_references = pg.PlotDataItem(pen=pg.mkPen(REFERENCE_COLOR, width=1), connect="finite")
         self.stroke_curve = pg.PlotDataItem(pen=reference_pen)
         self.trace = pg.PlotDataItem(pen=pg.mkPen(TRACE_COLOR, width=1), connect="finite")
@@ -428,31 +447,27 @@ class ArmCanvas(pg.PlotWidget):
                 np.concatenate(xs) if xs else np.empty(0), np.concatenate(ys) if ys else np.empty(0), connect="finite"
             )
 
-    def show_runs(self, runs: Sequence[Run], show_links: bool = True, focus: int | None = None) -> None:
-        """Finished runs: references in red; each run's trace, and its arm (its own, not the panel's) at its end,
-        in the run's colour, with a legend by run number when there are several.
+    def show_runs(
+        self,
+        runs: Sequence[Run],
+        show_links: bool = True,
+        focus: int | None = None,
+        labels: Mapping[int, str] | None = None,
+    ) -> None:
+        """Finished runs: each run's reference (red when alone), trace, and its arm (its own, not the panel's) at its
+        end, in the run's colour, with a legend of ``labels`` (by run number) when there are several.
 
         Each run's whole reference is drawn, so a run that stopped early still shows the
         curve it did not finish. A run ended by an error is marked where it stopped. The run numbered
-        ``focus`` is drawn with the canvas's own trace and links, which :meth:`show_pose` moves.
+        ``focus`` is drawn with the canvas's own items, over the others, and :meth:`show_pose` moves its arm.
         """
         self._trace_buffer.clear()
         tolerance = self.pixel_tolerance()
-        self.run_references.setData(*self._references_joined([run.path for run in runs]), connect="finite")
         self.target.setData([], [])
-        stops = [run.result for run in runs if len(run.result) and run.result.failed]
-        self.stop_markers.setData(
-            [float(result.x[-1] - result.dx[-1]) for result in stops],
-            [float(result.y[-1] - result.dy[-1]) for result in stops],
-        )
-        drawings = []
-        for run in runs:
-            result = run.result
-            links = None
-            if show_links and run.arm is not None and len(result):
-                links = link_points(run.arm, float(result.q1[-1]), float(result.q2[-1]))
-            trace = _joined([(result.x, result.y)] if len(result) else [], tolerance)
-            drawings.append(RunDrawing(run.number, trace, links))
+        self.stop_markers.setData(*_stop_points(runs))
+        # A run alone: its reference is often the preview's arrays, already thinned (remembered).
+        thinned = self._references_joined if len(runs) == 1 else partial(_joined, tolerance=tolerance)
+        drawings = [_drawing(run, show_links, tolerance, thinned([run.path]), labels or {}) for run in runs]
         self.overlays.show(drawings, focus)
 
     def colour_run(self, number: int) -> None:

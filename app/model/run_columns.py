@@ -32,12 +32,13 @@ def start_text(start: StartPose | None) -> str:
     return f"q ({start.q[0]:.4g}, {start.q[1]:.4g})"
 
 
-def law_text(law: Law) -> str:
-    """A run's law as its cell says it: ``resolved rate``, ``DLS λ = 0.05 m``, ``transpose α = 20``."""
+def law_text(law: Law, digits: int = 6) -> str:
+    """A run's law as its cell says it: ``resolved rate``, ``DLS λ = 0.05 m``, ``transpose α = 20`` (``digits``
+    significant digits)."""
     if isinstance(law, DampedLeastSquares):
-        return f"DLS λ = {law.damping:g} m"
+        return f"DLS λ = {law.damping:.{digits}g} m"
     if isinstance(law, JacobianTranspose):
-        return f"transpose α = {law.alpha:g}"
+        return f"transpose α = {law.alpha:.{digits}g}"
     return "resolved rate" if isinstance(law, ResolvedRate) else law.spec
 
 

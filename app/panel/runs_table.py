@@ -1,5 +1,6 @@
 """The runs table: a Qt view of the window model's runs, its rows selecting runs in the model, each run's colour in
-its row, and parameter columns chosen from the header's context menu."""
+its row (kept in view when the parameter columns, chosen from the header's context menu, scroll sideways), and the
+compared runs' labels in their tooltips."""
 
 from __future__ import annotations
 
@@ -18,14 +19,16 @@ from PySide6.QtCore import (
     QSize,
     Qt,
 )
-from PySide6.QtGui import QAction, QColor, QIcon, QPainter, QPixmap
+from PySide6.QtGui import QAction, QColor, QIcon, QPainter, QPixmap, QResizeEvent
 from PySide6.QtWidgets import QAbstractItemView, QHeaderView, QMenu, QTableView, QWidget
 
 from app.model import Run, WindowModel
 from app.model.colours import run_colour, run_colour_name
 from app.model.run_columns import PARAMETER_COLUMNS, ShownColumns, parameter_cell
+from app.model.run_labels import run_labels
 from app.model.runs import RunList
 from app.model.texts import STATUS_LABELS, status_label, wrap_tip
+from app.panel.frozen_column import FrozenColumn
 from core import Mode
 
 MODE_LABELS = {Mode.GIVEN: "Given", Mode.DRAWN: "Drawn", Mode.LIVE: "Live"}
@@ -68,6 +71,8 @@ class RunsTableModel(QAbstractTableModel):
         # The parameter columns as views were last told of them (the list changes before they hear of it).
         self._columns = columns
         self._extra = columns.columns
+        # The compared runs' labels, by number (none when fewer than two runs are selected).
+        self._labels: dict[int, str] = {}
         columns.inserted.connect(self._column_inserted)
         columns.removed.connect(self._column_removed)
         runs.added.connect(self._run_added)
@@ -104,7 +109,7 @@ class RunsTableModel(QAbstractTableModel):
         if role == Qt.ItemDataRole.DecorationRole and column == 0:
             return _swatch(run_colour(run.number))
         if role == Qt.ItemDataRole.ToolTipRole:
-            return wrap_tip(_tooltip(run, column))
+            return wrap_tip(_tooltip(run, column, self._labels.get(run.number)))
         if role == Qt.ItemDataRole.TextAlignmentRole and self._is_numeric(column):
             return int(Qt.AlignmentFlag.AlignRight | Qt.AlignmentFlag.AlignVCenter)
         return None
@@ -116,6 +121,10 @@ class RunsTableModel(QAbstractTableModel):
     def run(self, row: int) -> Run:
         """The run shown in ``row``."""
         return self._runs[row]
+
+    def set_compared(self, labels: dict[int, str]) -> None:
+        """The labels of the runs compared now, by number, for their tooltips (none when one run or none is shown)."""
+        self._labels = labels
 
     def _run_added(self, row: int) -> None:
         self.beginInsertRows(NO_PARENT, row, row)
@@ -161,13 +170,16 @@ def _swatch(colour: tuple[int, int, int]) -> QIcon:
     return icon
 
 
-def _tooltip(run: Run, column: int) -> str:
+def _tooltip(run: Run, column: int, label: str | None = None) -> str:
+    """What hovering ``run``'s cell in ``column`` tells; a compared run's starts with its ``label``."""
     result = run.result
     if column == 0:
-        return f"Run {run.number} is drawn in {run_colour_name(run.number)}"
+        colour = run_colour_name(run.number)
+        return f"Run {run.number} is drawn in {colour}" if label is None else f"{label}\nDrawn in {colour}"
     if result.message:
-        return f"{result.status}: {result.message}"
-    return f"Run {run.number}: {result.solver}, h = {result.h:g} s, vmax = {result.vmax:g} m/s"
+        status = f"{result.status}: {result.message}"
+        return status if label is None else f"{label}\n{status}"
+    return f"{label or f'Run {run.number}'}: {result.solver}, h = {result.h:g} s, vmax = {result.vmax:g} m/s"
 
 
 def _cell(run: Run, column: int) -> str | None:
@@ -205,6 +217,8 @@ class RunsTable(QTableView):
         self.setTabKeyNavigation(False)
         self.setIconSize(QSize(SWATCH_SIZE, SWATCH_SIZE))
         self.verticalHeader().hide()
+        # By pixel: by column, the first column shown would be the one under the frozen number column.
+        self.setHorizontalScrollMode(QAbstractItemView.ScrollMode.ScrollPerPixel)
         header = self.horizontalHeader()
         header.setSectionResizeMode(QHeaderView.ResizeMode.Interactive)
         header.setStretchLastSection(True)
@@ -221,6 +235,14 @@ class RunsTable(QTableView):
         header.setContextMenuPolicy(Qt.ContextMenuPolicy.CustomContextMenu)
         header.customContextMenuRequested.connect(self._header_menu_requested)
         self.table_model.columnsInserted.connect(self._columns_inserted)
+        #: The run's number and colour swatch, in view however far the parameter columns scroll.
+        self.frozen_column = FrozenColumn(self)
+        self.frozen_column.setObjectName("runsFrozenColumn")
+        frozen_header = self.frozen_column.horizontalHeader()
+        frozen_header.setContextMenuPolicy(Qt.ContextMenuPolicy.CustomContextMenu)
+        frozen_header.customContextMenuRequested.connect(
+            lambda position: self._open_columns_menu(frozen_header.viewport().mapToGlobal(position))
+        )
         self._showing = False
         self.selectionModel().selectionChanged.connect(self._user_selected)
         self.selectionModel().currentChanged.connect(self._user_selected)
@@ -254,10 +276,13 @@ class RunsTable(QTableView):
         return action
 
     def _header_menu_requested(self, position: QPoint) -> None:
+        # A scroll area's menu position is in its viewport.
+        self._open_columns_menu(self.horizontalHeader().viewport().mapToGlobal(position))
+
+    def _open_columns_menu(self, where: QPoint) -> None:
         for column in PARAMETER_COLUMNS:
             self.column_action(column.key).setChecked(self.shown_columns.is_shown(column.key))
-        # A scroll area's menu position is in its viewport. popup, not exec: the window goes on while it is open.
-        self.columns_menu.popup(self.horizontalHeader().viewport().mapToGlobal(position))
+        self.columns_menu.popup(where)  # popup, not exec: the window goes on while it is open
 
     def _columns_inserted(self, _parent: QModelIndex, first: int, last: int) -> None:
         header = self.horizontalHeader()
@@ -283,6 +308,23 @@ class RunsTable(QTableView):
         """Remember the shown parameter columns for the next launch."""
         settings.setValue(COLUMNS_SETTING, self.shown_columns.to_setting())
 
+    # ------------------------------------------------------------ the frozen number column
+    def resizeEvent(self, event: QResizeEvent) -> None:
+        super().resizeEvent(event)
+        self.frozen_column.place()
+
+    def updateGeometries(self) -> None:
+        super().updateGeometries()
+        if hasattr(self, "frozen_column"):  # Qt lays the table out before its frozen column exists
+            self.frozen_column.place()
+
+    def scrollTo(
+        self, index: Index, hint: QAbstractItemView.ScrollHint = QAbstractItemView.ScrollHint.EnsureVisible
+    ) -> None:
+        sideways = self.horizontalScrollBar().value()
+        super().scrollTo(index, hint)
+        self.frozen_column.keep_clear(index, sideways)
+
     # ------------------------------------------------------------ selection
     def selected_numbers(self) -> list[int]:
         """The numbers of the runs whose rows are selected, in table order."""
@@ -301,6 +343,8 @@ class RunsTable(QTableView):
         """Select the rows of the model's selection (signals flow: the view repaints, the model sees no change)."""
         selection = self.window_model.selection
         runs = self.window_model.runs
+        compared = self.window_model.selected_runs
+        self.table_model.set_compared(run_labels(compared) if len(compared) > 1 else {})
         selection_model = self.selectionModel()
         # Not by blocking the selection model's signals: the view must hear of the change to repaint.
         self._showing = True

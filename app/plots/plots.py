@@ -1,17 +1,18 @@
 """Time plots of the runs on a shared time axis: δ, q, dq/dt, |sin q2| and tip speed, chosen by the user, with a time cursor.
 
 One run shows its two curves in two colours; several selected runs are overlaid, each in its
-run's colour (first curve solid, second dashed), with a legend of run numbers above the plots.
+run's colour (first curve solid, second dashed), with a key above the plots saying what tells the runs apart.
 """
 
 from __future__ import annotations
 
+import html
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from functools import partial
 
 from PySide6.QtCore import Qt, Signal, SignalInstance
-from PySide6.QtGui import QColor
+from PySide6.QtGui import QColor, QResizeEvent
 from PySide6.QtWidgets import QGraphicsItem, QGraphicsView, QWidget
 
 import numpy as np
@@ -19,6 +20,7 @@ import pyqtgraph as pg
 
 from app.canvas.decimation import DecimatedSeries
 from app.model.colours import run_colour
+from app.model.run_labels import SEPARATOR
 from app.plots.envelope import DeltaEnvelope
 from app.plots.plot_panels import (
     DEFAULT_PANELS,
@@ -48,6 +50,10 @@ LEGEND_WIDTH = 52
 MIN_PLOT_HEIGHT = 90
 #: At most this many selected runs are overlaid (the palette's size: beyond it colours repeat).
 MAX_OVERLAID_RUNS = 7
+#: Pixels of the plots' width the runs' key leaves to the layout's margins; it wraps to what is left, never narrower
+#: than KEY_MIN_WIDTH.
+KEY_MARGINS = 24
+KEY_MIN_WIDTH = 120
 
 
 class _GrowingRange:
@@ -152,6 +158,13 @@ class _PanelView:
             line.hide()
 
 
+def _key_entry(colour: QColor, label: str) -> str:
+    """One run in the key: its swatch and label, broken across lines only between the label's parts."""
+    number, *parameters = (html.escape(part) for part in label.split(SEPARATOR))
+    parts = [f'<span style="color: {colour.name()}">■</span> {number}', *parameters]
+    return SEPARATOR.join(f'<span style="white-space: nowrap">{part}</span>' for part in parts)
+
+
 class _FixedLegend(pg.LegendItem):
     """A legend that stays in its margin: pyqtgraph's can be dragged, and claims drags meant for the cursor."""
 
@@ -209,6 +222,7 @@ class TimePlots(pg.GraphicsLayoutWidget):
         self._live = False
         self._live_vmax = math.nan
         self._shown: list[tuple[int, RunResult]] = []
+        self._labels: dict[int, str] = {}
         self._time_end = 1.0
         self._fixed_end: float | None = None
         self._cursor_time: float | None = None
@@ -351,8 +365,10 @@ class TimePlots(pg.GraphicsLayoutWidget):
         """Show every sample of one finished run (or nothing)."""
         self.show_runs([] if run is None else [(number, run)])
 
-    def show_runs(self, runs: Sequence[tuple[int, RunResult]]) -> None:
-        """Show finished runs, each ``(number, result)``: one in two colours, several each in its run's colour."""
+    def show_runs(self, runs: Sequence[tuple[int, RunResult]], labels: Mapping[int, str] | None = None) -> None:
+        """Show finished runs, each ``(number, result)``: one in two colours, several each in its run's colour, with
+        a key of their ``labels`` (by run number; ``run N`` for a run without one)."""
+        self._labels = dict(labels or {})
         was_comparing = len(self._shown) > 1 and not self._live
         self._live = False
         self._buffer.clear()
@@ -432,9 +448,20 @@ class TimePlots(pg.GraphicsLayoutWidget):
             for dashed, name in enumerate(view.spec.series):
                 view.plot.legend.addItem(pg.PlotDataItem(pen=_pen(QColor("black"), dashed=bool(dashed))), name)
         swatches = "  ".join(
-            f'<span style="color: {QColor(*run_colour(number)).name()}">■</span> run {number}' for number in numbers
+            _key_entry(QColor(*run_colour(number)), self._labels.get(number, f"run {number}")) for number in numbers
         )
         self.run_legend.setText(f"Runs shown: {swatches}")
+        self._fit_key()
+
+    def _fit_key(self) -> None:
+        """Wrap the runs' key to the plots' width: one line of long labels would widen the plots past the window."""
+        self.run_legend.item.setTextWidth(max(KEY_MIN_WIDTH, self.viewport().width() - KEY_MARGINS))
+        self.run_legend.updateMin()
+
+    def resizeEvent(self, event: QResizeEvent | None) -> None:
+        super().resizeEvent(event)
+        if hasattr(self, "run_legend"):  # pyqtgraph resizes the view while it is being made
+            self._fit_key()
 
     # ------------------------------------------------------------ the time cursor
     def set_cursor(self, time: float | None) -> None:

@@ -7,6 +7,7 @@ import numpy as np
 from app.canvas.canvas import ArmCanvas
 from app.model import ActiveRun, Run, WindowModel, texts
 from app.model.jobs import LiveJob
+from app.model.run_labels import run_labels
 from app.model.runs import Path
 from app.model.stroke_check import StrokeCheck, segment_curve
 from app.panel.controls import ControlsPanel
@@ -162,9 +163,11 @@ class RunDisplay:
         model = self.model
         if model.is_running:
             return
-        self.canvas.show_runs(model.selected_runs, show_links=self._links_at_end, focus=model.selection.focus)
+        runs = model.selected_runs
+        labels = run_labels(runs)
+        self.canvas.show_runs(runs, show_links=self._links_at_end, focus=model.selection.focus, labels=labels)
         self.canvas.cache_still_items(True)
-        self.time_plots.show_runs([(run.number, run.result) for run in model.selected_runs])
+        self.time_plots.show_runs([(run.number, run.result) for run in runs], labels)
         # The run in focus at the playhead's time follows: the playhead moves to it after this.
 
     @property

@@ -108,7 +108,7 @@ def test_ctrl_clicked_runs_are_overlaid_each_in_its_colour_with_a_legend(make_wi
         assert links.isVisible() and pen_rgb(links) == link_colour(number)
         x, y = links.getData()
         assert (x[-1], y[-1]) == pytest.approx((run_result.x[-1], run_result.y[-1]), abs=1e-12)
-    assert canvas.overlays.legend_texts() == ["Run 1", "Run 3"]
+    assert canvas.overlays.legend_texts() == ["run 1", "run 3"]
 
     # The legend as painted: each row's bar in its run's colour, next to its label.
     image = canvas.viewport().grab().toImage()
@@ -171,7 +171,7 @@ def test_scrubbing_compared_runs_moves_the_arm_of_the_run_in_focus(make_window, 
     drawn = {number: (trace, links) for number, trace, links in canvas.overlays.drawn()}
     # The run in focus is drawn with the canvas's own items, which the playhead moves; the legend keeps table order.
     assert drawn[3] == (canvas.trace, canvas.links)
-    assert canvas.overlays.legend_texts() == ["Run 1", "Run 3"]
+    assert canvas.overlays.legend_texts() == ["run 1", "run 3"]
     slider = window.scrub_bar.slider
     qtbot.mouseClick(slider, Qt.MouseButton.LeftButton, pos=QPoint(slider.width() // 2, slider.height() // 2))
     playhead = window.model.playhead
@@ -257,7 +257,7 @@ def test_a_large_selection_lists_the_first_runs_and_counts_the_others(make_windo
     qtbot.keyClick(table, Qt.Key.Key_A, Qt.KeyboardModifier.ControlModifier)
     assert len(window.model.selection.numbers) == LEGEND_ROWS + 3
     texts = window.canvas.overlays.legend_texts()
-    assert texts == [f"Run {n}" for n in range(1, LEGEND_ROWS)] + ["+ 4 more runs"]
+    assert texts == [f"run {n}" for n in range(1, LEGEND_ROWS)] + ["+ 4 more runs"]
     assert len(window.canvas.overlays.drawn()) == LEGEND_ROWS + 3
 
 

@@ -93,7 +93,9 @@ def test_every_stroke_stays_a_row_every_error_is_told_and_ctrl_z_brings_the_stro
     assert "2 of 3 strokes" in window.statusBar().currentMessage()
     # The three runs are shown, each with its whole stroke: the ones that never started too.
     assert window.model.selection.numbers == (1, 2, 3)
-    reference_x, reference_y = window.canvas.run_references.getData()
+    # Each drawn in its run's colour.
+    references = [window.canvas.overlays.reference_of(number).getData() for number in (1, 2, 3)]
+    reference_x, reference_y = (np.concatenate([curve[axis] for curve in references]) for axis in (0, 1))
     pixel = pixel_size(window.canvas)
     for points in (OUT, OUT_TOO):
         near = np.hypot(reference_x - points[-1][0], reference_y - points[-1][1])
