@@ -20,7 +20,7 @@ def labels(*parameters: RunParameters | None, first: int = 3) -> list[str]:
     return comparison_labels([(number, p) for number, p in enumerate(parameters, start=first)])
 
 
-def test_runs_at_three_gains_are_labelled_by_their_gain_with_its_unit():
+def test_runs_at_three_gains_are_labelled_by_gain_and_unit():
     assert labels(*(replace(BASE, gain=gain) for gain in (3.0, 10.0, 30.0))) == [
         "run 3 · K = 3 1/s",
         "run 4 · K = 10 1/s",
@@ -43,7 +43,7 @@ def test_a_run_alone_or_runs_that_agree_have_numbers_only():
         (("transpose:20", "resolved-rate"), ["run 1 · transpose α = 20", "run 2 · resolved rate"]),
     ],
 )
-def test_runs_of_other_laws_are_labelled_by_the_law_and_its_parameter(laws, expected):
+def test_runs_of_other_laws_are_labelled_by_law_and_parameter(laws, expected):
     runs = RunList()
     for law in laws:
         record = RunRecord.given("0.6*cos(t)", "0.6*sin(t)", 0.0, 0.05, l1=1.0, l2=0.8, vmax=1.0, h=0.01, law=law)

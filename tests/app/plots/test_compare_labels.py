@@ -77,7 +77,7 @@ def open_runs(window, qtbot, tmp_path, monkeypatch, runs: tuple[RunRecord, ...])
     qtbot.waitUntil(lambda: not window.long_work.busy and len(window.model.runs) == len(runs), timeout=10_000)
 
 
-def test_runs_of_other_laws_are_labelled_by_the_law_and_its_parameter(make_window, qtbot, tmp_path, monkeypatch):
+def test_runs_of_other_laws_are_labelled_by_law_and_parameter(make_window, qtbot, tmp_path, monkeypatch):
     window = make_window()
     runs = tuple(
         RunRecord.given("0.6*cos(t)", "0.6*sin(t)", 0.0, 0.5, l1=1.0, l2=0.8, vmax=1.0, h=0.001, law=law)
