@@ -1,9 +1,13 @@
-"""The control law's terms at one sample: the feed-forward ẋ*, the correction −Kδ, and the manipulability ellipse.
+"""The control law's terms at one sample: the feed-forward ẋ*, the correction −Kδ, the tip velocity the law gives,
+and the manipulability ellipse.
 
-The law is ``q̇ = J(q)⁻¹ (ẋ* − K (x(q) − x*))``. At a sample, :class:`LawTerms` holds the two
-tip velocities it adds up, and the ellipse of J Jᵀ: the tip velocities reachable with a
-joint speed of 1 rad/s, whose semi-axes are the singular values of J along the eigenvectors
-of J Jᵀ. Near a singular pose the ellipse flattens; at one it is a segment.
+Every law (:mod:`core.law`) starts from the command ``u = ẋ* − K (x(q) − x*)`` and turns it into
+joint rates its own way. At a sample, :class:`LawTerms` holds the two tip velocities the
+command adds up, the tip velocity ``J q̇`` the run's law makes of it (``u`` itself under
+resolved rate, ``J Jᵀ (J Jᵀ + λ² I)⁻¹ u`` under damped least squares, ``α J Jᵀ u`` under the
+transpose law), and the ellipse of J Jᵀ: the tip velocities reachable with a joint speed of
+1 rad/s, whose semi-axes are the singular values of J along the eigenvectors of J Jᵀ. Near a
+singular pose the ellipse flattens; at one it is a segment.
 
 :func:`law_terms_at` reads a run's own samples and parameters and feeds forward what the
 simulator fed: the forward difference of x* (the backward one at the last sample), clipped
@@ -20,7 +24,8 @@ import numpy as np
 from core.arm import Arm
 from core.checks import finite_number, positive_number, shown, whole_number
 from core.errors import ArgError
-from core.live import LiveSimulator, nearest_reachable
+from core.law import Law, ResolvedRate, parse_law
+from core.live import LiveSimulator, edge_rate, nearest_reachable
 from core.reference import Reference
 from core.results import RunResult
 from core.simulator import Simulator
@@ -46,6 +51,8 @@ class LawTerms:
     ``major_axis`` and ``minor_axis`` are unit vectors (``minor_axis`` is ``major_axis``
     turned by +90°); ``semi_axes`` is ``(σ1, σ2)`` with ``σ1 >= σ2 >= 0``, the singular values
     of J, so ``σ1 σ2 = l1 l2 |sin q2|`` and ``σ1² + σ2²`` is the sum of J's squared entries.
+    ``tip_velocity`` is ``J q̇`` with the rate ``law`` asks for there (NaN where it is not defined:
+    resolved rate at a singular pose, or a run whose law is not recorded).
     """
 
     tip: Vector
@@ -54,6 +61,9 @@ class LawTerms:
     semi_axes: Vector
     major_axis: Vector
     minor_axis: Vector
+    tip_velocity: Vector = (math.nan, math.nan)
+    law: Law | None = None
+    """The run's law (``None``: not recorded, and ``tip_velocity`` is NaN)."""
 
     @property
     def command(self) -> Vector:
@@ -87,20 +97,52 @@ def _ellipse_axes(arm: Arm, q1: float, q2: float) -> tuple[Vector, Vector, Vecto
     return (float(singular[0]), float(singular[1])), (ux, uy), (-uy, ux)
 
 
-def _terms(arm: Arm, q1: float, q2: float, tip: Vector, error: Vector, feed: Vector, gain: float) -> LawTerms:
-    semi_axes, major, minor = _ellipse_axes(arm, q1, q2)
-    return LawTerms(tip, feed, (-gain * error[0], -gain * error[1]), semi_axes, major, minor)
+def _tip_velocity(
+    arm: Arm, law: Law | None, at_edge: bool, q: Vector, goal: Vector, feed: Vector, gain: float
+) -> Vector:
+    """``J q̇`` with the rate ``law`` asks for at ``q`` (``at_edge``: resolved rate as a live run following the edge
+    steps it, damped); NaN where the law is not defined or not known."""
+    if law is None:
+        return math.nan, math.nan
+    with np.errstate(all="ignore"):  # a huge gain overflows: NaN, not a warning
+        if at_edge:
+            rate = np.array(edge_rate(arm, gain)(*q, *goal, *feed))
+        else:
+            rate = law.rate(arm, np.array(q), np.array(goal), np.array(feed), gain)
+        velocity = arm.jacobian(*q) @ rate
+    return float(velocity[0]), float(velocity[1])
+
+
+def _terms(
+    arm: Arm, q: Vector, tip: Vector, error: Vector, feed: Vector, gain: float, law: Law | None, at_edge: bool = False
+) -> LawTerms:
+    """The terms at pose ``q``: ``error`` is δ from the point the law steers to (``tip − error``)."""
+    semi_axes, major, minor = _ellipse_axes(arm, *q)
+    goal = tip[0] - error[0], tip[1] - error[1]
+    velocity = _tip_velocity(arm, law, at_edge, q, goal, feed, gain)
+    return LawTerms(tip, feed, (-gain * error[0], -gain * error[1]), semi_axes, major, minor, velocity, law)
 
 
 def law_terms(
-    arm: Arm, q1: float, q2: float, x_ref: float, y_ref: float, vx_ref: float, vy_ref: float, gain: float
+    arm: Arm,
+    q1: float,
+    q2: float,
+    x_ref: float,
+    y_ref: float,
+    vx_ref: float,
+    vy_ref: float,
+    gain: float,
+    law: Law | str | None = None,
 ) -> LawTerms:
-    """The law's terms with the arm at ``(q1, q2)``, the reference at ``(x_ref, y_ref)`` moving at ``(vx_ref, vy_ref)``.
+    """The law's terms with the arm at ``(q1, q2)``, the reference at ``(x_ref, y_ref)`` moving at ``(vx_ref, vy_ref)``,
+    under ``law`` (resolved rate by default).
 
     Example:
         >>> terms = law_terms(Arm(1.0, 1.0), 0.0, math.pi / 2, 1.0, 0.9, 0.5, 0.0, gain=10.0)
         >>> terms.tip, terms.feed_forward, [round(c, 9) for c in terms.correction]
         ((1.0, 1.0), (0.5, 0.0), [-0.0, -1.0])
+        >>> [round(c, 9) for c in terms.tip_velocity]  # resolved rate: the tip moves at u = ẋ* − Kδ
+        [0.5, -1.0]
     """
     if not isinstance(arm, Arm):
         raise ArgError(f"arm must be an Arm, got {type(arm).__name__}.")
@@ -109,7 +151,7 @@ def law_terms(
     feed = finite_number("vx_ref", vx_ref), finite_number("vy_ref", vy_ref)
     gain = positive_number("gain", gain, "1/s")
     tip = arm.forward(q1, q2)
-    return _terms(arm, q1, q2, tip, (tip[0] - goal[0], tip[1] - goal[1]), feed, gain)
+    return _terms(arm, (q1, q2), tip, (tip[0] - goal[0], tip[1] - goal[1]), feed, gain, parse_law(law))
 
 
 def _run_parameters(result: RunResult) -> tuple[Arm, float, float]:
@@ -170,12 +212,14 @@ def law_terms_at(result: RunResult, index: int) -> LawTerms:
             vx, vy = np.clip(vx, -result.vmax, result.vmax), np.clip(vy, -result.vmax, result.vmax)
         feed = float(vx), float(vy)
     tip = float(result.x[j]), float(result.y[j])
-    if live and result.edge is EdgePolicy.FOLLOW:
+    follow = live and result.edge is EdgePolicy.FOLLOW
+    if follow:
         at = pair.index(j)
         error = tip[0] - float(x_goal[at]), tip[1] - float(y_goal[at])
     else:
         error = float(result.dx[j]), float(result.dy[j])  # δ as recorded: −Kδ is −gain times it exactly
-    return _terms(arm, float(result.q1[j]), float(result.q2[j]), tip, error, feed, gain)
+    q = float(result.q1[j]), float(result.q2[j])
+    return _terms(arm, q, tip, error, feed, gain, result.law, follow and isinstance(result.law, ResolvedRate))
 
 
 def latest_law_terms(simulator: Simulator | LiveSimulator) -> LawTerms | None:
@@ -208,7 +252,9 @@ def latest_law_terms(simulator: Simulator | LiveSimulator) -> LawTerms | None:
         error = tip[0] - float(x_goal[-1]), tip[1] - float(y_goal[-1])
     else:
         error = float(last[5]), float(last[6])
-    return _terms(simulator.arm, float(last[1]), float(last[2]), tip, error, feed, simulator.gain)
+    at_edge = simulator.edge is EdgePolicy.FOLLOW and isinstance(simulator.law, ResolvedRate)
+    q = float(last[1]), float(last[2])
+    return _terms(simulator.arm, q, tip, error, feed, simulator.gain, simulator.law, at_edge)
 
 
 def _latest_offline(simulator: Simulator) -> LawTerms | None:
@@ -220,6 +266,5 @@ def _latest_offline(simulator: Simulator) -> LawTerms | None:
     reference: Reference = simulator.reference
     feed = float(reference.vx[j]), float(reference.vy[j])
     tip = float(row[3]), float(row[4])
-    return _terms(
-        simulator.arm, float(row[1]), float(row[2]), tip, (float(row[5]), float(row[6])), feed, simulator.gain
-    )
+    q = float(row[1]), float(row[2])
+    return _terms(simulator.arm, q, tip, (float(row[5]), float(row[6])), feed, simulator.gain, simulator.law)

@@ -19,7 +19,7 @@ from core.errors import (
     SingularConfigurationError,
     UnstableIntegrationError,
 )
-from core.kernels import integrate_rate, jacobian_and_command
+from core.kernels import ScalarRate, integrate_rate, jacobian_and_command
 from core.law import Law, ResolvedRate, parse_law
 from core.results import COLUMNS, RunResult
 from core.simulator import (
@@ -74,7 +74,14 @@ def integrate_damped(
     vx_feed: list[float],
     vy_feed: list[float],
 ) -> tuple[FloatArray, FloatArray, bool]:
-    """Like :func:`integrate`, with a damped least-squares inverse that stays finite at singularities.
+    """Like :func:`integrate`, with a damped least-squares inverse that stays finite at singularities (:func:`edge_rate`)."""
+    rate = edge_rate(arm, gain)
+    # The one loop of every law (core.kernels.integrate_rate): its Euler and RK4 steps, with this rate.
+    return angle_arrays(*integrate_rate(rate, solver, h, q1, q2, x_ref, y_ref, vx_feed, vy_feed))
+
+
+def edge_rate(arm: Arm, gain: float) -> ScalarRate:
+    """Resolved rate as a live run with ``edge="follow"`` steps it: a damped least-squares inverse that stays finite.
 
     ``qdot = (J^T J + lambda^2 I)^-1 J^T u`` with ``lambda`` zero away from the ring's edges
     and growing as ``|sin q2|`` falls below :data:`DAMPING_THRESHOLD` (Nakamura's rule),
@@ -99,8 +106,7 @@ def integrate_damped(
             return 0.0, 0.0
         return (d * r1 - b * r2) / det, (a * r2 - b * r1) / det
 
-    # The one loop of every law (core.kernels.integrate_rate): its Euler and RK4 steps, with this rate.
-    return angle_arrays(*integrate_rate(rate, solver, h, q1, q2, x_ref, y_ref, vx_feed, vy_feed))
+    return rate
 
 
 class _ChunkedTable:

@@ -52,6 +52,8 @@ DEFAULT_PARAMETERS: Mapping[str, Any] = MappingProxyType(
         "retime": False,
     }
 )
+#: The window parameters a session holds only when set: a start off the path and a law other than resolved rate.
+OPTIONAL_PARAMETERS = ("start", "law")
 _CHOICES: Mapping[str, type[Mode] | type[PlotMode] | type[Solver] | type[Elbow] | type[EdgePolicy]] = {
     "mode": Mode,
     "plot_mode": PlotMode,
@@ -85,9 +87,10 @@ def validate_parameters(parameters: Mapping[str, Any], *, fill_defaults: bool = 
     """
     if not isinstance(parameters, Mapping):
         raise InvalidField("", f"must be a mapping of parameter names to values, found {shown(parameters)}.")
-    unknown = sorted(str(key) for key in parameters if key not in DEFAULT_PARAMETERS and key != "start")
+    unknown = sorted(str(key) for key in parameters if key not in DEFAULT_PARAMETERS and key not in OPTIONAL_PARAMETERS)
     if unknown:
-        raise InvalidField(unknown[0], f"is not a known parameter (known: {', '.join(DEFAULT_PARAMETERS)}, start).")
+        known = ", ".join((*DEFAULT_PARAMETERS, *OPTIONAL_PARAMETERS))
+        raise InvalidField(unknown[0], f"is not a known parameter (known: {known}).")
     checked: dict[str, Any] = {}
     for key, default in DEFAULT_PARAMETERS.items():
         if key not in parameters:
@@ -115,6 +118,10 @@ def validate_parameters(parameters: Mapping[str, Any], *, fill_defaults: bool = 
     start = parameters.get("start")
     if start is not None:
         checked["start"] = start if isinstance(start, StartPose) else start_from_document(start, "start")
+    # Optional too: the panel's control law, absent (or null) for resolved rate, so older files read as before.
+    law = parameters.get("law")
+    if law is not None and not isinstance(chosen := check.law(law, "law"), ResolvedRate):
+        checked["law"] = chosen
     return checked
 
 

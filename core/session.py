@@ -25,12 +25,12 @@ from core.fields import InvalidField, within
 from core.inputs import CursorInput, ExpressionInput, RunInput, SamplesInput, Stroke
 from core.law import ResolvedRate
 from core.records import DEFAULT_PARAMETERS as DEFAULT_PARAMETERS
+from core.records import OPTIONAL_PARAMETERS, start_from_document
 from core.records import RecordedOutcome as RecordedOutcome
 from core.records import RunParameters as RunParameters
 from core.records import RunRecord as RunRecord
 from core.records import RunReplay as RunReplay
 from core.records import replay_run as replay_run
-from core.records import start_from_document
 from core.records import validate_parameters as validate_parameters
 from core.results import RunResult
 from core.start import StartPose
@@ -372,6 +372,15 @@ def _study_document(record: StudyRecord) -> dict[str, Any]:
     }
 
 
+def _window_parameter_document(key: str, value: Any) -> Any:
+    """One window parameter as the file writes it: infinity as null, the start pose and the law as run records do."""
+    if key == "speed" and value == math.inf:
+        return None
+    if key == "start":
+        return _start_document(value)
+    return value.spec if key == "law" else value
+
+
 def session_document(session: Session) -> dict[str, Any]:
     """The session as plain JSON-ready data (dicts, lists, str, float, int, bool, None)."""
     document = {
@@ -379,10 +388,7 @@ def session_document(session: Session) -> dict[str, Any]:
         # Written in today's format, whatever the version it was read from; studies need version 3.
         "version": STUDIES_VERSION if session.studies else FORMAT_VERSION,
         "generator": f"twolink {__version__}",
-        "parameters": {
-            key: None if key == "speed" and value == math.inf else _start_document(value) if key == "start" else value
-            for key, value in session.parameters.items()
-        },
+        "parameters": {key: _window_parameter_document(key, value) for key, value in session.parameters.items()},
         "loaded_reference": None if session.loaded_reference is None else _arrays_document(session.loaded_reference),
         "pending_strokes": [_arrays_document(stroke) for stroke in session.pending_strokes],
         "runs": [_run_document(record) for record in session.runs],
@@ -559,7 +565,7 @@ def session_from_document(document: object) -> Session:
             f"appear in version {STUDIES_VERSION} files only, but this file says version {version}: "
             "was its version or its studies edited by hand?",
         )
-    parameters = _keys(data["parameters"], "parameters", list(DEFAULT_PARAMETERS), ["start"])
+    parameters = _keys(data["parameters"], "parameters", list(DEFAULT_PARAMETERS), OPTIONAL_PARAMETERS)
     with within("parameters"):
         parameters = validate_parameters(parameters, fill_defaults=False)
     loaded = None

@@ -1,4 +1,5 @@
-"""What the law is doing, drawn at the tip: the feed-forward ẋ* and the correction −Kδ as arrows, the ellipse of J Jᵀ."""
+"""What the law is doing, drawn at the tip: the command's feed-forward ẋ* and correction −Kδ, the tip velocity J dq/dt the
+run's law makes of them, as arrows, and the ellipse of J Jᵀ."""
 
 from __future__ import annotations
 
@@ -11,12 +12,14 @@ from PySide6.QtWidgets import QToolButton, QWidget
 
 import pyqtgraph as pg
 
+from app.model.law_choice import law_line
 from app.model.texts import wrap_tip
 from core import ArgError
 from core.law_terms import ARROW_SECONDS, ELLIPSE_RADIANS, LawTerms
 
 FEED_FORWARD_COLOR = QColor(0, 150, 40)
 CORRECTION_COLOR = QColor(220, 0, 170)
+TIP_VELOCITY_COLOR = QColor(0, 90, 200)
 ELLIPSE_COLOR = QColor(70, 70, 70)
 # Above every curve of the canvas (they stack from 0 up).
 Z_VALUE = 40
@@ -28,14 +31,19 @@ SETTINGS_KEY = "view/law_terms"
 # While a run goes, the legend's numbers change every this many frames (about 6 times a second).
 LABEL_EVERY_FRAMES = 10
 LEGEND_TIP = (
-    "The control law q̇ = J⁻¹ (ẋ* − K δ) at the tip. Green arrow: the feed-forward ẋ*, the reference's speed; "
-    "magenta arrow: the correction −K δ, which pulls the tip back onto the path. Each arrow is where that term "
-    f"alone would move the tip in {ARROW_SECONDS:g} s. Dashed ellipse: the manipulability ellipse of J Jᵀ, the tip "
-    "velocities joint speeds of 1 rad/s can give (its semi-axes are the singular values σ of J), drawn as where "
-    f"joint moves of {ELLIPSE_RADIANS:g} rad take the tip: it flattens near the ring's edges, where the arm is "
-    "close to singular, and is a segment at them."
+    "Every control law starts from the same command u = ẋ* − K δ, the tip velocity it asks for: the green arrow is the "
+    "feed-forward ẋ*, the reference's speed; the magenta arrow the correction −K δ, which pulls the tip back onto the "
+    "path. The run's law turns u into joint rates dq/dt in its own way, and the thin blue arrow is where they move the "
+    "tip, J dq/dt: u itself under resolved rate (dq/dt = J⁻¹u), shorter across a near-singular direction under damped least "
+    "squares, α J Jᵀ u under the transpose law (so it lags). Each arrow is where that velocity alone would move the "
+    f"tip in {ARROW_SECONDS:g} s. Dashed ellipse: the manipulability ellipse of J Jᵀ, the tip velocities joint speeds "
+    "of 1 rad/s can give (its semi-axes are the singular values σ of J), drawn as where joint moves of "
+    f"{ELLIPSE_RADIANS:g} rad take the tip: it flattens near the ring's edges, where the arm is close to singular, and "
+    "is a segment at them."
 )
 HEADER = f"Arrows: where the tip goes in {ARROW_SECONDS:g} s"
+#: The legend's row that names the run's law and how it turns the command u into joint rates.
+LAW_ROW = "law"
 # Shown when the run in view does not record what the law needs (a results CSV).
 UNAVAILABLE = "The law's terms: this run does not record its gain and arm"
 
@@ -79,11 +87,15 @@ class LawOverlay:
         pens = (
             pg.mkPen(FEED_FORWARD_COLOR, width=2.5),
             pg.mkPen(CORRECTION_COLOR, width=2.5),
+            pg.mkPen(TIP_VELOCITY_COLOR, width=1.5),
             pg.mkPen(ELLIPSE_COLOR, width=1.5, style=Qt.PenStyle.DashLine),
         )
         # Plain curves, not PlotDataItems: they are set every frame, and a PlotDataItem costs several times more.
-        self.feed_forward, self.correction, self.ellipse = (pg.PlotCurveItem(pen=pen) for pen in pens)
-        self.items = (self.ellipse, self.feed_forward, self.correction)
+        self.feed_forward, self.correction, self.tip_velocity, self.ellipse = (
+            pg.PlotCurveItem(pen=pen) for pen in pens
+        )
+        # Thin and on top: under resolved rate it is the sum of the other two, drawn over their parallelogram.
+        self.items = (self.ellipse, self.feed_forward, self.correction, self.tip_velocity)
         for z, item in enumerate(self.items):
             item.setZValue(Z_VALUE + z)
             plot_item.addItem(item)
@@ -94,11 +106,14 @@ class LawOverlay:
         self.legend.anchor(itemPos=(0, 1), parentPos=(0, 1), offset=(8, -8))
         self.legend.setToolTip(wrap_tip(LEGEND_TIP))
         # The legend's samples are stand-ins outside the plot: a legend hides an item clicked in it, and
-        # draws a hidden one as a crossed eye. The first row has none: the scale, or why nothing is drawn.
-        self._keys: dict[pg.PlotCurveItem | None, pg.PlotCurveItem] = {None: pg.PlotCurveItem(pen=None)}
+        # draws a hidden one as a crossed eye. The first rows have none: the scale, or why nothing is drawn, and the law.
+        self._keys: dict[pg.PlotCurveItem | str | None, pg.PlotCurveItem] = {
+            None: pg.PlotCurveItem(pen=None),
+            LAW_ROW: pg.PlotCurveItem(pen=None),
+        }
         self._keys.update((item, pg.PlotCurveItem(pen=item.opts["pen"])) for item in self.items)
         self._texts: dict[pg.PlotCurveItem, str] = {}
-        for item in (None, self.feed_forward, self.correction, self.ellipse):
+        for item in (None, LAW_ROW, self.feed_forward, self.correction, self.tip_velocity, self.ellipse):
             self.legend.addItem(self._keys[item], "")
         for sample, _ in self.legend.items:
             sample.setEnabled(False)  # a disabled item gets no clicks
@@ -133,8 +148,9 @@ class LawOverlay:
         self._source = None
         self._clear()
 
-    def label_text(self, item: pg.PlotCurveItem | None = None) -> str:
-        """The legend's text for ``item`` (one of :attr:`items`; ``None``: the first row, the scale)."""
+    def label_text(self, item: pg.PlotCurveItem | str | None = None) -> str:
+        """The legend's text for ``item`` (one of :attr:`items`; ``None``: the first row, the scale; :data:`LAW_ROW`:
+        the law's)."""
         return self._texts.get(self._keys[item], "")
 
     def _refresh(self) -> None:
@@ -159,7 +175,12 @@ class LawOverlay:
         x, y = terms.tip
         (left, right), _ = self._plot.getViewBox().viewRange()
         head_max = HEAD_MAX_SHARE * (right - left)
-        for item, (vx, vy) in ((self.feed_forward, terms.feed_forward), (self.correction, terms.correction)):
+        arrows = (
+            (self.feed_forward, terms.feed_forward),
+            (self.correction, terms.correction),
+            (self.tip_velocity, terms.tip_velocity),
+        )
+        for item, (vx, vy) in arrows:
             item.setData(*_arrow(x, y, ARROW_SECONDS * vx, ARROW_SECONDS * vy, head_max), connect="finite")
             item.show()
         self.ellipse.setData(*terms.ellipse(ELLIPSE_RADIANS))
@@ -167,8 +188,11 @@ class LawOverlay:
         if self._frames_since_labels == 0:
             major, minor = terms.semi_axes
             self._set_label(None, HEADER)
+            self._set_label(LAW_ROW, law_line(terms.law))
             self._set_label(self.feed_forward, f"ẋ* feed-forward: {_speed(terms.feed_forward)}")
             self._set_label(self.correction, f"−Kδ correction: {_speed(terms.correction)}")
+            moved = _speed(terms.tip_velocity) if math.isfinite(math.hypot(*terms.tip_velocity)) else "undefined here"
+            self._set_label(self.tip_velocity, f"J dq/dt the law gives: {moved}")
             self._set_label(
                 self.ellipse, f"J Jᵀ ellipse, {ELLIPSE_RADIANS:g} rad: σ {major:.3g}, {minor:.3g} m/s per rad/s"
             )
@@ -176,7 +200,7 @@ class LawOverlay:
             self._frames_since_labels = (self._frames_since_labels + 1) % LABEL_EVERY_FRAMES
         self.legend.show()
 
-    def _set_label(self, item: pg.PlotCurveItem | None, text: str) -> None:
+    def _set_label(self, item: pg.PlotCurveItem | str | None, text: str) -> None:
         key = self._keys[item]
         # Only when it changes: laying the legend out again costs more than the rest of the overlay's drawing.
         if self._texts.get(key) != text:

@@ -56,7 +56,7 @@ from core import (
     simulate,
 )
 from core.checks import checked_choice, finite_number, link_length, number_array, positive_number
-from core.law import Law, ResolvedRate, parse_law
+from core.law import DampedLeastSquares, JacobianTranspose, Law, ResolvedRate, parse_law
 from core.reference import colon
 from core.simulator import singular_start, start_angles
 from core.start import Pair, StartKeywords
@@ -120,8 +120,8 @@ def prepare_simulation(
     continuous law). ``start_offset=(dx0, dy0)`` or ``start_q=(q1, q2)`` (at most one; every
     mode, the window shows it as its start pose) start the runs off their path, as in :func:`core.simulate`; ``q1_initial``,
     ``q2_initial`` then hold that pose. ``law`` is the control law of the runs (:mod:`core.law`: a law or its text
-    form, ``"dls:0.05"``; None: resolved rate, the original's); the window runs resolved rate only, so
-    :func:`start_simulation` refuses another law where it opens the window. Raises ARG_ERROR, PLOT_MODE_ERROR, MODE_ERROR,
+    form, ``"dls:0.05"``; None: resolved rate, the original's), in every mode: the window shows it in its panel and
+    runs it (a law of your own runs headless only). Raises ARG_ERROR, PLOT_MODE_ERROR, MODE_ERROR,
     INVALID_INPUT_SIZE_ERROR, INFINITE_SIGNAL_ERROR or FIRST_POINT_NOT_REACHABLE_ERROR, as the
     original did, and SINGULAR_CONFIGURATION_ERROR for a singular start pose.
     """
@@ -244,14 +244,17 @@ def run_simulation(sim: SimulationDescription | Mapping[str, Any]) -> list[RunRe
     return _run_in_window(description)
 
 
+BUILT_IN_LAWS = (ResolvedRate, DampedLeastSquares, JacobianTranspose)
+
+
 def _check_window_law(description: SimulationDescription) -> None:
-    """ARG_ERROR for a law the window cannot run: it runs resolved rate only, and a law dropped silently
+    """ARG_ERROR for a law the window cannot show: its panel offers the built-in laws, and a law dropped silently
     would give runs of another law than the script asked for."""
-    if description.law != ResolvedRate():
+    if not isinstance(description.law, BUILT_IN_LAWS):
         raise ArgError(
-            f"law {description.law.spec!r} needs OFFLINE_GIVEN with NO_PLOT: the twolink window runs "
-            f"resolved rate only for now ({description.mode} with {description.plot_mode} opens it). "
-            "Leave out law, or run headless."
+            f"law {description.law.spec!r} is a law of your own, which the twolink window cannot run "
+            f"({description.mode} with {description.plot_mode} opens it): its panel offers resolved rate, "
+            "damped least squares and the transpose law. Run it headless (OFFLINE_GIVEN with NO_PLOT)."
         )
 
 
@@ -312,7 +315,7 @@ def _run_in_window(description: SimulationDescription) -> list[RunResult]:
     * It runs on the calling (main) thread, creates the ``QApplication`` if none exists
       (reusing one that does), and opens the main window preset to ``description.mode``,
       ``description.plot_mode``, ``l1``, ``l2``, ``vmax``, ``h_step`` (as the step), ``gain``,
-      ``solver``, ``elbow`` and ``edge``.
+      ``solver``, ``elbow``, ``edge``, the start pose and ``law``; every run it makes runs that law.
     * OFFLINE_GIVEN: the references of ``description.references()`` are loaded as the
       given signal and run, one run each, animated as ``plot_mode`` says.
       OFFLINE_MANUAL: the user draws strokes and presses Run. ONLINE: the user drags to

@@ -3,15 +3,18 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 from app.model import session_mapping
 from app.model.jobs import LiveJob, PlaybackJob
+from app.model.law_choice import law_text
 from app.model.loaded_files import LoadedReference
 from app.model.parameters import Parameters, Validation
 from app.model.runs import Path
 from app.model.strokes import PendingStroke, PendingStrokes, QueuedRun
 from core import Arm, LiveSimulator, RunResult, SimulationError, Simulator
+from core.law import Law
 from core.session import RunRecord
 from core.vocabulary import PlotMode
 
@@ -63,6 +66,8 @@ class Batch:
     taken: tuple[PendingStroke, ...] = ()
     left: tuple[PendingStroke, ...] = ()
     errors: dict[int, SimulationError] = field(default_factory=dict)
+    laws: tuple[Law, ...] = ()
+    """Compare the three laws: the law of each run, in order (empty for a Run)."""
 
     def take(self, pending: PendingStrokes) -> None:
         """Queue every pending stroke as a run of this batch, in the order drawn; none is pending any more."""
@@ -86,14 +91,23 @@ class Batch:
         as it happened): "2 of 3 strokes could not run to their end: stroke 1 (run 4) …; stroke 3 (run 6) …"."""
         if len(self.numbers) < 2 or not self.errors:
             return None
-        # The k-th run of the batch is its k-th stroke: each stroke becomes a run, in the order drawn.
+        # The k-th run of the batch is its k-th stroke (each stroke becomes a run, in the order drawn), or its k-th law.
         failed = [(k, n, self.errors[n]) for k, n in enumerate(self.numbers, start=1) if n in self.errors]
-        parts = "; ".join(f"stroke {k} (run {n}) {error.code}: {error.message.rstrip('.')}" for k, n, error in failed)
+        what = (
+            [law_text(law) for law in self.laws]
+            if self.laws
+            else [f"stroke {k}" for k in range(1, len(self.numbers) + 1)]
+        )
+        parts = "; ".join(
+            f"{what[k - 1]} (run {n}) {error.code}: {error.message.rstrip('.')}" for k, n, error in failed
+        )
+        made = f"the {len(self.numbers)} laws" if self.laws else f"{len(self.numbers)} strokes"
         # The first error's class gives the banner its code; the text names each one's.
-        return type(failed[0][2])(f"{len(failed)} of {len(self.numbers)} strokes could not run to the end: {parts}.")
+        return type(failed[0][2])(f"{len(failed)} of {made} could not run to the end: {parts}.")
 
     def playback(self, queued: QueuedRun) -> PlaybackJob:
-        """The job of ``queued``'s run, played at the panel's speed (as fast as possible with no plot).
+        """The job of ``queued``'s run, played at the panel's speed (as fast as possible with no plot), under the law
+        of its record (the panel's, or each of Compare the three laws').
 
         Raises the SimulationError found before the first step (FIRST_POINT_NOT_REACHABLE_ERROR, ...), or the one
         that kept the stroke from being a reference.
@@ -111,6 +125,7 @@ class Batch:
             parameters.elbow,
             parameters.mode,
             **parameters.start.keywords(),
+            law=queued.record.parameters.law,
         )
         return PlaybackJob(simulator, math.inf if parameters.plot_mode is PlotMode.NONE else parameters.speed)
 
@@ -126,22 +141,27 @@ class Batch:
             parameters.elbow,
             edge=parameters.edge,
             **parameters.start.keywords(),
+            law=parameters.law.law_of(parameters.law.kind),
         )
         job = LiveJob(simulator)
         job.begin(t, x, y)
         return job
 
 
-def given_run(parameters: Parameters, validation: Validation, loaded: LoadedReference | None) -> QueuedRun | None:
-    """The run of the given signal (``None`` while there is none); ``loaded`` is the loaded CSV the panel has chosen."""
+def given_runs(
+    parameters: Parameters, validation: Validation, loaded: LoadedReference | None, laws: Sequence[Law] = ()
+) -> list[QueuedRun]:
+    """The run of the given signal, or one under each of ``laws`` (none while there is no signal); ``loaded`` is the
+    loaded CSV the panel has chosen."""
     reference = validation.reference
     if reference is None:
-        return None
+        return []
     # The record holds the signal as given; with Retime to vmax its replay retimes it again.
     check = validation.given_check
     given = reference if check is None else check.drawn
     name = loaded.name if loaded is not None and loaded.reference is given else None
-    return QueuedRun(reference, session_mapping.given_record(parameters, given, name))
+    each = [session_mapping.with_law(parameters, law) for law in laws] or [parameters]
+    return [QueuedRun(reference, session_mapping.given_record(chosen, given, name)) for chosen in each]
 
 
 def failed_result(queued: QueuedRun, error: SimulationError) -> RunResult:

@@ -106,14 +106,55 @@ ERROR_HELP: dict[str, tuple[str, str]] = {
 }
 
 CONTROL_LAW = (
-    "dq/dt = J(q)⁻¹ (dx*/dt − K (x(q) − x*(t))),  K = gain · I. By default the arm starts at the inverse kinematics "
+    "dq/dt = J(q)⁻¹ (dx*/dt − K (x(q) − x*(t))),  K = gain · I, resolved rate, the original's (the other two laws are "
+    "below). By default the arm starts at the inverse kinematics "
     "of the first reference point, so the error δ = x(q) − x* starts at zero (Start in the panel puts it off the "
     "path). K says how fast any error dies away: "
     "δ' = −K δ, so an error shrinks like e^(−K t) — with the default gain of 10 1/s, to about a third in 0.1 s."
 )
+#: (law, its formula, where it is defined, what to expect): the three laws of Law in the panel.
+LAWS: tuple[tuple[str, str, str, str], ...] = (
+    (
+        "Resolved rate (J⁻¹), the original's and the default",
+        "dq/dt = J(q)⁻¹ u",
+        "where det J = l1 l2 sin q2 ≠ 0: not with the arm stretched out (q2 = 0, the outer edge of the ring) or "
+        "folded (q2 = ±π, the inner edge)",
+        "exact tracking: δ' = −K δ. Near a singular pose the joint rates grow without bound; at one the run stops "
+        "with `SINGULAR_CONFIGURATION_ERROR`.",
+    ),
+    (
+        "Damped least squares, with its damping λ (m)",
+        "dq/dt = Jᵀ (J Jᵀ + λ² I)⁻¹ u",
+        "at every pose when λ > 0 (λ = 0 is resolved rate)",
+        "away from singular poses it tracks almost as resolved rate does; near one it gives up a little tracking "
+        "(an error bump) for joint rates that stay bounded, |dq/dt| ≤ |u| / (2λ), and it never stops there. A larger "
+        "λ: smaller rates, a larger bump.",
+    ),
+    (
+        "Jacobian transpose, with its gain α (1/m²)",
+        "dq/dt = α Jᵀ u",
+        "at every pose: no inverse at all",
+        "the tip moves at α J Jᵀ u rather than u, so it lags a moving path and its error dies out slowly, more "
+        "slowly still near singular poses. Its stability is judged by α K |J|² · h, not K · h.",
+    ),
+)
+LAWS_INTRO = (
+    "*Law* in the panel (under *Arm and controller*) chooses how the command u = ẋ* − K δ, the tip velocity every law "
+    "asks for, becomes joint rates dq/dt; λ or α shows for the law that has one. Every mode runs the chosen law, and "
+    "each run keeps its law (the runs table's Law column, the readouts, sessions)."
+)
+LESSON = (
+    "The preset *Through the folded pose: compare the laws* (an arm of equal links, the path in along the x axis to "
+    "a hair from the base, where the arm folds flat, then up the y axis) shows the three at once: Simulation → "
+    "*Compare the three laws* (Shift+F5) runs the given signal once under each law, selects the three runs and shows "
+    "the joint rates. Resolved rate stops at the fold with `SINGULAR_CONFIGURATION_ERROR`; damped least squares turns "
+    "the corner with an error bump of about 0.1 m and joint rates under 13 rad/s; the transpose law lags the whole way."
+)
 LAW_TERMS = (
     "View → *Show the law's terms* (or the Law: ẋ*, −Kδ button at the canvas's bottom right) draws at the tip what the "
-    "law adds up: the feed-forward ẋ* (green arrow) and the correction −Kδ (magenta arrow), each as where it alone "
+    "command every law starts from adds up: the feed-forward ẋ* (green arrow) and the correction −Kδ (magenta arrow); "
+    "the tip velocity J dq/dt the run's law makes of them (thin blue arrow: u itself under resolved rate, shorter across "
+    "a near-singular direction under damped least squares, α J Jᵀ u under the transpose law), each as where it alone "
     f"would move the tip in {ARROW_SECONDS:g} s, and the manipulability ellipse of J Jᵀ (dashed): the tip "
     "velocities joint speeds of 1 rad/s give, its semi-axes the singular values of J, drawn as where joint moves "
     f"of {ELLIPSE_RADIANS:g} rad take the tip. It flattens near the ring's edges and is a segment at them. They "
@@ -123,7 +164,8 @@ LAW_TERMS = (
 STABILITY = (
     "The solver steps that law by h. Beyond K·h = 2 (Euler) or K·h ≈ 2.785 (RK4) every error grows instead: "
     "the gain field turns orange, the note over the canvas says so, and such a run stops with "
-    "`UNSTABLE_INTEGRATION_ERROR`."
+    "`UNSTABLE_INTEGRATION_ERROR`. Damped least squares is judged by K·h too; the transpose law by α K |J|²·h, "
+    "its fastest error rate (|J|² = (l1 + l2)² + l2² at most), and then the α field turns orange."
 )
 EDITING = (
     "Edit → Undo takes back the last drawn stroke, deletion of runs (Delete, in the runs table) or Clear; "
@@ -134,11 +176,11 @@ EDITING = (
 COMPARING = (
     "Every run has a colour from its number, shown in its row of the runs table. Select several runs "
     "(Ctrl-click, Shift-click, Ctrl+A) to overlay them on the canvas, each in its colour, with a legend by number. "
-    "Right-click the table's header to add columns with each run's solver, gain, h, vmax, l1, l2 and start."
+    "Right-click the table's header to add columns with each run's law, solver, gain, h, vmax, l1, l2 and start."
 )
 READOUTS = (
-    "The strip above the canvas shows t, q1, q2, |δ| and |sin q2| of the running run (or the last sample of the "
-    "selected one), and x, y and r = √(x² + y²) of the pointer while it is over the canvas, in metres."
+    "The strip above the canvas shows t, q1, q2, |δ|, |sin q2| and the law of the running run (or the last sample "
+    "of the selected one), and x, y and r = √(x² + y²) of the pointer while it is over the canvas, in metres."
 )
 
 
@@ -190,6 +232,10 @@ def guide_html(shortcuts: Sequence[tuple[str, str]]) -> str:
         _table(("mode", "what to do"), modes),
         "<h3>The control law</h3>",
         f"<p>{inline(CONTROL_LAW)}</p>",
+        "<h3>Three laws</h3>",
+        f"<p>{inline(LAWS_INTRO)}</p>",
+        _table(("law", "dq/dt", "defined", "what to expect"), LAWS),
+        f"<p>{inline(LESSON)}</p>",
         "<h3>What the law is doing</h3>",
         f"<p>{inline(LAW_TERMS)}</p>",
         "<h3>Stability</h3>",

@@ -8,13 +8,15 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from app.model.given_cache import LastResult, exact_key
+from app.model.law_choice import LawChoice
 from app.model.start_choice import StartChoice, StartKind, start_problems
 from app.model.stroke_check import StrokeCheck, check_given
 from core import Arm, EdgePolicy, Elbow, Mode, PlotMode, Reference, SimulationError, Solver, Violation
 from core.checks import number_problem, run_size_problem
 from core.expression import evaluate_expression
+from core.law import JacobianTranspose
 from core.reference import colon
-from core.simulator import stability_problem
+from core.simulator import law_stability_problem
 
 # What each choice is called in the panel.
 MODE_LABELS: dict[Mode, str] = {
@@ -61,7 +63,17 @@ class Preset:
     solver: Solver | None = None
     start: StartChoice | None = None
     """Where the run starts (``None``: the panel's choice stays)."""
+    law: LawChoice | None = None
+    """The control law and the λ and α of the others (``None``: the panel's choice stays)."""
 
+
+# The lesson after resolved rate (see the guide): in along the x axis to a hair (1e-12 m) from the base of an equal-link
+# arm, where it folds flat, then up the y axis. Resolved rate stops there (SINGULAR_CONFIGURATION_ERROR), damped least
+# squares turns the corner with an error bump and bounded joint rates, the transpose law lags.
+FOLDED_POSE = Preset(
+    "folded", "Through the folded pose: compare the laws", "0.6*maximum(1 - t, 0) + 1e-12", "0.6*maximum(t - 1, 0)",
+    0.0, 2.0, 0.001, vmax=1.0, l1=1.0, l2=1.0, gain=10.0, solver=Solver.RK4, start=StartChoice(), law=LawChoice(),
+)  # fmt: skip
 
 PRESETS: tuple[Preset, ...] = (
     Preset(
@@ -104,6 +116,7 @@ PRESETS: tuple[Preset, ...] = (
         solver=Solver.RK4,
         start=StartChoice(StartKind.OFFSET, offset=("0.05", "-0.03")),
     ),
+    FOLDED_POSE,
     Preset("figure8", "Figure eight", "1.1 + 0.4*sin(t)", "0.3*sin(2*t)", 0.0, 6.2832, 0.001),
     Preset("line", "Straight line", "0.5 + 0.25*t", "0.8 - 0.4*t", 0.0, 4.0, 0.001),
 )
@@ -136,6 +149,8 @@ class Parameters:
     """Drawn strokes faster than vmax are replayed slower instead of failing."""
     start: StartChoice = StartChoice()
     """Where each run starts: on its path (the original), off it by an offset, or at given joint angles."""
+    law: LawChoice = LawChoice()
+    """The control law of every run: resolved rate (the original), damped least squares or the transpose law."""
 
     def __post_init__(self) -> None:
         # Plain strings (settings, sessions, scripts) become the vocabulary's enums.
@@ -151,7 +166,7 @@ class Parameters:
 
 
 def with_preset(parameters: Parameters, preset: Preset) -> Parameters:
-    """``parameters`` with the given signal of ``preset`` (and the arm, vmax, gain, solver, start it sets)."""
+    """``parameters`` with the given signal of ``preset`` (and the arm, vmax, gain, solver, start and law it sets)."""
     return replace(
         parameters,
         l1=preset.l1 if preset.l1 is not None else parameters.l1,
@@ -165,6 +180,7 @@ def with_preset(parameters: Parameters, preset: Preset) -> Parameters:
         gain=preset.gain if preset.gain is not None else parameters.gain,
         solver=preset.solver if preset.solver is not None else parameters.solver,
         start=preset.start if preset.start is not None else parameters.start,
+        law=preset.law if preset.law is not None else parameters.law,
     )
 
 
@@ -212,14 +228,8 @@ def validate(parameters: Parameters, loaded_reference: Reference | None = None) 
         problem = number_problem(value, positive=True, unit=unit)
         if problem is not None:
             problems[name] = f"{label} {problem}"
-    step = loaded_reference.h if loaded_reference is not None and parameters.mode is Mode.GIVEN else parameters.h
-    if "gainSpin" not in problems and "hStepSpin" not in problems:
-        unstable = stability_problem(parameters.solver, parameters.gain, step)
-        if unstable is not None:
-            validation.warnings["gainSpin"] = (
-                f"{unstable[0].upper()}{unstable[1:]} The run would stop with "
-                "UNSTABLE_INTEGRATION_ERROR once the error grows."
-            )
+    problems.update(parameters.law.problems())
+    _warn_if_unstable(validation, parameters, loaded_reference)
     if parameters.mode is not Mode.GIVEN:
         problems.update(start_problems(parameters.start, validation.arm, parameters.elbow))
         return validation
@@ -236,6 +246,21 @@ def validate(parameters: Parameters, loaded_reference: Reference | None = None) 
         validation.given_check, validation.reference, validation.violation = check, check.reference, check.violation
     problems.update(start_problems(parameters.start, validation.arm, parameters.elbow, validation.reference))
     return validation
+
+
+def _warn_if_unstable(validation: Validation, parameters: Parameters, loaded_reference: Reference | None) -> None:
+    """The chosen law's stability judgement before Run: K·h (resolved rate, damped least squares) or α K |J|²·h (the
+    transpose law, marked at α) beyond the solver's limit. Not while a field it needs is red: Run waits for that."""
+    law = parameters.law.law()
+    if law is None or validation.arm is None or {"gainSpin", "hStepSpin"} & validation.problems.keys():
+        return
+    step = loaded_reference.h if loaded_reference is not None and parameters.mode is Mode.GIVEN else parameters.h
+    unstable = law_stability_problem(law, validation.arm, parameters.solver, parameters.gain, step)
+    if unstable is not None:
+        field_name = "alphaEdit" if isinstance(law, JacobianTranspose) else "gainSpin"
+        validation.warnings[field_name] = (
+            f"{unstable[0].upper()}{unstable[1:]} The run would stop with UNSTABLE_INTEGRATION_ERROR once the error grows."
+        )
 
 
 # The given signal and its check as last made, by their inputs (panel edits that change neither reuse them).

@@ -7,9 +7,9 @@ from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 
 from app.model.events import Event
+from app.model.law_choice import law_text
 from app.model.parameters import SOLVER_LABELS
 from app.model.runs import Run
-from core.law import DampedLeastSquares, JacobianTranspose, Law, ResolvedRate
 from core.session import RunParameters
 from core.start import StartPose
 
@@ -30,15 +30,6 @@ def start_text(start: StartPose | None) -> str:
         return f"offset ({start.offset[0]:.4g}, {start.offset[1]:.4g})"
     assert start.q is not None
     return f"q ({start.q[0]:.4g}, {start.q[1]:.4g})"
-
-
-def law_text(law: Law) -> str:
-    """A run's law as its cell says it: ``resolved rate``, ``DLS λ = 0.05 m``, ``transpose α = 20``."""
-    if isinstance(law, DampedLeastSquares):
-        return f"DLS λ = {law.damping:g} m"
-    if isinstance(law, JacobianTranspose):
-        return f"transpose α = {law.alpha:g}"
-    return "resolved rate" if isinstance(law, ResolvedRate) else law.spec
 
 
 @dataclass(frozen=True)

@@ -6,12 +6,14 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, fields, replace
 from typing import Any
 
+from app.model.law_choice import LawChoice
 from app.model.parameters import CUSTOM_PRESET, PRESETS, SPEEDS, Parameters
 from app.model.runs import Path, Run
 from app.model.start_choice import StartChoice
 from core import LiveSimulator, Reference, RunResult, SimulationError
 from core.errors import FileFormatError
 from core.inputs import CursorInput, ExpressionInput, SamplesInput, Stroke
+from core.law import Law, ResolvedRate
 from core.session import DEFAULT_PARAMETERS, RunParameters, RunRecord, Session
 from core.vocabulary import Mode
 
@@ -27,10 +29,16 @@ def retime_vmax(parameters: Parameters) -> float | None:
 
 
 def session_parameters(parameters: Parameters) -> dict[str, Any]:
-    """The panel's values under the keys of :data:`core.session.DEFAULT_PARAMETERS`, and its start off the path."""
+    """The panel's values under the keys of :data:`core.session.DEFAULT_PARAMETERS`, its start off the path and its law
+    (each only when set: a field being edited is saved as the default, as the file cannot hold its text)."""
     values = {name: getattr(parameters, name) for name in DEFAULT_PARAMETERS}
     start = parameters.start.pose()
-    return values if start is None else {**values, "start": start}
+    if start is not None:
+        values["start"] = start
+    law = parameters.law.law()
+    if law is not None and not isinstance(law, ResolvedRate):
+        values["law"] = law
+    return values
 
 
 def panel_parameters(values: Mapping[str, Any]) -> Parameters:
@@ -40,11 +48,13 @@ def panel_parameters(values: Mapping[str, Any]) -> Parameters:
     if "speed" in chosen and chosen["speed"] not in [value for value, _ in SPEEDS]:
         chosen["speed"] = 1.0
     chosen["start"] = StartChoice.of(values.get("start"))
+    chosen["law"] = LawChoice.of(values.get("law"))
     return Parameters(**chosen)
 
 
 def run_parameters(parameters: Parameters, h: float | None = None) -> RunParameters:
-    """The settings a run of the panel's values is made with (``h`` from a loaded file, when it has its own)."""
+    """The settings a run of the panel's values is made with (``h`` from a loaded file, when it has its own); ARG_ERROR
+    while the law's number is invalid (Run is refused then)."""
     return RunParameters(
         l1=parameters.l1,
         l2=parameters.l2,
@@ -55,7 +65,13 @@ def run_parameters(parameters: Parameters, h: float | None = None) -> RunParamet
         elbow=parameters.elbow,
         retime_vmax=retime_vmax(parameters) if parameters.mode is not Mode.LIVE else None,
         start=parameters.start.pose(),
+        law=parameters.law.law_of(parameters.law.kind),
     )
+
+
+def with_law(parameters: Parameters, law: Law) -> Parameters:
+    """``parameters`` with ``law`` as the panel's law (Compare the three laws runs the given signal under each)."""
+    return replace(parameters, law=LawChoice.of(law))
 
 
 def given_record(parameters: Parameters, reference: Reference, loaded_name: str | None) -> RunRecord:

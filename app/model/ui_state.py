@@ -60,6 +60,8 @@ class UiState:
 
     run_enabled: bool
     run_tip: str
+    compare_laws_enabled: bool
+    """Simulation → Compare the three laws: Run's, for a given signal."""
     pause_enabled: bool
     paused: bool
     stop_enabled: bool
@@ -141,6 +143,7 @@ def ui_state(state: WindowState, stop_when_idle: bool = False) -> UiState:
     return UiState(
         run_enabled=can_run,
         run_tip=_run_tip(state, replaying),
+        compare_laws_enabled=can_run and state.mode is Mode.GIVEN,
         pause_enabled=playback,
         paused=playback and state.paused,
         stop_enabled=running or stop_when_idle,

@@ -11,7 +11,7 @@ from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, replace
 
 from app.model import loaded_files, session_mapping, texts
-from app.model.batch import ActiveRun, Batch, failed_result, given_run
+from app.model.batch import ActiveRun, Batch, failed_result, given_runs
 from app.model.events import Event
 from app.model.jobs import LiveJob
 from app.model.loaded_files import LoadedReference as LoadedReference  # also known here, as before
@@ -23,6 +23,7 @@ from app.model.strokes import PendingStrokes
 from app.model.ui_state import Activity, WindowState, Work, WorkKind
 from core import Arm, Reference, RunResult, RunStatus, SimulationError
 from core.inputs import Stroke
+from core.law import Law
 from core.reference import first_point_violation
 from core.session import RunRecord, Session
 from core.vocabulary import Mode
@@ -148,8 +149,8 @@ class WindowModel:
         self.state_changed.emit()
 
     # ------------------------------------------------------------ running offline
-    def run(self) -> None:
-        """Run (F5): simulate the given signal, or each drawn stroke in turn."""
+    def run(self, *, laws: Sequence[Law] = ()) -> None:
+        """Run (F5): the given signal (once under each of ``laws``: Compare the three laws), or each drawn stroke."""
         if self.running is not None or self.replaying:
             return
         if not self.validation.ok or self.validation.arm is None:
@@ -161,12 +162,11 @@ class WindowModel:
             return
         self.dismissed.emit()
         self.select(())
-        batch = Batch(parameters, self.validation.arm)
+        batch = Batch(parameters, self.validation.arm, laws=tuple(laws) if parameters.mode is Mode.GIVEN else ())
         if parameters.mode is Mode.GIVEN:
-            given = given_run(parameters, self.validation, self.file_in_use)
-            if given is None:
+            batch.queue = given_runs(parameters, self.validation, self.file_in_use, laws)
+            if not batch.queue:
                 return
-            batch.queue.append(given)
         else:
             # Each stroke becomes a run, one that cannot run too (a row with its error); Undo puts the strokes back.
             batch.take(self.pending)

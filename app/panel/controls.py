@@ -41,6 +41,7 @@ from app.model.parameters import (
     with_preset,
 )
 from app.model.texts import wrap_tip
+from app.panel.law_box import LawBox
 from app.panel.panel_settings import save_parameters, stored_parameters
 from app.panel.start_pose_box import StartPoseBox
 from core import EdgePolicy, Mode, PlotMode
@@ -217,6 +218,7 @@ class ControlsPanel(QWidget):
             )
         }
         self._fields.update(self.start_box.fields())
+        self._fields.update(self.law_box.fields())
         self._tooltips = {name: widget.toolTip() for name, widget in self._fields.items()}
         self.set_parameters(Parameters(), preset="example1")
         self._connect()
@@ -263,6 +265,7 @@ class ControlsPanel(QWidget):
             "reachable point (damped least squares) and record the error it leaves",
         )
         self.start_box = StartPoseBox(ChoiceField())
+        self.law_box = LawBox(ChoiceField())
         self.retime_check = QCheckBox("Retime to vmax")
         self.retime_check.setObjectName("retimeCheck")
         self.retime_check.setToolTip(
@@ -345,6 +348,7 @@ class ControlsPanel(QWidget):
         arm_form.addRow("vmax", self.vmax_spin)
         arm_form.addRow("h", self.h_spin)
         arm_form.addRow("gain K", self.gain_spin)
+        arm_form.addRow("Law", self.law_box)
         arm_form.addRow("Solver", self.solver_combo)
         arm_form.addRow("Elbow", self.elbow_combo)
         arm_form.addRow("Start", self.start_box)
@@ -391,6 +395,7 @@ class ControlsPanel(QWidget):
             combo.currentIndexChanged.connect(self._changed)
         self.retime_check.toggled.connect(self._changed)
         self.start_box.changed.connect(self._changed)
+        self.law_box.changed.connect(self._changed)
         self.mode_combo.currentIndexChanged.connect(self._mode_changed)
         self.preset_combo.currentIndexChanged.connect(self._preset_chosen)
 
@@ -415,6 +420,7 @@ class ControlsPanel(QWidget):
             edge=self.edge_combo.currentData(),
             retime=self.retime_check.isChecked(),
             start=self.start_box.choice(),
+            law=self.law_box.choice(),
         )
 
     @property
@@ -446,6 +452,7 @@ class ControlsPanel(QWidget):
                 _select_data(self.edge_combo, EdgePolicy.STOP)
             self.retime_check.setChecked(bool(parameters.retime))
             self.start_box.set_choice(parameters.start)
+            self.law_box.set_choice(parameters.law)
             if not _select_data(self.preset_combo, preset):
                 _select_data(self.preset_combo, CUSTOM_PRESET)
             del blockers

@@ -7,6 +7,7 @@ from typing import Any
 
 from PySide6.QtCore import QSettings
 
+from app.model.law_choice import LawChoice
 from app.model.parameters import CUSTOM_PRESET, FILE_PRESET, SPEEDS, Parameters
 from app.model.start_choice import StartChoice
 from core import EdgePolicy, Elbow, Mode, PlotMode, Solver
@@ -35,7 +36,7 @@ def save_parameters(settings: QSettings, parameters: Parameters, preset: str) ->
         settings.setValue(name, str(getattr(parameters, name)))
     # As text: INI files read booleans back as the strings "true"/"false".
     settings.setValue("retime", "true" if parameters.retime else "false")
-    for key, text in parameters.start.settings().items():
+    for key, text in {**parameters.start.settings(), **parameters.law.settings()}.items():
         settings.setValue(key, text)
     speeds = [speed for speed, _ in SPEEDS]
     settings.setValue("speed_index", speeds.index(parameters.speed) if parameters.speed in speeds else REAL_TIME_INDEX)
@@ -65,6 +66,7 @@ def stored_parameters(settings: QSettings) -> tuple[Parameters, str] | None:
             values[name] = kind(text) if text in set(kind) else getattr(defaults, name)
         values["retime"] = str(settings.value("retime", "false")).lower() == "true"
         values["start"] = StartChoice.from_settings(settings.value)
+        values["law"] = LawChoice.from_settings(settings.value)
         try:
             speed_index = int(str(settings.value("speed_index", REAL_TIME_INDEX)))
         except (TypeError, ValueError):

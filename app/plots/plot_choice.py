@@ -60,6 +60,10 @@ class PlotChoice(QObject):
         """The plots ticked, top to bottom."""
         return [panel for panel, action in self.panel_actions.items() if action.isChecked()]
 
+    def show_panel(self, panel: Panel) -> None:
+        """Tick ``panel``'s plot (the others stay as they are)."""
+        self.panel_actions[panel].setChecked(True)
+
     def _apply(self) -> None:
         if self._restoring:
             return

@@ -70,7 +70,8 @@ SPECS: dict[Panel, PanelSpec] = {
             "Joint rates dq1/dt, dq2/dt",
             "dq/dt",
             ("dq1/dt", "dq2/dt"),
-            "Each step's change of angle over its length; they grow without bound near a singular pose",
+            "Each step's change of angle over its length: under resolved rate they grow without bound near a singular "
+            "pose, damped least squares keeps them bounded (Simulation → Compare the three laws shows them)",
         ),
         PanelSpec(
             Panel.SINGULARITY,

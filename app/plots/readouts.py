@@ -1,18 +1,20 @@
-"""Live numbers of a run (t, q1, q2, |δ|, the Jacobian's conditioning), the pointer's x, y, r, and the check-before-run
-note, above the canvas."""
+"""Live numbers of a run (t, q1, q2, |δ|, the Jacobian's conditioning, its law), the pointer's x, y, r, and the
+check-before-run note, above the canvas."""
 
 from __future__ import annotations
 
 import math
 
 from PySide6.QtCore import QEvent, QObject, QPointF, Qt, Signal
-from PySide6.QtGui import QMouseEvent
+from PySide6.QtGui import QMouseEvent, QResizeEvent
 from PySide6.QtWidgets import QFrame, QHBoxLayout, QLabel, QSizePolicy, QWidget
 
 from app.canvas.canvas import ArmCanvas
+from app.model.law_choice import law_text
 from app.model.texts import wrap_tip
 from core import Arm
 from core.checks import shown
+from core.law import Law
 
 # Below this |sin q2| the arm is near a singular pose: the readout turns orange (as the canvas bands).
 POOR_CONDITIONING = 0.2
@@ -28,9 +30,13 @@ FIELDS: tuple[tuple[str, str, str, str], ...] = (
         "conditioning",
         "|sin q2|",
         "0.000",
-        "Conditioning of the Jacobian, |sin q2|: 1 is best, 0 is singular (the ring's edges)",
+        "Conditioning of the Jacobian, |sin q2|: 1 is best, 0 is singular (the ring's edges), where resolved rate "
+        "stops and damped least squares trades a small error for bounded joint rates",
     ),
 )
+PANEL_TIP = "The running run's latest sample, or the selected run's last sample"
+LAW_CAPTION = "law: "
+LAW_TIP = "The control law of the run shown (Law in the panel chooses the next run's)"
 
 # The pointer over the canvas, in metres with 3 decimals; each value as wide as its widest text, always.
 POINTER_FIELDS: tuple[tuple[str, str], ...] = (
@@ -64,7 +70,7 @@ class ReadoutPanel(QFrame):
     def __init__(self, parent: QWidget | None = None) -> None:
         super().__init__(parent)
         self.setObjectName("readoutPanel")
-        self.setToolTip(wrap_tip("The running run's latest sample, or the selected run's last sample"))
+        self.setToolTip(wrap_tip(PANEL_TIP))
         layout = QHBoxLayout(self)
         layout.setContentsMargins(6, 1, 6, 1)
         layout.setSpacing(4)
@@ -73,7 +79,7 @@ class ReadoutPanel(QFrame):
             value = _add_field(layout, label, f"readout_{key}", widest, tooltip, spacing=6)
             value.setStyleSheet(NORMAL_STYLE)
             self.value_labels[key] = value
-        layout.addStretch(1)
+        self.law_label = self._law_field(layout)
         # The pointer's x, y, r: a strip of their own, which the window puts in the status bar (as
         # image editors do): beside the run's numbers they do not fit a canvas 600 px wide.
         self.pointer_strip = QWidget()
@@ -93,6 +99,17 @@ class ReadoutPanel(QFrame):
         self.values: dict[str, float] = {}
         self.pointer: tuple[float, float] | None = None
         self._tracker: PointerTracker | None = None
+
+    @staticmethod
+    def _law_field(layout: QHBoxLayout) -> ElidedLabel:
+        """The run's law, last: not of a fixed width as the numbers are (it changes once a run, not every frame), it
+        takes what they leave (its caption with it), so the window still fits 1024 px."""
+        value = ElidedLabel(LAW_CAPTION + BLANK)
+        value.setObjectName("readout_law")
+        value.setToolTip(wrap_tip(LAW_TIP))
+        value.setSizePolicy(QSizePolicy.Policy.Ignored, QSizePolicy.Policy.Preferred)
+        layout.addWidget(value, 1)
+        return value
 
     def show_sample(self, arm: Arm, t: float, q1: float, q2: float, dx: float, dy: float) -> None:
         """Show one sample's numbers; the conditioning comes from ``arm``."""
@@ -114,6 +131,13 @@ class ReadoutPanel(QFrame):
         if poor != self._poor:
             self._poor = poor
             labels["conditioning"].setStyleSheet(POOR_STYLE if poor else NORMAL_STYLE)
+
+    def show_law(self, law: Law | None) -> None:
+        """The law of the run whose samples are shown (``None``: not recorded); it stays until :meth:`clear`."""
+        text = LAW_CAPTION + (BLANK if law is None else law_text(law))
+        self.law_label.set_full_text(text)
+        # Where the strip is too narrow for it (1024 px), hovering the strip still says it.
+        self.setToolTip(wrap_tip(f"{PANEL_TIP}; {text}"))
 
     def set_degrees(self, degrees: bool) -> None:
         """Show the joint angles in degrees (True) or radians; the sample shown is shown again."""
@@ -144,9 +168,32 @@ class ReadoutPanel(QFrame):
         self.values = {}
         for label in self.value_labels.values():
             label.setText(BLANK)
+        self.law_label.set_full_text(LAW_CAPTION + BLANK)
         if self._poor:
             self._poor = False
             self.value_labels["conditioning"].setStyleSheet(NORMAL_STYLE)
+
+
+class ElidedLabel(QLabel):
+    """A label that shows as much of ``full_text`` as its width holds, ending in "…" (nothing when not even that fits)."""
+
+    def __init__(self, text: str = "") -> None:
+        super().__init__()
+        self.full_text = ""
+        self.set_full_text(text)
+
+    def set_full_text(self, text: str) -> None:
+        """Show ``text``, or as much of it as fits."""
+        self.full_text = text
+        self._elide()
+
+    def resizeEvent(self, event: QResizeEvent) -> None:
+        super().resizeEvent(event)
+        self._elide()
+
+    def _elide(self) -> None:
+        width = self.contentsRect().width()
+        self.setText(self.fontMetrics().elidedText(self.full_text, Qt.TextElideMode.ElideRight, width))
 
 
 class PointerTracker(QObject):

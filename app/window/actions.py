@@ -18,6 +18,11 @@ CLEAR_TIP = (
 )
 #: What Simulation → Study… does.
 STUDY_TIP = "Run the Given signal once for each of many values of one parameter and plot max |δ| against it"
+#: What Simulation → Compare the three laws does.
+COMPARE_LAWS_TIP = (
+    "Run the given signal once under each control law (resolved rate, damped least squares with the panel's λ, "
+    "the transpose law with its α), select the three runs and show the joint rates"
+)
 #: Redo's first keys on every platform (Windows' own are Ctrl+Y first); the platform's own follow.
 REDO_KEYS = "Ctrl+Shift+Z"
 COMMAND_NAME = "commandName"
@@ -32,6 +37,7 @@ class WindowActions:
         self._make_file_actions()
         self.quit = make("quitAction", "Quit", "Close twolink", "Ctrl+Q")
         self.run = make("runAction", "Run", "Simulate the reference", "F5")
+        self.compare_laws = make("compareLawsAction", "Compare the three laws", COMPARE_LAWS_TIP, "Shift+F5")
         self.pause = make("pauseAction", "Pause", "Pause or resume the playback", "Space")
         self.pause.setCheckable(True)
         self.stop = make("stopAction", "Stop", "End the run now, keeping what was computed", "Esc")
@@ -169,7 +175,7 @@ class WindowActions:
         edit_menu.addAction(self.undo)
         edit_menu.addAction(self.redo)
         simulation_menu = menu_bar.addMenu("&Simulation")
-        for action in (self.run, self.pause, self.stop, self.clear):
+        for action in (self.run, self.compare_laws, self.pause, self.stop, self.clear):
             simulation_menu.addAction(action)
         simulation_menu.addSeparator()
         simulation_menu.addAction(self.rerun_all)
@@ -201,6 +207,7 @@ class WindowActions:
         """Enable, check and explain every action as ``state`` says."""
         self.run.setEnabled(state.run_enabled)
         self.run.setToolTip(wrap_tip(state.run_tip))
+        self.compare_laws.setEnabled(state.compare_laws_enabled)
         self.pause.setEnabled(state.pause_enabled)
         if self.pause.isChecked() != state.paused:
             self.pause.setChecked(state.paused)

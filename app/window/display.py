@@ -124,6 +124,7 @@ class RunDisplay:
             # The arm is at the pressed point from the press on, before the first frame.
             start = active.job.simulator.latest()
             self.canvas.show_pose(active.arm, float(start[1]), float(start[2]))
+        self.readouts.show_law(active.job.simulator.law)
         self.time_plots.begin_run(*active.time_span, vmax=active.parameters.vmax)
         self.time_plots.envelope.begin(active.parameters.gain)
         job = active.job
@@ -206,6 +207,7 @@ class RunDisplay:
         self.readouts.show_sample(
             run.arm, float(result.t[index]), q1, q2, float(result.dx[index]), float(result.dy[index])
         )
+        self.readouts.show_law(result.law)
 
     def _cursor_dragged(self, time: float) -> None:
         playhead = self.model.playhead

@@ -18,6 +18,7 @@ from app.model.jobs import Clock, PlaybackJob
 from app.panel.controls import ControlsPanel
 from app.panel.runs_table import RunsTable
 from app.plots.plot_choice import PlotChoice
+from app.plots.plot_panels import Panel
 from app.plots.plots import TimePlots
 from app.plots.readouts import CheckNote, ReadoutPanel
 from app.plots.scrubber import ScrubBar
@@ -36,7 +37,8 @@ ABOUT_TEXT = """
 <h3>twolink {version}</h3>
 <p>A simulator of a planar robot arm with two links under resolved-rate control,
 after the 2019 MATLAB/Simulink package "Planar 2-links robot simulator".</p>
-<p><b>Control law</b>: dq/dt = J(q)<sup>−1</sup> (dx*/dt − K (x(q) − x*(t))), K = gain · I.
+<p><b>Control law</b>: dq/dt = J(q)<sup>−1</sup> (dx*/dt − K (x(q) − x*(t))), K = gain · I (the original's
+resolved rate; Law in the panel offers damped least squares and the Jacobian transpose law too).
 By default the arm starts at the inverse kinematics of the first reference point, so the error starts
 at zero; started off the path (Start in the panel) it decays like e<sup>−K t</sup>.</p>
 <p><b>Given signal</b>: x*(t), y*(t) typed as formulas (or loaded from a CSV file) are sampled on
@@ -184,6 +186,7 @@ class MainWindow(QMainWindow):
             (actions.study, self.studies.open_dialog),
             (actions.quit, self.close),
             (actions.run, model.run),
+            (actions.compare_laws, self.compare_laws),
             (actions.pause, self._pause_toggled),
             (actions.stop, self.stop),
             (actions.clear, self.history.edits.clear),
@@ -289,6 +292,17 @@ class MainWindow(QMainWindow):
             # A run that ended while the button is still held must not grow from later moves.
             self.canvas.cancel_stroke()
         self.model.run_ended(result, error)
+
+    def compare_laws(self) -> None:
+        """Simulation → Compare the three laws: the given signal under each law, the three runs selected, the joint
+        rates shown (where resolved rate's grow without bound and damped least squares' stay bounded)."""
+        try:
+            laws = self.model.parameters.law.every_law()
+        except SimulationError as error:
+            self.messages.error(error)
+            return
+        self.plot_choice.show_panel(Panel.RATES)
+        self.model.run(laws=laws)
 
     def stop(self) -> None:
         """Stop (Esc): end the run now, keeping its samples; strokes still queued are not simulated."""

@@ -15,6 +15,7 @@ from PySide6.QtWidgets import QApplication
 
 from app.headless.description import SimulationDescription
 from app.model.jobs import Clock
+from app.model.law_choice import LawChoice
 from app.model.parameters import Parameters
 from app.model.start_choice import StartChoice
 from app.services.application import create_application
@@ -73,7 +74,7 @@ def private_settings(folder: str, source: QSettings | None = None) -> QSettings:
 
 
 def preset_parameters(description: SimulationDescription) -> Parameters:
-    """The panel's values for ``description``: its mode, plot mode, arm, vmax, step, gain, solver, pose and edge."""
+    """The panel's values for ``description``: its mode, plot mode, arm, vmax, step, gain, solver, pose, edge and law."""
     values: dict[str, Any] = dict(
         mode=description.mode,
         plot_mode=description.plot_mode,
@@ -86,6 +87,7 @@ def preset_parameters(description: SimulationDescription) -> Parameters:
         elbow=description.elbow,
         edge=description.edge,
         start=StartChoice.of(description.start),
+        law=LawChoice.of(description.law),
     )
     if description.n:
         values.update(tmin=description.tmin[0], tmax=description.tmax[0])

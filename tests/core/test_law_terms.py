@@ -10,8 +10,9 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from core import ArgError, Arm, EdgePolicy, LiveSimulator, Reference, RunResult, Simulator, simulate
+from core.law import DampedLeastSquares, JacobianTranspose, ResolvedRate
 from core.law_terms import MAX_ELLIPSE_POINTS, latest_law_terms, law_terms, law_terms_at
-from core.live import nearest_reachable
+from core.live import edge_rate, nearest_reachable
 from core.reference import forward_difference
 
 GOLDEN = (1.0 + math.sqrt(5.0)) / 2.0
@@ -222,3 +223,51 @@ def test_an_ellipse_of_too_many_points_is_refused_before_allocating(points: int)
     with pytest.raises(ArgError, match=f"points must be at most {MAX_ELLIPSE_POINTS:,}"):
         terms.ellipse(0.2, points)  # 10**12 tried to allocate 7.28 TiB, 10**400 raised ValueError
     assert len(terms.ellipse(0.2, MAX_ELLIPSE_POINTS)[0]) == MAX_ELLIPSE_POINTS
+
+
+def test_the_tip_velocity_is_the_command_under_resolved_rate_and_each_laws_own_closed_form_otherwise():
+    arm, q1, q2 = Arm(1.0, 0.8), 0.3, 0.05  # stretched almost straight: J Jᵀ has one small singular value
+    jacobian = arm.jacobian(q1, q2)
+    form = jacobian @ jacobian.T
+    terms = law_terms(arm, q1, q2, 1.7, 0.6, 0.2, -0.4, gain=10.0)
+    command = np.array(terms.command)
+    assert terms.law == ResolvedRate()
+    assert np.allclose(terms.tip_velocity, command, rtol=1e-9, atol=1e-12)  # J J⁻¹ u = u: it tracks exactly
+    damped = law_terms(arm, q1, q2, 1.7, 0.6, 0.2, -0.4, gain=10.0, law="dls:0.05")
+    expected = form @ np.linalg.solve(form + 0.05**2 * np.eye(2), command)
+    assert np.allclose(damped.tip_velocity, expected, rtol=1e-12) and damped.law == DampedLeastSquares(0.05)
+    assert math.hypot(*damped.tip_velocity) < math.hypot(*command)  # the near-singular direction is given up
+    transpose = law_terms(arm, q1, q2, 1.7, 0.6, 0.2, -0.4, gain=10.0, law=JacobianTranspose(2.0))
+    assert np.allclose(transpose.tip_velocity, 2.0 * form @ command, rtol=1e-12)
+
+
+def test_at_a_singular_pose_resolved_rates_tip_velocity_is_undefined_and_damped_least_squares_is_not():
+    arm = Arm(1.0, 0.8)
+    assert all(math.isnan(c) for c in law_terms(arm, 0.3, 0.0, 1.7, 0.6, 0.1, 0.0, gain=10.0).tip_velocity)
+    assert all(math.isfinite(c) for c in law_terms(arm, 0.3, 0.0, 1.7, 0.6, 0.1, 0.0, 10.0, "dls:0.05").tip_velocity)
+
+
+def test_a_runs_terms_use_its_own_law_and_a_live_edge_follow_its_damped_step():
+    run = simulate(Arm(1.0, 0.8), CIRCLE, 1.0, law="transpose:5")
+    terms = law_terms_at(run, 200)
+    expected = law_terms(
+        Arm(1.0, 0.8), run.q1[200], run.q2[200], *terms_goal(terms), *terms.feed_forward, 10.0, "transpose:5"
+    )
+    assert terms.law == JacobianTranspose(5.0)
+    assert terms.tip_velocity == pytest.approx(expected.tip_velocity, rel=1e-12)
+    live = LiveSimulator(Arm(1.0, 0.8), vmax=1.0, h=0.001, edge=EdgePolicy.FOLLOW)
+    live.start(0.0, 1.7, 0.0)
+    for k in range(1, 200):
+        live.push(0.001 * k, 1.7 + 0.002 * k, 0.0)  # out past the ring's edge at 1.8 m: the arm stretches along it
+    stretched = latest_law_terms(live)
+    assert stretched is not None and stretched.law == ResolvedRate()
+    # As the run stepped: resolved rate with the edge policy's damping (core.live.edge_rate), not J⁻¹.
+    last = live.rows(len(live) - 1, len(live))[0]
+    rate = edge_rate(live.arm, live.gain)(last[1], last[2], *terms_goal(stretched), *stretched.feed_forward)
+    expected = live.arm.jacobian(last[1], last[2]) @ np.array(rate)
+    assert stretched.tip_velocity == pytest.approx(tuple(expected), rel=1e-12, abs=1e-15)
+
+
+def terms_goal(terms) -> tuple[float, float]:
+    """The point the law steered to: the tip less δ (the correction is −K δ)."""
+    return terms.tip[0] + terms.correction[0] / 10.0, terms.tip[1] + terms.correction[1] / 10.0

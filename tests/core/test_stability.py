@@ -8,7 +8,15 @@ import numpy as np
 import pytest
 
 from app.model.parameters import PRESETS, Preset
-from core import Arm, LiveSimulator, Reference, RunStatus, UnstableIntegrationError, simulate
+from core import (
+    Arm,
+    LiveSimulator,
+    Reference,
+    RunStatus,
+    SingularConfigurationError,
+    UnstableIntegrationError,
+    simulate,
+)
 from core.simulator import DIVERGED_SHARE, STABILITY_LIMITS, growth_per_step, stability_problem
 from tests.common import ARM
 
@@ -75,7 +83,11 @@ def test_just_over_the_limit_the_run_ends_unstable(example_1: Reference, solver:
 def test_no_preset_raises_the_alarm_at_its_defaults(preset: Preset, solver: str) -> None:
     reference = Reference.from_expression(preset.x_expr, preset.y_expr, preset.tmin, preset.tmax, preset.h)
     arm = Arm(preset.l1 or 1.0, preset.l2 or 0.8)
-    result = simulate(arm, reference, vmax=preset.vmax or 1.0, gain=10.0, solver=solver)
+    try:
+        result = simulate(arm, reference, vmax=preset.vmax or 1.0, gain=10.0, solver=solver)
+    except SingularConfigurationError as error:  # the folded-pose preset's lesson: resolved rate stops at the fold
+        assert preset.key == "folded"
+        result = error.partial
     assert result.status != RunStatus.UNSTABLE_INTEGRATION_ERROR
 
 

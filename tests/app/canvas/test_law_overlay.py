@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 from PySide6.QtCore import Qt
+from PySide6.QtWidgets import QComboBox
 
 import numpy as np
 import pytest
@@ -240,3 +241,26 @@ def test_while_a_run_goes_the_legend_numbers_change_a_few_times_a_second_and_the
     result = window.model.runs[len(window.model.runs) - 1].result
     speed = math.hypot(*law_terms_at(result, -1).feed_forward)
     assert overlay.label_text(overlay.feed_forward) == f"ẋ* feed-forward: {speed:.3g} m/s"
+
+
+def test_the_legend_names_the_runs_law_and_the_blue_arrow_is_the_tip_velocity_it_gives(window, qtbot):
+    from app.canvas.law_overlay import LAW_ROW
+    from core.law import DampedLeastSquares
+
+    window.commands.show_law.trigger()
+    first = run_example(window, qtbot)
+    overlay = window.canvas.law_overlay
+    assert overlay.label_text(LAW_ROW) == "Resolved rate: dq/dt = J⁻¹u, u = ẋ* − Kδ (every law's command)"
+    start, end = arrow(overlay.tip_velocity)
+    terms = law_terms_at(first.result, -1)
+    assert end - start == pytest.approx(ARROW_SECONDS * np.array(terms.command), rel=1e-9)  # J J⁻¹ u = u
+    combo = window.findChild(QComboBox, "lawCombo")
+    qtbot.keyClick(combo, Qt.Key.Key_Down)  # damped least squares, λ = 0.05 m
+    second = run_example(window, qtbot)
+    assert second.result.law == DampedLeastSquares(0.05)
+    assert overlay.label_text(LAW_ROW).startswith("DLS λ = 0.05 m: dq/dt = Jᵀ(JJᵀ + λ²I)⁻¹u")
+    terms = law_terms_at(second.result, -1)
+    start, end = arrow(overlay.tip_velocity)
+    assert end - start == pytest.approx(ARROW_SECONDS * np.array(terms.tip_velocity), rel=1e-12)
+    speed = math.hypot(*terms.tip_velocity)
+    assert overlay.label_text(overlay.tip_velocity) == f"J dq/dt the law gives: {speed:.3g} m/s"

@@ -1,4 +1,4 @@
-"""app.api's ``law`` keyword: carried in the description, run headless, refused where the window would drop it."""
+"""app.api's ``law`` keyword: carried in the description, run headless and in the window (a law of your own: headless)."""
 
 from __future__ import annotations
 
@@ -11,6 +11,7 @@ import pytest
 from app.api import SimulationDescription, prepare_simulation, run_simulation, start_simulation
 from core import ArgError, InvalidStructError, RunStatus, SingularConfigurationError
 from core.law import DampedLeastSquares, JacobianTranspose, ResolvedRate
+from tests.core.helpers import HalfResolvedRate
 
 H_STEP, TMAX = 0.01, 1.49
 # Into the origin of an equal-link arm and held there (tests/core/test_law.py's folded_into_the_origin):
@@ -80,9 +81,10 @@ def test_a_dict_gives_the_law_as_text_and_is_checked_as_the_keyword() -> None:
 
 
 @pytest.mark.parametrize(
-    ("mode", "plot_mode"), [("OFFLINE_MANUAL", "PLOT_NO_LINKS"), ("OFFLINE_GIVEN", "PLOT_WITH_LINKS")]
+    ("mode", "plot_mode"),
+    [("OFFLINE_MANUAL", "PLOT_NO_LINKS"), ("OFFLINE_GIVEN", "PLOT_WITH_LINKS"), ("ONLINE", "PLOT_WITH_LINKS")],
 )
-def test_the_window_refuses_a_law_it_cannot_run_instead_of_dropping_it(
+def test_the_window_is_handed_the_law_of_every_mode_and_refuses_one_of_your_own(
     monkeypatch: pytest.MonkeyPatch, mode: str, plot_mode: str
 ) -> None:
     seen: list[SimulationDescription] = []
@@ -95,11 +97,16 @@ def test_the_window_refuses_a_law_it_cannot_run_instead_of_dropping_it(
     fake_gui.run_scripted = run_scripted  # type: ignore[attr-defined]
     monkeypatch.setitem(sys.modules, "app.window.gui", fake_gui)
     arguments = (mode, plot_mode, 100, 1, 1, H_STEP, 0.0, TMAX, FOLDED_X, FOLDED_Y)
+    for law in ("dls:0.05", JacobianTranspose(20.0), "resolved-rate", None):
+        start_simulation(prepare_simulation(*arguments, law=law))  # type: ignore[arg-type]
+    assert [description.law for description in seen] == [
+        DampedLeastSquares(0.05),
+        JacobianTranspose(20.0),
+        ResolvedRate(),
+        ResolvedRate(),
+    ]
+    # A law of your own has no place in the window's panel: said, rather than run as another law.
     with pytest.raises(ArgError) as raised:
-        start_simulation(prepare_simulation(*arguments, law="dls:0.05"))
-    assert "the twolink window runs resolved rate only for now" in raised.value.message
-    assert "'dls:0.05'" in raised.value.message and not seen
-    # Resolved rate, named or not, still opens the window.
-    start_simulation(prepare_simulation(*arguments, law="resolved-rate"))
-    start_simulation(prepare_simulation(*arguments))
-    assert len(seen) == 2
+        start_simulation(prepare_simulation(*arguments, law=HalfResolvedRate()))  # type: ignore[arg-type]
+    assert "'half-resolved-rate' is a law of your own, which the twolink window cannot run" in raised.value.message
+    assert len(seen) == 4

@@ -5,7 +5,7 @@ from __future__ import annotations
 from collections.abc import Callable
 
 from PySide6.QtCore import QSettings, QTimer
-from PySide6.QtWidgets import QApplication
+from PySide6.QtWidgets import QApplication, QComboBox, QLineEdit
 
 import numpy as np
 import pytest
@@ -15,6 +15,7 @@ from app.headless.api import prepare_simulation, run_simulation, start_simulatio
 from app.window import gui
 from app.window.scripted import ScriptedWindow
 from core import COLUMNS, Arm, simulate
+from core.law import DampedLeastSquares, JacobianTranspose
 from tests.app.helpers import DrivenClock, drag_to, press, release
 
 TMIN, TMAX, H_STEP = -0.1, 1.0, 0.001
@@ -132,18 +133,23 @@ def test_start_simulation_given_without_links_returns_the_original_shapes_throug
         assert np.array_equal(column[0], expected[0])
 
 
+def drag_up_by_8_cm(window: ScriptedWindow, clock: DrivenClock) -> None:
+    """A live run: press at (1, 0), drag up 4 mm a frame for 20 frames, release."""
+    press(window.canvas, 1.0, 0.0)
+    for k in range(1, 21):
+        clock.advance(1 / 60)
+        drag_to(window.canvas, 1.0, 0.004 * k)
+        window.runner.tick()
+    release(window.canvas, 1.0, 0.08)
+
+
 def test_stop_while_idle_returns_the_runs_made(inside_the_window, tmp_path):
     clock = DrivenClock()
 
     def live_then_stop(window: ScriptedWindow) -> None:
         assert window.model.parameters.mode == "ONLINE" and window.model.parameters.h == 1e-4
         assert window.commands.stop.isEnabled()  # Stop while idle is how the user says "done"
-        press(window.canvas, 1.0, 0.0)
-        for k in range(1, 21):
-            clock.advance(1 / 60)
-            drag_to(window.canvas, 1.0, 0.004 * k)
-            window.runner.tick()
-        release(window.canvas, 1.0, 0.08)
+        drag_up_by_8_cm(window, clock)
         assert window.runs_table.table_model.rowCount() == 1 and not window.runner.is_running
         window.commands.stop.trigger()
 
@@ -203,3 +209,50 @@ def test_errors_of_a_scripted_run_are_shown_in_the_window_and_the_run_is_returne
     (run,) = run_simulation(sim)
     assert run.status == "MAX_SPEED_EXCEEDED_ERROR" and 0 < len(run) < 1001
     assert reported == ["MAX_SPEED_EXCEEDED_ERROR"]
+
+
+def test_start_simulation_runs_a_given_signal_in_the_window_with_its_law_in_the_panel(inside_the_window, user_settings):
+    shown = {}
+
+    def watch(window: ScriptedWindow) -> None:
+        shown["law"] = window.findChild(QComboBox, "lawCombo").currentText()
+        shown["damping"] = window.findChild(QLineEdit, "dampingEdit").text()
+        close_when_idle_after_runs(1)(window)
+
+    inside_the_window(watch)
+    description = prepare_simulation(
+        "OFFLINE_GIVEN",
+        "PLOT_NO_LINKS",
+        1,
+        1,
+        0.8,
+        H_STEP,
+        TMIN,
+        TMAX,
+        0.6 * np.cos(T),
+        0.6 * np.sin(T),
+        law="dls:0.05",
+    )
+    (run,) = run_simulation(description)
+    assert shown == {"law": "Damped least squares", "damping": "0.05"}
+    assert run.ok and run.law == DampedLeastSquares(0.05)
+    expected = simulate(Arm(1.0, 0.8), description.references()[0], 1.0, solver="euler", law="dls:0.05")
+    assert np.array_equal(run.q1, expected.q1) and np.array_equal(run.q2, expected.q2)
+
+
+def test_a_scripted_live_run_follows_the_cursor_with_the_scripts_law(inside_the_window, tmp_path):
+    clock = DrivenClock()
+
+    def live_then_stop(window: ScriptedWindow) -> None:
+        assert window.model.parameters.law.law() == JacobianTranspose(20.0)
+        drag_up_by_8_cm(window, clock)
+        while window.runner.is_running:
+            clock.advance(1 / 60)
+            window.runner.tick()
+        window.commands.stop.trigger()
+
+    inside_the_window(live_then_stop)
+    description = prepare_simulation("ONLINE", "PLOT_WITH_LINKS", 1, 1, 0.8, 1e-3, law="transpose:20")
+    settings = QSettings(str(tmp_path / "scripted.ini"), QSettings.Format.IniFormat)
+    (run,) = gui.run_scripted(description, settings=settings, clock=clock)
+    assert run.mode == "ONLINE" and run.ok and run.law == JacobianTranspose(20.0)
