@@ -6,8 +6,8 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 
+from app.model.law_choice import law_text
 from app.model.parameters import SOLVER_LABELS
-from app.model.run_columns import law_text
 from app.model.runs import Run
 from core.session import RunParameters
 from core.start import StartPose
