@@ -235,7 +235,7 @@ def test_an_ellipse_of_too_many_points_is_refused_at_once(points: int) -> None:
     assert len(terms.ellipse(0.2, MAX_ELLIPSE_POINTS)[0]) == MAX_ELLIPSE_POINTS
 
 
-def test_the_tip_velocity_is_the_command_under_resolved_rate_and_each_laws_own_closed_form_otherwise():
+def test_the_tip_velocity_is_each_laws_closed_form():
     arm, q1, q2 = Arm(1.0, 0.8), 0.3, 0.05  # stretched almost straight: J Jᵀ has one small singular value
     jacobian = arm.jacobian(q1, q2)
     form = jacobian @ jacobian.T
@@ -251,13 +251,13 @@ def test_the_tip_velocity_is_the_command_under_resolved_rate_and_each_laws_own_c
     assert np.allclose(transpose.tip_velocity, 2.0 * form @ command, rtol=1e-12)
 
 
-def test_at_a_singular_pose_resolved_rates_tip_velocity_is_undefined_and_damped_least_squares_is_not():
+def test_at_a_singular_pose_only_dls_has_a_tip_velocity():
     arm = Arm(1.0, 0.8)
     assert all(math.isnan(c) for c in law_terms(arm, 0.3, 0.0, 1.7, 0.6, 0.1, 0.0, gain=10.0).tip_velocity)
     assert all(math.isfinite(c) for c in law_terms(arm, 0.3, 0.0, 1.7, 0.6, 0.1, 0.0, 10.0, "dls:0.05").tip_velocity)
 
 
-def test_a_runs_terms_use_its_own_law_and_a_live_edge_follow_its_damped_step():
+def test_a_runs_terms_use_its_own_law_and_edge_step():
     run = simulate(Arm(1.0, 0.8), CIRCLE, 1.0, law="transpose:5")
     terms = law_terms_at(run, 200)
     expected = law_terms(

@@ -247,7 +247,7 @@ def test_the_arrows_move_every_frame_and_the_legend_less_often(make_window):
     assert overlay.label_text(overlay.feed_forward) == f"ẋ* feed-forward: {speed:.3g} m/s"
 
 
-def test_the_legend_names_the_runs_law_and_the_blue_arrow_is_the_tip_velocity_it_gives(window, qtbot):
+def test_the_legend_names_the_law_and_its_tip_velocity(window, qtbot):
     from app.canvas.law_overlay import LAW_ROW
     from core.law import DampedLeastSquares
 

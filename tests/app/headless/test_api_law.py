@@ -85,7 +85,7 @@ def test_a_dict_gives_the_law_as_text_checked_as_the_keyword() -> None:
     ("mode", "plot_mode"),
     [("OFFLINE_MANUAL", "PLOT_NO_LINKS"), ("OFFLINE_GIVEN", "PLOT_WITH_LINKS"), ("ONLINE", "PLOT_WITH_LINKS")],
 )
-def test_the_window_is_handed_the_law_of_every_mode_and_refuses_one_of_your_own(
+def test_the_window_runs_the_scripts_law_in_every_mode(
     monkeypatch: pytest.MonkeyPatch, mode: str, plot_mode: str
 ) -> None:
     seen: list[SimulationDescription] = []

@@ -41,7 +41,7 @@ def test_a_number_that_is_not_one_marks_its_field_and_stops_run(choice: LawChoic
     assert choice.law() is None
 
 
-def test_the_number_of_a_law_not_chosen_is_not_checked_but_compare_names_it() -> None:
+def test_an_unchosen_laws_number_is_checked_only_by_compare() -> None:
     choice = LawChoice(LawKind.RESOLVED_RATE, damping="x", alpha="20")
     assert validate(Parameters(law=choice)).ok
     with pytest.raises(ArgError) as raised:
@@ -67,14 +67,14 @@ def test_the_stability_warning_is_the_chosen_laws_judgement() -> None:
     assert validate(Parameters(gain=10.0, h=0.001, law=TRANSPOSE)).warnings == {}
 
 
-def test_settings_keep_each_laws_number_and_an_unknown_law_is_resolved_rate() -> None:
+def test_settings_keep_each_laws_number() -> None:
     choice = LawChoice(LawKind.TRANSPOSE, damping="0.2", alpha="7.5")
     stored = choice.settings()
     assert LawChoice.from_settings(lambda key, default: stored.get(key, default)) == choice
     assert LawChoice.from_settings(lambda key, default: "newton" if key == "law_kind" else default) == LawChoice()
 
 
-def test_a_session_keeps_the_panels_law_only_when_it_is_not_resolved_rate() -> None:
+def test_a_session_writes_the_panels_law_only_if_not_default() -> None:
     parameters = Parameters(law=DLS)
     values = session_mapping.session_parameters(parameters)
     assert values["law"] == DampedLeastSquares(0.05)
@@ -87,7 +87,7 @@ def test_a_session_keeps_the_panels_law_only_when_it_is_not_resolved_rate() -> N
     assert session_mapping.panel_parameters(session_from_json(plain).parameters).law == LawChoice()
 
 
-def test_a_session_file_with_a_law_that_is_not_one_is_refused_naming_it() -> None:
+def test_a_session_with_an_unreadable_law_is_refused() -> None:
     text = session_to_json(Session(parameters=session_mapping.session_parameters(Parameters(law=DLS))))
     with pytest.raises(FileFormatError) as raised:
         session_from_json(text.replace('"dls:0.05"', '"dls:-1"'), "lesson.json")
@@ -101,7 +101,7 @@ def test_every_run_record_carries_the_panels_law() -> None:
         session_mapping.run_parameters(Parameters(law=replace(TRANSPOSE, alpha="")))
 
 
-def test_the_overlays_line_names_the_law_and_says_the_command_is_every_laws() -> None:
+def test_the_overlay_names_the_law_and_its_command() -> None:
     assert law_line(ResolvedRate()) == "Resolved rate: dq/dt = J⁻¹u, u = ẋ* − Kδ (every law's command)"
     assert law_line(JacobianTranspose(20.0)) == "Transpose α = 20: dq/dt = αJᵀu, u = ẋ* − Kδ (every law's command)"
     assert law_line(None).startswith("The run does not record its law")

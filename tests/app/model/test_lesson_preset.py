@@ -30,7 +30,7 @@ def joint_rates(run) -> np.ndarray:
     return np.hypot(np.diff(run.q1), np.diff(run.q2)) / run.h
 
 
-def test_the_preset_is_an_equal_link_arm_a_hair_from_its_folded_pose() -> None:
+def test_the_preset_passes_a_hair_from_the_folded_pose() -> None:
     parameters = with_preset(Parameters(law=PRESET.law), PRESET)
     assert (parameters.l1, parameters.l2, parameters.gain, parameters.solver) == (1.0, 1.0, 10.0, "rk4")
     assert parameters.law.every_law() == (ResolvedRate(), DampedLeastSquares(0.05), JacobianTranspose(20.0))
@@ -39,7 +39,7 @@ def test_the_preset_is_an_equal_link_arm_a_hair_from_its_folded_pose() -> None:
     assert 0.0 < closest <= 1e-11  # inside the ring 0 < r < 2, where |sin q2| = r: below resolved rate's 1e-9
 
 
-def test_resolved_rate_stops_at_the_fold_with_a_singular_configuration() -> None:
+def test_resolved_rate_stops_at_the_fold() -> None:
     with pytest.raises(SingularConfigurationError) as raised:
         lesson_run(ResolvedRate())
     stopped = raised.value.partial
@@ -49,7 +49,7 @@ def test_resolved_rate_stops_at_the_fold_with_a_singular_configuration() -> None
     assert stopped.max_error < 1e-12  # exact tracking up to there
 
 
-def test_damped_least_squares_turns_the_corner_with_an_error_bump_and_bounded_joint_rates() -> None:
+def test_dls_turns_the_corner_with_bounded_joint_rates() -> None:
     reference, run = lesson_run(DampedLeastSquares(0.05))
     assert run.status is RunStatus.OK and len(run) == len(reference)
     error = np.hypot(run.dx, run.dy)

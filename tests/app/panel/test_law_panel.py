@@ -22,7 +22,7 @@ def press_down(qtbot, combo: QComboBox, times: int = 1) -> None:
         qtbot.keyClick(combo, Qt.Key.Key_Down)
 
 
-def test_the_law_combo_offers_the_three_laws_and_shows_the_chosen_ones_number(window, qtbot):
+def test_the_law_combo_shows_the_chosen_laws_number(window, qtbot):
     combo = law_combo(window)
     assert [combo.itemText(k) for k in range(combo.count())] == [
         "Resolved rate (J⁻¹)",
@@ -41,7 +41,7 @@ def test_the_law_combo_offers_the_three_laws_and_shows_the_chosen_ones_number(wi
     assert window.model.parameters.law.law() == JacobianTranspose(20.0)
 
 
-def test_a_damping_that_is_not_a_number_is_marked_and_run_is_refused_saying_why(window, qtbot):
+def test_a_bad_damping_is_marked_and_run_refused(window, qtbot):
     press_down(qtbot, law_combo(window))
     damping = edit(window, "dampingEdit")
     type_into(qtbot, damping, "-0.2")
@@ -66,7 +66,7 @@ def test_each_law_keeps_its_own_number_when_another_is_chosen(window, qtbot):
     assert window.model.parameters.law == LawChoice(LawKind.DAMPED, "0.02", "5")
 
 
-def test_a_transpose_gain_beyond_the_stability_limit_is_warned_at_its_field(window, qtbot):
+def test_an_unstable_transpose_gain_is_warned_at_its_field(window, qtbot):
     combo = law_combo(window)
     press_down(qtbot, combo, 2)
     alpha = edit(window, "alphaEdit")

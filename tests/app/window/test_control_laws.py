@@ -97,7 +97,7 @@ def compare_on_the_preset(qtbot, window) -> None:
         window.runner.tick()
 
 
-def test_compare_the_three_laws_runs_the_preset_once_per_law_and_selects_the_three(active_window, qtbot):
+def test_compare_the_three_laws_runs_and_selects_three(active_window, qtbot):
     window = active_window
     action = window.commands.compare_laws
     assert (
@@ -120,7 +120,7 @@ def test_compare_the_three_laws_runs_the_preset_once_per_law_and_selects_the_thr
     assert window.model.parameters.law.law() == ResolvedRate()
 
 
-def test_compare_is_offered_for_a_given_signal_only_and_says_which_number_to_fix(active_window, qtbot):
+def test_compare_needs_a_given_signal_and_valid_numbers(active_window, qtbot):
     window = active_window
     choose_law(qtbot, window, 2, "-1")  # the transpose law chosen with a bad α: Run is refused, and Compare too
     assert not window.commands.compare_laws.isEnabled() and not window.commands.run.isEnabled()
@@ -133,9 +133,7 @@ def test_compare_is_offered_for_a_given_signal_only_and_says_which_number_to_fix
     assert not window.commands.compare_laws.isEnabled()
 
 
-def test_save_and_open_a_session_bring_back_the_panels_law_and_each_runs(
-    make_window, active_window, qtbot, tmp_path, monkeypatch
-):
+def test_a_session_brings_back_the_panels_and_runs_laws(make_window, active_window, qtbot, tmp_path, monkeypatch):
     window = active_window
     compare_on_the_preset(qtbot, window)
     choose_law(qtbot, window, 1, "0.07")
@@ -156,7 +154,7 @@ def test_save_and_open_a_session_bring_back_the_panels_law_and_each_runs(
         assert np.array_equal(again.q1, first.q1) and np.array_equal(again.q2, first.q2)
 
 
-def test_f1_gives_each_laws_formula_where_it_is_defined_what_to_expect_and_the_lesson(active_window, qtbot):
+def test_f1_explains_each_law_and_the_lesson(active_window, qtbot):
     window = active_window
     qtbot.keyClick(window, Qt.Key.Key_F1)
     text = window.guide.browser.toPlainText()

@@ -225,7 +225,7 @@ def test_a_clamped_step_runs_in_the_window_as_the_original(inside_the_window, us
         np.testing.assert_allclose(column[0], getattr(original, name), rtol=0, atol=1e-15, err_msg=name)
 
 
-def test_start_simulation_runs_a_given_signal_in_the_window_with_its_law_in_the_panel(inside_the_window, user_settings):
+def test_a_scripted_given_signal_shows_its_law_in_the_panel(inside_the_window, user_settings):
     shown = {}
 
     def watch(window: ScriptedWindow) -> None:
@@ -254,7 +254,7 @@ def test_start_simulation_runs_a_given_signal_in_the_window_with_its_law_in_the_
     assert np.array_equal(run.q1, expected.q1) and np.array_equal(run.q2, expected.q2)
 
 
-def test_a_scripted_live_run_follows_the_cursor_with_the_scripts_law(inside_the_window, tmp_path):
+def test_a_scripted_live_run_follows_with_the_scripts_law(inside_the_window, tmp_path):
     clock = DrivenClock()
 
     def live_then_stop(window: ScriptedWindow) -> None:
