@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import ast
 import functools
+import os
 import sys
 from pathlib import Path
 
@@ -22,12 +23,27 @@ def module_name(path: Path) -> str:
 
 
 def modules() -> dict[str, Path]:
-    """Every module of the packages, by name."""
+    """Every module of the packages, by name (looked up again only when a file is added to a folder or taken out)."""
+    return dict(_modules(_folder_versions()))
+
+
+def _folder_versions() -> tuple[tuple[str, int], ...]:
+    """Each folder of the packages with the time it last changed (a file added, removed or renamed in it)."""
+    found, todo = [], [ROOT / package for package in PACKAGES]
+    while todo:
+        folder = todo.pop()
+        found.append((str(folder), folder.stat().st_mtime_ns))
+        todo.extend(Path(entry.path) for entry in os.scandir(folder) if entry.is_dir() and entry.name != "__pycache__")
+    return tuple(sorted(found))
+
+
+@functools.cache
+def _modules(_versions: tuple[tuple[str, int], ...]) -> tuple[tuple[str, Path], ...]:
     found = {}
     for package in PACKAGES:
         for path in sorted((ROOT / package).rglob("*.py")):
             found[module_name(path)] = path
-    return found
+    return tuple(found.items())
 
 
 def parsed(path: Path) -> ast.Module:
@@ -57,11 +73,21 @@ def imported_names(tree: ast.AST, known: set[str] | frozenset[str] = frozenset()
 def import_graph() -> dict[str, set[str]]:
     """Each project module and the project modules it imports."""
     known = modules()
-    graph = {}
-    for name, path in known.items():
-        names = imported_names(parsed(path), set(known))
-        graph[name] = {other for other in names if other in known and other != name}
-    return graph
+    names = frozenset(known)
+    return {
+        name: {other for other in _imports(path, names) if other in known and other != name}
+        for name, path in known.items()
+    }
+
+
+def _imports(path: Path, known: frozenset[str]) -> frozenset[str]:
+    """:func:`imported_names` of the file at ``path``, worked out once per version of the file (and of ``known``)."""
+    return _imports_of_version(path, path.stat().st_mtime_ns, known)
+
+
+@functools.cache
+def _imports_of_version(path: Path, version: int, known: frozenset[str]) -> frozenset[str]:
+    return frozenset(imported_names(_parsed(path, version), known))
 
 
 #: The one import that runs against the folders' order, made inside a function so neither side loads the other
@@ -90,7 +116,7 @@ def folder_graph(graph: dict[str, set[str]], lazy: bool = True) -> dict[str, set
 
 def external_imports(name: str) -> set[str]:
     """The top-level packages outside the project that module ``name`` imports (``PySide6``, ``numpy`` …)."""
-    return {imported.split(".")[0] for imported in imported_names(parsed(modules()[name]))} - set(PACKAGES)
+    return {imported.split(".")[0] for imported in _imports(modules()[name], frozenset())} - set(PACKAGES)
 
 
 def cycles(graph: dict[str, set[str]]) -> list[list[str]]:
