@@ -9,6 +9,8 @@ PIP    := $(BIN)/python -m pip --disable-pip-version-check --require-virtualenv
 # `make lock` refreshes every pin to the newest release; `make lock LOCK_FLAGS=` keeps the pins and only
 # resolves what pyproject.toml changed.
 LOCK_FLAGS ?= --upgrade
+# The tests run on every core, one pytest-xdist worker a core; `make test PYTEST_WORKERS=` runs them one at a time.
+PYTEST_WORKERS ?= -n auto
 
 .PHONY: run test lint format bench clean lock test-oldest
 
@@ -24,7 +26,7 @@ $(STAMP): pyproject.toml $(LOCK)
 # The floors pyproject.toml declares, tested: the oldest runtime versions its ranges allow, with the locked
 # test tools and installers, and the whole suite on them (not part of `make test`: a second set of wheels).
 OLDEST := .venv-oldest
-LOCKED_TOOLS := pytest pytest-qt hypothesis ruff mypy pip setuptools wheel
+LOCKED_TOOLS := pytest pytest-qt pytest-xdist execnet hypothesis ruff mypy pip setuptools wheel
 test-oldest: $(STAMP)
 	test -x $(OLDEST)/bin/python || $(PYTHON) -m venv $(OLDEST)
 	grep -E "^($$(echo $(LOCKED_TOOLS) | tr ' ' '|'))==" $(LOCK) > $(OLDEST)/locked-tools.txt
@@ -34,7 +36,7 @@ test-oldest: $(STAMP)
 	$(OLDEST)/bin/python -m pip --disable-pip-version-check install --quiet --no-deps --no-build-isolation -e .
 	$(OLDEST)/bin/python -m pip --disable-pip-version-check check
 	$(OLDEST)/bin/python -m pip --disable-pip-version-check list | grep -iE '^(numpy|pyside6|pyqtgraph|pillow|imageio)'
-	QT_QPA_PLATFORM=offscreen $(OLDEST)/bin/python -m pytest -p no:cacheprovider
+	QT_QPA_PLATFORM=offscreen $(OLDEST)/bin/python -m pytest -p no:cacheprovider $(PYTEST_WORKERS)
 
 lock:
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -47,7 +49,7 @@ run: $(STAMP)
 
 # Lint and type checks first: zero findings, or the tests do not run.
 test: lint
-	QT_QPA_PLATFORM=offscreen $(BIN)/python -m pytest
+	QT_QPA_PLATFORM=offscreen $(BIN)/python -m pytest $(PYTEST_WORKERS)
 
 lint: $(STAMP)
 	$(BIN)/ruff check .
