@@ -30,6 +30,14 @@ def to_segment(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.hypot(*(points - (a + along[:, None] * ab)).T)
 
 
+def to_segments(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Distance of each point (n, 2) to each segment from ``a[k]`` to ``b[k]`` (k, 2): shape (k, n)."""
+    ab = (b - a)[:, None, :]
+    from_a = points[None, :, :] - a[:, None, :]
+    along = np.clip((from_a * ab).sum(axis=2) / np.maximum((ab * ab).sum(axis=2), 1e-300), 0.0, 1.0)
+    return np.hypot(*np.moveaxis(points[None, :, :] - (a[:, None, :] + along[:, :, None] * ab), 2, 0))
+
+
 def assert_within(full: np.ndarray, drawn: np.ndarray, tolerance: float, scale=lambda p: p) -> None:
     """Every point of the full curve near the drawn one, and every point of the drawn one near the full one.
 
@@ -45,7 +53,7 @@ def assert_within(full: np.ndarray, drawn: np.ndarray, tolerance: float, scale=l
         worst = max(worst, float(to_segment(stretch, a, b).max()))
         if len(stretch) > 2:
             on_chord = a + share * (b - a)
-            gaps = [to_segment(on_chord, p, q) for p, q in zip(stretch[:-1], stretch[1:], strict=True)]
+            gaps = to_segments(on_chord, stretch[:-1], stretch[1:])  # each point on the chord to each segment
             worst = max(worst, float(np.min(gaps, axis=0).max()))
     assert worst <= tolerance * (1 + 1e-9)
 
