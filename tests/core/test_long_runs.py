@@ -157,7 +157,7 @@ def test_a_long_run_peaks_under_120_bytes_a_sample_with_its_reference(monkeypatc
     # Smaller chunks, so a run short enough to trace (tracemalloc sees every float) is long beside them.
     monkeypatch.setattr(simulator_module, "CHUNK_STEPS", 512)
     simulate(ARM, circle(1000), 100.0, solver="euler")  # first-use allocations (imports, caches) out of the count
-    samples = 50_000
+    samples = 20_000  # 39 chunks: what a chunk holds weighs under 1 B a sample
     reference = circle(samples)
     held = sum(column.nbytes for column in (reference.t, reference.x, reference.y, reference.vx, reference.vy))
     run, peak, _ = traced(lambda: simulate(ARM, reference, 100.0, solver="euler"))
@@ -169,10 +169,10 @@ def test_a_long_run_peaks_under_120_bytes_a_sample_with_its_reference(monkeypatc
 
 def test_nothing_of_a_run_stays_allocated_once_its_result_is_dropped() -> None:
     simulate(ARM, circle(1000), 100.0, solver="euler")
-    reference = circle(50_000)
+    reference = circle(20_000)
     _, _, kept = traced(lambda: len(simulate(ARM, reference, 100.0, solver="euler")))
-    # Before, the reference kept its samples as lists for the next run: 128 B a sample, 6.4 MB here. What numpy
-    # keeps of its own differs by version (10.6 kB with numpy 1.25): the bound sits 100x under the regression.
+    # Before, the reference kept its samples as lists for the next run: 128 B a sample, 2.6 MB here. What numpy
+    # keeps of its own differs by version (10.6 kB with numpy 1.25): the bound sits 40x under the regression.
     assert kept < 64_000
     assert not any(isinstance(value, list) for value in vars(reference).values())
 

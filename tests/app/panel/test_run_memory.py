@@ -85,9 +85,9 @@ def test_a_run_of_a_loaded_csv_holds_its_samples_once(window, qtbot, tmp_path, m
 
 def test_a_run_ended_early_keeps_only_its_own_samples(window, qtbot):
     choose(window.controls.preset_combo, "benchmark")
-    window.controls.tmax_spin.setValue(600.0)  # 600,001 samples
+    window.controls.tmax_spin.setValue(60.0)  # 60,001 samples
     window.controls.vmax_spin.setValue(5.0)  # the circle moves at 7 m/s: the run stops at its first step
     run = run_no_plot(window, qtbot)
     assert run.result.status == "MAX_SPEED_EXCEEDED_ERROR" and 1 <= len(run.result) < 10
-    # Not views of the 600,001-sample arrays the run was computed in (4.8 MB for the time column alone).
+    # Not views of the 60,001-sample arrays the run was computed in (480 kB for the time column alone).
     assert buffers(*(getattr(run.result, name) for name in core.results.COLUMNS)) <= 7 * 8 * 10
