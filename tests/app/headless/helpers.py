@@ -2,12 +2,15 @@
 
 from __future__ import annotations
 
+import contextlib
 import csv
+import io
 import math
 import subprocess
 import sys
 from pathlib import Path
 
+from app.headless.cli import main
 from core import Arm, Reference, RunResult, SimulationError, simulate
 from core.summary import summarize
 from tests.common import ROOT
@@ -47,3 +50,15 @@ def twolink(*arguments: str, cwd: Path) -> subprocess.CompletedProcess[str]:
     return subprocess.run(
         [sys.executable, "-m", "app", *arguments], cwd=cwd, capture_output=True, text=True, timeout=120, env=ENV
     )
+
+
+def twolink_in_process(*arguments: str, cwd: Path) -> subprocess.CompletedProcess[str]:
+    """What :func:`twolink` returns, from the command's ``main`` called in this process, in ``cwd``.
+
+    For the further cases of an exit code whose first case runs as a process of its own: the same exit
+    code, stdout and stderr, without starting Python again for each.
+    """
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.chdir(cwd), contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        code = main(list(arguments))
+    return subprocess.CompletedProcess(["twolink", *arguments], code, out.getvalue(), err.getvalue())

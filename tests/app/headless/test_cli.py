@@ -11,6 +11,7 @@ import pytest
 
 from app.headless.cli import main
 from core import COLUMNS, Arm, Reference, read_csv, simulate
+from tests.app.headless.helpers import twolink_in_process
 from tests.common import ROOT
 
 EXAMPLE_1 = [
@@ -138,7 +139,8 @@ def test_simulation_error_exit_3_writes_the_partial_run(tmp_path: Path) -> None:
     ],
 )
 def test_error_codes_exit_3(arguments: list[str], code: str, tmp_path: Path) -> None:
-    done = twolink("simulate", *arguments, cwd=tmp_path)
+    # Exit 3 as a process of its own: test_simulation_error_exit_3_writes_the_partial_run and the next test.
+    done = twolink_in_process("simulate", *arguments, cwd=tmp_path)
     assert done.returncode == 3, done.stderr
     assert done.stderr.startswith(f"twolink: {code}: ")
     assert not (tmp_path / "pwned").exists()
@@ -221,7 +223,7 @@ def test_the_law_option_runs_damped_least_squares_through_the_pose_where_resolve
     ],
 )
 def test_a_law_option_that_cannot_be_read_is_arg_error_exit_3(law: str, said: str, tmp_path: Path) -> None:
-    done = twolink("simulate", *EXAMPLE_1, "--law", law, cwd=tmp_path)
+    done = twolink_in_process("simulate", *EXAMPLE_1, "--law", law, cwd=tmp_path)
     assert (
         done.returncode == 3
         and done.stderr.startswith(f"twolink: ARG_ERROR: {said}")
