@@ -20,7 +20,7 @@ from core import fields as check
 from core.atomic import AtomicTextFile
 from core.bounded import read_bounded
 from core.checks import file_path, shown
-from core.errors import ArgError, FileError, FileFormatError, SimulationError
+from core.errors import ArgError, FileError, FileFormatError
 from core.fields import InvalidField, within
 from core.inputs import CursorInput, ExpressionInput, RunInput, SamplesInput, Stroke
 from core.law import ResolvedRate
@@ -34,15 +34,23 @@ from core.records import start_from_document
 from core.records import validate_parameters as validate_parameters
 from core.results import RunResult
 from core.start import StartPose
-from core.summary import RunSummary
+from core.study_record import MAX_STUDY_RUNS as MAX_STUDY_RUNS
+from core.study_record import STUDIED as STUDIED
+from core.study_record import Study as Study
+from core.study_record import StudyRecord as StudyRecord
+from core.summary import LATER_FIGURES, RunSummary
+from core.summary import same_summary as same_summary
 from core.version import __version__
-from core.vocabulary import Mode, RunStatus
+from core.vocabulary import RunStatus
 
 FORMAT_NAME = "twolink-session"
 FORMAT_VERSION = 2
 #: The version of a file that holds studies; a session without studies is written as :data:`FORMAT_VERSION`,
 #: so twolink versions from before studies still open it.
-STUDIES_VERSION = 3
+STUDIES_VERSION = 4
+#: The first version with studies: one parameter each, summaries without final_error and max_joint_rate, no
+#: settling tolerance. Its files still open (their studies' missing figures are None until replayed).
+FIRST_STUDIES_VERSION = 3
 #: What changed since each older version, for a replay that comes out different.
 #: Version 1 (twolink 0.1) sampled formulas at tmin + k*h rather than on MATLAB's colon, and
 #: could start q1 2π off; its files still open, and their runs are replayed by today's rules.
@@ -52,7 +60,7 @@ CHANGES_SINCE: Mapping[int, str] = MappingProxyType(
         "colon) and could start q1 2π off: today's replay follows today's rules",
     }
 )
-READABLE_VERSIONS = (1, FORMAT_VERSION, STUDIES_VERSION)
+READABLE_VERSIONS = (1, FORMAT_VERSION, FIRST_STUDIES_VERSION, STUDIES_VERSION)
 #: The largest session file read (bytes): a reference or a live run of 10,000,000 samples, the most a run may
 #: hold, takes under 700 MB. A larger file (or a device, an endless pipe) is refused before it is read whole.
 MAX_SESSION_BYTES = 1 << 30
@@ -65,154 +73,9 @@ def replay_session(session: Session) -> list[RunResult]:
 
 
 # --------------------------------------------------------------------------- studies
-#: The parameters a study can vary (dx0, dy0: the components of the start offset).
-STUDIED = ("gain", "vmax", "h", "l1", "l2", "dx0", "dy0")
-#: A study has at most this many runs.
-MAX_STUDY_RUNS = 10_000
 _STUDY_FLOATS = ("stop_time", "max_error", "rms_error", "settling_time")
-_MODE_NAMES = {Mode.GIVEN: "Given signal", Mode.DRAWN: "Draw, then simulate", Mode.LIVE: "Live follow"}
-
-
-def same_summary(first: RunSummary, second: RunSummary) -> bool:
-    """True when two summaries hold the same values, NaN (not settled, no samples) equal to NaN."""
-    for entry in fields(RunSummary):
-        a, b = getattr(first, entry.name), getattr(second, entry.name)
-        if a != b and not (isinstance(a, float) and isinstance(b, float) and math.isnan(a) and math.isnan(b)):
-            return False
-    return True
-
-
-@dataclass(frozen=True, eq=False)
-class Study:
-    """``base`` run again for each of ``values`` of ``parameter`` (one of :data:`STUDIED`).
-
-    ``base`` is a Given-signal record (formulas or a loaded CSV); every value is checked by
-    building its run's record, so a bad one raises ARG_ERROR naming it (``values[3]``).
-    """
-
-    base: RunRecord
-    parameter: str
-    values: tuple[float, ...]
-
-    def __post_init__(self) -> None:
-        if not isinstance(self.base, RunRecord) or self.base.mode is not Mode.GIVEN:
-            found = (
-                f"a {self.base.mode} ({_MODE_NAMES[self.base.mode]}) run"
-                if isinstance(self.base, RunRecord)
-                else shown(self.base)
-            )
-            raise InvalidField("base", f"must be a Given-signal run record, found {found}: switch to Given signal.")
-        if self.parameter not in STUDIED:
-            raise InvalidField("parameter", f"must be one of {', '.join(STUDIED)}; found {shown(self.parameter)}.")
-        start = self.base.parameters.start
-        if self.parameter in ("dx0", "dy0") and start is not None and start.q is not None:
-            raise InvalidField(
-                "parameter",
-                f"{self.parameter} is a component of the start offset, but this run starts from joint angles "
-                "(q1, q2): choose the start 'offset by (dx0, dy0)' or 'on the path' to study it.",
-            )
-        if self.parameter == "h" and isinstance(self.base.input, SamplesInput):
-            raise InvalidField(
-                "parameter",
-                "h of a loaded reference CSV is the file's own time step: study h with a formula (a preset or Custom).",
-            )
-        if isinstance(self.values, str | bytes) or not isinstance(self.values, Sequence | np.ndarray):
-            raise InvalidField("values", f"must be a list of numbers, found {shown(self.values)}.")
-        values = tuple(self.values)
-        if not 1 <= len(values) <= MAX_STUDY_RUNS:
-            raise InvalidField("values", f"must hold 1 to {MAX_STUDY_RUNS:,} numbers, found {len(values):,}.")
-        for index, value in enumerate(values):
-            if isinstance(value, bool) or not isinstance(value, int | float | np.floating | np.integer):
-                raise InvalidField(f"values[{index}]", f"must be a number, found {shown(value)}.")
-            try:
-                finite = math.isfinite(value)
-            except OverflowError:  # an integer beyond the floats, as a hand-edited file may hold
-                raise InvalidField(
-                    f"values[{index}]", f"is too large to be a number, found {shown(value)}: give a value below 1e308."
-                ) from None
-            if not finite:
-                raise InvalidField(f"values[{index}]", f"must be finite, found {value!r}.")
-        object.__setattr__(self, "values", tuple(float(value) for value in values))
-        for index in range(len(values)):
-            try:
-                self.record(index)
-            except SimulationError as error:
-                raise InvalidField(
-                    f"values[{index}]", f"({self.values[index]!r}) is not a valid {self.parameter}: {error.message}"
-                ) from None
-
-    def __eq__(self, other: object) -> bool:
-        if not isinstance(other, Study):
-            return NotImplemented
-        return (self.base, self.parameter, self.values) == (other.base, other.parameter, other.values)
-
-    __hash__ = None  # type: ignore[assignment]
-
-    def __len__(self) -> int:
-        return len(self.values)
-
-    def record(self, index: int) -> RunRecord:
-        """The record of run ``index``: the base with ``values[index]`` for the parameter (no summary, no number)."""
-        value = self.values[index]
-        parameters = self.base.parameters
-        if self.parameter in ("dx0", "dy0"):
-            offset = (
-                (0.0, 0.0) if parameters.start is None or parameters.start.offset is None else parameters.start.offset
-            )
-            pair = (value, offset[1]) if self.parameter == "dx0" else (offset[0], value)
-            changed = replace(parameters, start=StartPose(offset=pair))
-        elif self.parameter == "vmax" and parameters.retime_vmax is not None:
-            # "Retime to vmax": the reference is retimed to the speed limit being studied.
-            changed = replace(parameters, vmax=value, retime_vmax=value)
-        else:
-            changed = replace(parameters, **{self.parameter: value})  # type: ignore[arg-type]  # a float field
-        return replace(self.base, parameters=changed, summary=None, stopped_after=None, number=None)
-
-    def describe(self) -> str:
-        """The study in a few words, e.g. ``50 runs of gain from 1 to 100``."""
-        values = self.values
-        runs = f"{len(values)} run{'s' if len(values) != 1 else ''}"
-        return f"{runs} of {self.parameter} from {min(values):g} to {max(values):g}"
-
-
-@dataclass(frozen=True, eq=False)
-class StudyRecord:
-    """A study as a session keeps it: the :class:`Study` and the summaries of its first runs, in order.
-
-    ``summaries`` may be fewer than the study's values (a cancelled study keeps the runs done).
-    """
-
-    study: Study
-    summaries: tuple[RunSummary, ...] = ()
-
-    def __post_init__(self) -> None:
-        if not isinstance(self.study, Study):
-            raise InvalidField("study", f"must be a Study, found {shown(self.study)}.")
-        object.__setattr__(self, "summaries", tuple(self.summaries))
-        if len(self.summaries) > len(self.study):
-            raise InvalidField(
-                "summaries",
-                f"holds {len(self.summaries)} runs, more than the study's {len(self.study)} values.",
-            )
-        for index, summary in enumerate(self.summaries):
-            if not isinstance(summary, RunSummary):
-                raise InvalidField(f"summaries[{index}]", f"must be a core.summary.RunSummary, found {shown(summary)}.")
-
-    def __eq__(self, other: object) -> bool:
-        if not isinstance(other, StudyRecord):
-            return NotImplemented
-        return (
-            self.study == other.study
-            and len(self.summaries) == len(other.summaries)
-            and all(same_summary(a, b) for a, b in zip(self.summaries, other.summaries, strict=True))
-        )
-
-    __hash__ = None  # type: ignore[assignment]
-
-    @property
-    def complete(self) -> bool:
-        """True when every value of the study has its summary (it was not cancelled)."""
-        return len(self.summaries) == len(self.study)
+#: What a study of a version 4 file may hold besides the fields of version 3 (each written only when set).
+_STUDY_OPTIONAL = ("tolerance", "second_parameter", "second_values")
 
 
 # --------------------------------------------------------------------------- the session
@@ -358,25 +221,28 @@ def _summary_number(value: float) -> float | str | None:
 def _study_document(record: StudyRecord) -> dict[str, Any]:
     study = record.study
     # One list per column (not an object per run): a study of 10,000 runs stays a short, readable file.
-    columns: dict[str, list[Any]] = {entry.name: [] for entry in fields(RunSummary)}
+    # A figure of a study read from a version 3 file and not replayed is not held: its column is left out.
+    held = [name for name in LATER_FIGURES if all(getattr(line, name) is not None for line in record.summaries)]
+    columns: dict[str, list[Any]] = {name: [] for name in ("status", "samples", *_STUDY_FLOATS, *held)}
     for summary in record.summaries:
         columns["status"].append(str(summary.status))
         columns["samples"].append(summary.samples)
-        for name in _STUDY_FLOATS:
+        for name in (*_STUDY_FLOATS, *held):
             columns[name].append(_summary_number(getattr(summary, name)))
-    return {
-        "parameter": study.parameter,
-        "values": list(study.values),
-        "base": _run_document(study.base),
-        "summaries": columns,
-    }
+    document: dict[str, Any] = {"parameter": study.parameter, "values": list(study.values)}
+    if study.second_parameter is not None:
+        document["second_parameter"] = study.second_parameter
+        document["second_values"] = list(study.second_values)
+    if study.tolerance is not None:
+        document["tolerance"] = study.tolerance
+    return {**document, "base": _run_document(study.base), "summaries": columns}
 
 
 def session_document(session: Session) -> dict[str, Any]:
     """The session as plain JSON-ready data (dicts, lists, str, float, int, bool, None)."""
     document = {
         "format": FORMAT_NAME,
-        # Written in today's format, whatever the version it was read from; studies need version 3.
+        # Written in today's format, whatever the version it was read from; studies need version 4.
         "version": STUDIES_VERSION if session.studies else FORMAT_VERSION,
         "generator": f"twolink {__version__}",
         "parameters": {
@@ -502,10 +368,11 @@ def _summary_float(value: object, name: str) -> float:
     return check.number(value, name)
 
 
-def _study_lines(document: object, name: str) -> tuple[RunSummary, ...]:
+def _study_lines(document: object, name: str, version: int) -> tuple[RunSummary, ...]:
     """The summaries of a study from their columns, every column as long as the first."""
-    names = [entry.name for entry in fields(RunSummary)]
-    columns = {key: _list(value, f"{name}.{key}") for key, value in _keys(document, name, names).items()}
+    names = [entry.name for entry in fields(RunSummary) if entry.name not in LATER_FIGURES]
+    later = LATER_FIGURES if version >= STUDIES_VERSION else ()
+    columns = {key: _list(value, f"{name}.{key}") for key, value in _keys(document, name, names, later).items()}
     size = len(columns["status"])
     for key, column in columns.items():
         if len(column) != size:
@@ -515,17 +382,27 @@ def _study_lines(document: object, name: str) -> tuple[RunSummary, ...]:
         status = check.choice(columns["status"][index], f"{name}.status[{index}]", RunStatus)
         samples = check.count(columns["samples"][index], f"{name}.samples[{index}]")
         numbers = [_summary_float(columns[key][index], f"{name}.{key}[{index}]") for key in _STUDY_FLOATS]
-        lines.append(RunSummary(status, samples, *numbers))
+        figures = [
+            _summary_float(columns[key][index], f"{name}.{key}[{index}]") if key in columns else None
+            for key in LATER_FIGURES
+        ]
+        lines.append(RunSummary(status, samples, *numbers, *figures))
     return tuple(lines)
 
 
-def _study_from_document(document: object, name: str) -> StudyRecord:
-    data = _keys(document, name, ["parameter", "values", "base", "summaries"])
+def _study_from_document(document: object, name: str, version: int) -> StudyRecord:
+    optional = _STUDY_OPTIONAL if version >= STUDIES_VERSION else ()
+    data = _keys(document, name, ["parameter", "values", "base", "summaries"], optional)
     base = _run_from_document(data["base"], f"{name}.base")
     values = _list(data["values"], f"{name}.values")
-    summaries = _study_lines(data["summaries"], f"{name}.summaries")
+    second = tuple(_list(data["second_values"], f"{name}.second_values")) if "second_values" in data else ()
+    tolerance = data.get("tolerance")
+    if tolerance is not None:
+        tolerance = check.number(tolerance, f"{name}.tolerance")
+    summaries = _study_lines(data["summaries"], f"{name}.summaries", version)
     with within(name):
-        return StudyRecord(Study(base, data["parameter"], tuple(values)), summaries)
+        study = Study(base, data["parameter"], tuple(values), tolerance, data.get("second_parameter"), second)
+        return StudyRecord(study, summaries)
 
 
 def session_from_document(document: object) -> Session:
@@ -553,10 +430,10 @@ def session_from_document(document: object) -> Session:
             f"is {shown(version)}, which no twolink ever wrote (this one reads versions "
             f"{', '.join(map(str, READABLE_VERSIONS))}).",
         )
-    if "studies" in data and version < STUDIES_VERSION:
+    if "studies" in data and version < FIRST_STUDIES_VERSION:
         raise InvalidField(
             "studies",
-            f"appear in version {STUDIES_VERSION} files only, but this file says version {version}: "
+            f"appear in version {FIRST_STUDIES_VERSION} files and later only, but this file says version {version}: "
             "was its version or its studies edited by hand?",
         )
     parameters = _keys(data["parameters"], "parameters", list(DEFAULT_PARAMETERS), ["start"])
@@ -571,7 +448,7 @@ def session_from_document(document: object) -> Session:
     )
     runs = tuple(_run_from_document(run, f"runs[{index}]") for index, run in enumerate(_list(data["runs"], "runs")))
     studies = tuple(
-        _study_from_document(study, f"studies[{index}]")
+        _study_from_document(study, f"studies[{index}]", version)
         for index, study in enumerate(_list(data.get("studies", []), "studies"))
     )
     return Session(

@@ -1,9 +1,9 @@
-"""Studies: one parameter of a Given-signal run over many values, run a slice at a time, kept as one summary per run.
+"""Studies: one or two parameters of a Given-signal run over many values, run a slice at a time, one summary per run.
 
 A :class:`Study` is a base :class:`core.session.RunRecord` (a Given-signal run), the name
-of the parameter it varies and the values; :meth:`Study.record` is the record of one run.
-``Study`` and :class:`StudyRecord` (a study with its summaries) live in :mod:`core.session`,
-whose files hold them, and are named here too.
+of the parameter it varies and the values (or two parameters and a grid of their values);
+:meth:`Study.record` is the record of one run. ``Study`` and :class:`StudyRecord` (a study
+with its summaries) live in :mod:`core.study_record`, and are named here too.
 :class:`StudyRun` runs them through :func:`core.simulate_batch` a slice at a time and keeps
 only each run's :class:`core.summary.RunSummary`, never its samples, so a study of
 thousands of runs needs the memory of one slice.
@@ -19,16 +19,16 @@ from core.batch import release_spare_memory, simulate_batch
 from core.checks import number_problem, shown
 from core.errors import ArgError, SimulationError
 from core.inputs import ExpressionInput, SamplesInput
+from core.records import RunRecord
 from core.reference import Reference
 from core.results import RunResult
-from core.session import MAX_STUDY_RUNS as MAX_STUDY_RUNS
-from core.session import STUDIED as STUDIED
-from core.session import RunRecord
-from core.session import Study as Study
-from core.session import StudyRecord as StudyRecord
-from core.session import same_summary as same_summary
 from core.simulator import simulate
+from core.study_record import MAX_STUDY_RUNS as MAX_STUDY_RUNS
+from core.study_record import STUDIED as STUDIED
+from core.study_record import Study as Study
+from core.study_record import StudyRecord as StudyRecord
 from core.summary import RunSummary, summarize
+from core.summary import same_summary as same_summary
 from core.vocabulary import RunStatus
 
 
@@ -60,7 +60,7 @@ def linear_values(start: float, stop: float, count: int) -> tuple[float, ...]:
 
 def failed_summary(status: RunStatus) -> RunSummary:
     """The summary of a run that failed before its first sample (its reference could not be built)."""
-    return RunSummary(status, 0, math.nan, math.nan, math.nan, math.nan)
+    return RunSummary(status, 0, math.nan, math.nan, math.nan, math.nan, math.nan, math.nan)
 
 
 class StudyRun:
@@ -99,7 +99,8 @@ class StudyRun:
         if isinstance(run_input, SamplesInput):
             return int(run_input.t.size)
         assert isinstance(run_input, ExpressionInput)
-        shortest = min(self.study.values) if self.study.parameter == "h" else self.study.base.parameters.h
+        steps = [values for _, parameter, values in self.study.axes_named() if parameter == "h"]
+        shortest = min(steps[0]) if steps else self.study.base.parameters.h
         return int((run_input.tmax - run_input.tmin) / shortest) + 1
 
     def step(self, runs: int) -> bool:
@@ -118,7 +119,7 @@ class StudyRun:
         for k, result in zip(
             todo, self._results([records[k] for k in todo], [references[k] for k in todo]), strict=True
         ):
-            summaries[k] = summarize(result)
+            summaries[k] = summarize(result, self.study.tolerance)
         self.summaries.extend(summary for summary in summaries if summary is not None)
         if self.done:
             release_spare_memory()  # the slices' shared table: nothing of the study stays but its summaries
@@ -153,6 +154,17 @@ class StudyRun:
         start = self.study.base.parameters.start
         if start is not None and start.q is not None:
             return [_simulated(record, reference) for record, reference in zip(records, built, strict=True)]
+        # simulate_batch takes one law: a study of λ or α goes in runs of one law each.
+        results: list[RunResult] = []
+        first = 0
+        for k in range(1, len(records) + 1):
+            if k == len(records) or records[k].parameters.law != records[first].parameters.law:
+                results += self._batch(records[first:k], built[first:k])
+                first = k
+        return results
+
+    def _batch(self, records: list[RunRecord], built: list[Reference]) -> list[RunResult]:
+        """Runs of one law through one :func:`core.simulate_batch` (run by run if the batch refuses a value)."""
         settings = [record.parameters for record in records]
         try:
             return simulate_batch(

@@ -35,7 +35,7 @@ from core.batch import release_spare_memory
 from core.checks import file_path
 from core.law import DampedLeastSquares, JacobianTranspose, Law, parse_law
 from core.reference import sample_count
-from core.summary import SUMMARY_COLUMNS, RunSummary, summarize
+from core.summary import SUMMARY_COLUMNS, RunSummary, settling_tolerance, summarize
 
 #: The parameters a sweep can vary, as their options name them.
 SWEPT = ("gain", "vmax", "h", "l1", "l2", "elbow", "dx0", "dy0", "damping", "alpha")
@@ -95,8 +95,9 @@ def add_sweep_parser(commands: argparse._SubParsersAction[argparse.ArgumentParse
             "Simulate the same reference for each value of one parameter (--gain, --vmax, --h, --l1, --l2, "
             f"--elbow, --dx0, --dy0, --damping or --alpha), all at once. VALUES is {_VALUES_HELP}; the other "
             "options as in `twolink simulate`. Writes one line per run: the value, status, samples, stop time, "
-            "max and RMS |d|, and settling time (from the start to the first sample after which |d| stays below "
-            "max(2% of |d0|, 1e-6 m); nan if it ends above it or the run failed)."
+            "max and RMS |d|, settling time (from the start to the first sample after which |d| stays below "
+            "--tolerance, or max(2% of |d0|, 1e-6 m) without it; nan if it ends above it or the run failed), "
+            "final |d| and the largest joint rate (rad/s)."
         ),
     )
     source = sweep.add_argument_group("reference (expressions or a file)")
@@ -133,6 +134,12 @@ def add_sweep_parser(commands: argparse._SubParsersAction[argparse.ArgumentParse
         type=values_of,
         metavar="VALUES",
         help="the Jacobian transpose law with these α (the law: not with --law or --damping)",
+    )
+    sweep.add_argument(
+        "--tolerance",
+        type=float,
+        metavar="M",
+        help="the settling time is the time until |d| stays below M metres (default: 2%% of |d0|, at least 1e-6 m)",
     )
     sweep.add_argument("--out", metavar="CSV", required=True, help="write the summary here, one line per run")
     sweep.add_argument("--runs", metavar="CSV", help="also write every run's samples here (run,t,q1,q2,x,y,dx,dy)")
@@ -181,6 +188,7 @@ def _plan(args: argparse.Namespace, parser: argparse.ArgumentParser) -> _Plan:
     if args.runs and os.path.abspath(file_path(args.runs)) == os.path.abspath(file_path(args.out)):
         parser.error("--out and --runs name the same file: give each its own")
     _check_law_options(args, parser)
+    settling_tolerance(args.tolerance)  # ARG_ERROR before any run for a tolerance that is not a positive length
     given = {name: getattr(args, name) for name in SWEPT if getattr(args, name) is not None}
     given.setdefault("h", [0.001])
     swept = [name for name, values in given.items() if len(values) > 1]
@@ -277,7 +285,9 @@ def _slices(plan: _Plan, on_terminal: bool) -> list[range]:
     return slices
 
 
-def _run_slice(plan: _Plan, part: range, solver: str, runs_csv: CsvWriter | None) -> list[RunSummary]:
+def _run_slice(
+    plan: _Plan, part: range, solver: str, runs_csv: CsvWriter | None, tolerance: float | None
+) -> list[RunSummary]:
     """The runs of one slice: their summaries (and their samples to ``runs_csv``).
 
     A function of its own so that the slice's references and results are gone when it
@@ -299,7 +309,7 @@ def _run_slice(plan: _Plan, part: range, solver: str, runs_csv: CsvWriter | None
         )
     summaries = []
     for k, result in zip(part, results, strict=True):
-        summaries.append(summarize(result))
+        summaries.append(summarize(result, tolerance))
         if runs_csv is not None:
             runs_csv.write_rows(k + 1, result.columns())
     return summaries
@@ -311,13 +321,15 @@ def _same_law(laws: Sequence[Law], part: range) -> list[range]:
     return [range(start, end) for start, end in zip(starts, [*starts[1:], part.stop], strict=True)]
 
 
-def _run_slices(plan: _Plan, solver: str, runs_csv: CsvWriter | None, progress: TextIO | None) -> list[RunSummary]:
+def _run_slices(
+    plan: _Plan, args: argparse.Namespace, runs_csv: CsvWriter | None, progress: TextIO | None
+) -> list[RunSummary]:
     """Every run of the plan, slice by slice: their summaries (and their samples to ``runs_csv``)."""
     summaries: list[RunSummary] = []
     count = len(plan.lengths)
     try:
         for part in _slices(plan, progress is not None):
-            summaries.extend(_run_slice(plan, part, solver, runs_csv))
+            summaries.extend(_run_slice(plan, part, args.solver, runs_csv, args.tolerance))
             if progress is not None:
                 progress.write(f"\rtwolink sweep: {len(summaries):,} of {count:,} runs")
                 progress.flush()
@@ -354,7 +366,7 @@ def run_sweep(args: argparse.Namespace, parser: argparse.ArgumentParser, written
             if runs_csv is not None:
                 files.append(runs_csv.file)
             progress = sys.stderr if sys.stderr.isatty() else None
-            summaries = _run_slices(plan, args.solver, runs_csv, progress)
+            summaries = _run_slices(plan, args, runs_csv, progress)
             _write_summary(summary_file, plan, summaries)
             paths = commit_together(files)
             if written is not None:

@@ -2,21 +2,25 @@
 
 :class:`StudyShelf` keeps the window's studies (each new one is added; the dialog plots
 the latest) and says when they change; the functions turn the dialog's text into a
-:class:`core.study.Study` with messages that name the field to fix.
+:class:`core.study.Study` with messages that name the field to fix, and a study's summaries
+into the points of its plot for the metric chosen (:func:`study_points`).
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 from app.model import session_mapping
 from app.model.events import Event
 from core import ArgError, SimulationError
+from core.law import Law
 from core.session import RunRecord
 from core.study import MAX_STUDY_RUNS, Study, StudyRecord, linear_values
-from core.summary import RunSummary
+from core.study_record import LAW_PARAMETERS
+from core.summary import METRICS, RunSummary, settling_tolerance
 from core.vocabulary import Mode, RunStatus
 
 if TYPE_CHECKING:
@@ -31,16 +35,41 @@ STUDY_CHOICES: tuple[tuple[str, str], ...] = (
     ("l2", "link 2 length l2 (m)"),
     ("dx0", "start offset δx0 (m)"),
     ("dy0", "start offset δy0 (m)"),
+    ("damping", "damping λ (m)"),
+    ("alpha", "transpose gain α"),
 )
 LABELS = dict(STUDY_CHOICES)
+#: The figures a study plots (:data:`core.summary.METRICS`), with their labels (and units).
+METRIC_CHOICES: tuple[tuple[str, str], ...] = (
+    ("max_error", "max |δ| (m)"),
+    ("rms_error", "RMS |δ| (m)"),
+    ("final_error", "final |δ| (m)"),
+    ("settling_time", "settling time (s)"),
+    ("max_joint_rate", "largest joint rate (rad/s)"),
+)
+METRIC_LABELS = dict(METRIC_CHOICES)
+_METRIC_UNITS = {
+    "max_error": "m",
+    "rms_error": "m",
+    "final_error": "m",
+    "settling_time": "s",
+    "max_joint_rate": "rad/s",
+}
+#: The settling tolerance the dialog starts with (m).
+DEFAULT_TOLERANCE = "0.001"
+#: Values (of the parameter, or of a metric) whose largest is more than this many times the smallest go on a log axis.
+LOG_SPAN = 10.0
 #: Each step of a study computes about this many samples over its runs, then the slice checks its budget. A batch
 #: has a cost per sample whatever its width (numpy's per-call overhead), so narrow steps waste it; wide ones keep the
 #: window from painting. `python benchmarks/bench_study.py` measures the trade-off this value makes.
 SAMPLES_PER_STEP = 200_000
-#: A zero max |δ| (a run that never left its path) is drawn this far below the smallest non-zero one (a decade).
+#: On a log axis, a zero or missing figure (a run that never left its path, or with no samples) is drawn this far
+#: below the smallest positive one (a decade).
 FLOOR_DECADES = 1.0
-#: With no non-zero max |δ| at all, the axis floor.
+#: On a log axis with no positive figure at all, the axis floor.
 FLOOR_ALONE = 1e-16
+#: On a linear axis, a missing figure is drawn this share of the figures' span below the smallest.
+FLOOR_SHARE = 0.1
 #: The colour of each status's points; statuses not listed are grey.
 STATUS_COLOURS = {
     RunStatus.OK: "#2ca02c",
@@ -126,11 +155,11 @@ def study_base(model: WindowModel) -> RunRecord:
     return session_mapping.given_record(model.parameters, given, name)
 
 
-def make_study(model: WindowModel, parameter: str, values: Sequence[float]) -> Study:
+def make_study(model: WindowModel, parameter: str, values: Sequence[float], tolerance: float | None = None) -> Study:
     """The study of the panel's Given signal over ``values`` of ``parameter``; ARG_ERROR with what to fix."""
     base = study_base(model)
     try:
-        return Study(base, parameter, tuple(values))
+        return Study(base, parameter, tuple(values), tolerance)
     except SimulationError as error:
         raise ArgError(f"Cannot study {LABELS.get(parameter, parameter)}: {error.message}") from None
 
@@ -140,27 +169,114 @@ def runs_per_step(samples_per_run: int) -> int:
     return max(1, SAMPLES_PER_STEP // max(1, samples_per_run))
 
 
-def axis_floor(summaries: Sequence[RunSummary]) -> float:
-    """Where a zero (or missing) max |δ| is drawn on the log axis: a decade below the smallest positive one."""
-    positive = [line.max_error for line in summaries if line.max_error > 0 and math.isfinite(line.max_error)]
-    return min(positive) / 10**FLOOR_DECADES if positive else FLOOR_ALONE
+def study_choices(law: Law) -> tuple[tuple[str, str], ...]:
+    """The parameters a study of a run with ``law`` can vary: λ and α only with the law that has them."""
+    return tuple(
+        (name, label)
+        for name, label in STUDY_CHOICES
+        if name not in LAW_PARAMETERS or isinstance(law, LAW_PARAMETERS[name][0])
+    )
 
 
-def plotted_error(line: RunSummary, floor: float) -> float:
-    """The max |δ| a point is drawn at: its own, or the floor for a zero one or a run without samples."""
-    value = line.max_error
-    return value if value > 0 and math.isfinite(value) else floor
+def study_tolerance(text: str) -> float | None:
+    """The Tolerance field as the study's settling band (m); blank: the band of 2 % of the first error."""
+    if not text.strip():
+        return None
+    value = _number(text, "Tolerance")
+    try:
+        return settling_tolerance(value)
+    except SimulationError as error:
+        raise ArgError(f"Tolerance: {error.message}") from None
 
 
-def point_tip(parameter: str, value: float, line: RunSummary) -> str:
-    """What hovering a point says: the value, the status and the max |δ| (a zero one drawn at the axis floor)."""
-    if line.samples == 0 or math.isnan(line.max_error):
-        error = "no samples (drawn at the axis floor)"
-    elif line.max_error == 0:
-        error = "0 m (drawn at the axis floor)"
-    else:
-        error = f"{line.max_error:.4g} m"
-    return f"{parameter} = {value:g}\nstatus: {line.status}\nmax |δ| = {error}\nclick: open this run in the runs table"
+def metric_label(metric: str, study: Study | None = None) -> str:
+    """The axis label of ``metric``: settling time says its band (the study's tolerance, or 2 % of |δ0|)."""
+    if metric == "settling_time" and study is not None:
+        band = "2 % of |δ0|" if study.tolerance is None else f"{study.tolerance:g} m"
+        return f"settling time to |δ| < {band} (s)"
+    return METRIC_LABELS[metric]
+
+
+def spans_decades(values: Iterable[float]) -> bool:
+    """True when ``values`` are all positive and the largest is more than :data:`LOG_SPAN` times the smallest."""
+    found = [value for value in values if math.isfinite(value)]
+    return bool(found) and min(found) > 0 and max(found) > LOG_SPAN * min(found)
+
+
+def _finite(values: Iterable[float | None]) -> list[float]:
+    """The figures there are: neither missing (``None``, NaN) nor infinite."""
+    return [value for value in values if value is not None and math.isfinite(value)]
+
+
+@dataclass(frozen=True)
+class StudyPoints:
+    """The points of a study's plot for one metric: ``x``, ``y`` in plot coordinates (log10 on a log axis).
+
+    ``log_x``, ``log_y`` say which axes are logarithmic; ``floor`` is the metric value at
+    which runs without one (or, on a log axis, with zero) are drawn; ``at_floor`` the runs drawn there.
+    """
+
+    x: tuple[float, ...]
+    y: tuple[float, ...]
+    log_x: bool
+    log_y: bool
+    floor: float
+    at_floor: frozenset[int]
+
+
+def axis_floor(values: Sequence[float | None], log: bool) -> float:
+    """Where a figure a run lacks is drawn: a decade below the smallest positive one (log), or below the span (linear)."""
+    found = _finite(values)
+    if log:
+        positive = [value for value in found if value > 0]
+        return min(positive) / 10**FLOOR_DECADES if positive else FLOOR_ALONE
+    if not found:
+        return 0.0
+    low, high = min(found), max(found)
+    return low - FLOOR_SHARE * ((high - low) or abs(low) or 1.0)
+
+
+def study_points(record: StudyRecord, metric: str) -> StudyPoints:
+    """The plot of ``record``'s runs so far: each run's value of the parameter against its ``metric``."""
+    study = record.study
+    xs = [study.values[study.cell(index)[0]] for index in range(len(record.summaries))]
+    figures = [line.metric(metric) for line in record.summaries]
+    log_x = spans_decades(study.values)
+    log_y = spans_decades(value for value in _finite(figures) if value > 0)
+    floor = axis_floor(figures, log_y)
+    ys: list[float] = []
+    at_floor: set[int] = set()
+    for index, value in enumerate(figures):
+        if value is None or not math.isfinite(value) or (log_y and value <= 0):
+            at_floor.add(index)
+            value = floor
+        ys.append(math.log10(value) if log_y else value)
+    return StudyPoints(
+        tuple(math.log10(x) if log_x else x for x in xs), tuple(ys), log_x, log_y, floor, frozenset(at_floor)
+    )
+
+
+def figure_text(metric: str, value: float | None) -> str:
+    """One figure of a run with its unit (``0.0123 m``), or why there is none."""
+    if value is None:
+        return "not in this session file (replay it to compute)"
+    if math.isnan(value):
+        return "none (not settled)" if metric == "settling_time" else "none (no samples)"
+    return f"{value:.4g} {_METRIC_UNITS[metric]}"
+
+
+def point_tip(study: Study, index: int, line: RunSummary, metric: str, at_floor: bool = False) -> str:
+    """What hovering a run says: its value(s), status and every figure, the one plotted first (and if at the floor)."""
+    settings = ", ".join(f"{parameter} = {value:g}" for parameter, value in study.settings(index))
+    shown = f"{metric_label(metric, study)}: {figure_text(metric, line.metric(metric))}"
+    if at_floor:
+        shown += " (drawn at the axis floor)"
+    others = [
+        f"{metric_label(other, study)}: {figure_text(other, line.metric(other))}"
+        for other in METRICS
+        if other != metric
+    ]
+    return "\n".join([settings, f"status: {line.status}", shown, *others, "click: open this run in the runs table"])
 
 
 def status_colour(status: RunStatus) -> str:

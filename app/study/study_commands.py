@@ -7,12 +7,20 @@ from PySide6.QtWidgets import QWidget
 
 from app.model import WindowModel, session_mapping
 from app.model.jobs import Clock
-from app.model.studies import LABELS, StudyShelf, make_study, study_values
+from app.model.studies import (
+    LABELS,
+    StudyShelf,
+    make_study,
+    study_base,
+    study_choices,
+    study_tolerance,
+    study_values,
+)
 from app.services.messages import MessageCenter
 from app.services.progress import LongWork
 from app.study.study_dialog import StudyDialog
 from app.study.study_work import SlicedStudy
-from core import SimulationError
+from core import ResolvedRate, SimulationError
 from core.session import replay_run
 from core.study import StudyRecord
 from core.vocabulary import Mode
@@ -69,6 +77,11 @@ class StudyCommands(QObject):
         dialog = self.dialog
         if dialog is None or self.work is not None:
             return
+        try:
+            law = study_base(self.model).parameters.law
+        except SimulationError:
+            law = ResolvedRate()  # the note below says what to fix; until then λ and α are not offered
+        dialog.offer(study_choices(law))
         if self.model.parameters.mode is not Mode.GIVEN:
             dialog.say("A study varies the Given-signal run: switch the mode to Given signal.", problem=True)
         elif not self.model.validation.ok:
@@ -86,7 +99,7 @@ class StudyCommands(QObject):
         try:
             values = study_values(dialog.from_edit.text(), dialog.to_edit.text(), dialog.count_edit.text(),
                                   dialog.list_edit.text())  # fmt: skip
-            study = make_study(self.model, dialog.parameter, values)
+            study = make_study(self.model, dialog.parameter, values, study_tolerance(dialog.tolerance_edit.text()))
         except SimulationError as error:
             dialog.say(error.message, problem=True)
             return False
@@ -130,7 +143,7 @@ class StudyCommands(QObject):
 
     def _show_latest(self) -> None:
         if self.dialog is not None:
-            self.dialog.plot.show_study(self.shelf.latest)
+            self.dialog.plot.show_study(self.shelf.latest, self.dialog.chosen_metric)
 
     def open_point(self, index: int) -> int | None:
         """A point was clicked: simulate that run from its record, add it to the runs table and select it."""

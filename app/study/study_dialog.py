@@ -1,10 +1,8 @@
-"""The Study dialog (Simulation → Study…): parameter, range or list, Run study / Cancel, and the plot of max |δ| per run."""
+"""The Study dialog (Simulation → Study…): parameter, range or list, metric, Run study / Cancel, and the plot per run."""
 
 from __future__ import annotations
 
-import math
-
-from PySide6.QtCore import QPoint, QPointF, Signal
+from PySide6.QtCore import Signal
 from PySide6.QtWidgets import (
     QComboBox,
     QDialog,
@@ -18,100 +16,9 @@ from PySide6.QtWidgets import (
     QWidget,
 )
 
-import pyqtgraph as pg
-
-from app.model.studies import LABELS, STUDY_CHOICES, axis_floor, plotted_error, point_tip, status_colour
+from app.model.studies import DEFAULT_TOLERANCE, METRIC_CHOICES, STUDY_CHOICES
 from app.model.texts import wrap_tip
-from core.study import StudyRecord
-from core.vocabulary import RunStatus
-
-POINT_SIZE = 9
-
-
-class StudyPlot(pg.PlotWidget):
-    """Max |δ| of each run against the studied value, on a log axis; one scatter item per status, made once.
-
-    ``point_clicked`` carries the index of the run clicked (its place in the study's values).
-    """
-
-    point_clicked = Signal(int)
-
-    def __init__(self, parent: QWidget | None = None) -> None:
-        super().__init__(parent, background="w")
-        self.setObjectName("studyPlot")
-        for name in ("left", "bottom"):
-            axis = self.getAxis(name)
-            axis.setPen(pg.mkPen("k"))
-            axis.setTextPen(pg.mkPen("k"))
-        self.setMinimumSize(520, 300)
-        self.showGrid(x=True, y=True, alpha=0.25)
-        # The points are given as log10(max |δ|); the axis labels them as powers of ten.
-        self.getAxis("left").setLogMode(True)
-        self.getAxis("left").enableAutoSIPrefix(False)  # powers of ten already: no "(x0.001)" on the label
-        self.setLabel("left", "max |δ| (m)")
-        self.legend = self.addLegend(offset=(-10, -10), labelTextColor="k", brush=pg.mkBrush(255, 255, 255, 220))
-        self._items: dict[RunStatus, pg.ScatterPlotItem] = {}
-        self.record: StudyRecord | None = None
-
-    def _item(self, status: RunStatus) -> pg.ScatterPlotItem:
-        """The points of one status, made the first time that status appears and updated with setData after."""
-        item = self._items.get(status)
-        if item is None:
-            colour = status_colour(status)
-            item = pg.ScatterPlotItem(
-                size=POINT_SIZE,
-                pen=pg.mkPen("k", width=0.5),
-                brush=pg.mkBrush(colour),
-                hoverable=True,
-                hoverSize=POINT_SIZE + 4,
-                tip=self._tip,
-            )
-            item.setObjectName(f"studyPoints_{status}")
-            item.sigClicked.connect(self._clicked)
-            self.addItem(item)
-            self._items[status] = item
-        return item
-
-    def show_study(self, record: StudyRecord | None) -> None:
-        """Plot ``record``'s runs (nothing for ``None``)."""
-        self.record = record
-        self.legend.clear()
-        groups: dict[RunStatus, list[int]] = {}
-        summaries = () if record is None else record.summaries
-        for index, line in enumerate(summaries):
-            groups.setdefault(line.status, []).append(index)
-        floor = axis_floor(summaries)
-        for status in sorted(set(groups) | set(self._items), key=str):
-            indices = groups.get(status, [])
-            item = self._item(status)
-            assert record is not None or not indices
-            xs = [record.study.values[k] for k in indices] if record is not None else []
-            ys = [math.log10(plotted_error(summaries[k], floor)) for k in indices]
-            item.setData(x=xs, y=ys, data=indices)
-            if indices:
-                self.legend.addItem(item, f"{status} ({len(indices)})")
-        if record is not None:
-            self.setLabel("bottom", LABELS.get(record.study.parameter, record.study.parameter))
-        if summaries:
-            # Fitted now (not at the next paint), so a point's pixel is known as soon as it is drawn.
-            self.getPlotItem().getViewBox().autoRange()
-
-    def _tip(self, x: float, y: float, data: object) -> str:
-        assert self.record is not None
-        index = int(data)  # type: ignore[call-overload]  # the run's index, set with setData
-        return point_tip(self.record.study.parameter, self.record.study.values[index], self.record.summaries[index])
-
-    def _clicked(self, _item: pg.ScatterPlotItem, points: list[pg.SpotItem], _event: object) -> None:
-        if len(points):
-            self.point_clicked.emit(int(points[0].data()))
-
-    def point_pixel(self, index: int) -> QPoint:
-        """Where run ``index``'s point is on this widget's viewport, in pixels (tests click there)."""
-        assert self.record is not None
-        summaries = self.record.summaries
-        y = math.log10(plotted_error(summaries[index], axis_floor(summaries)))
-        scene = self.getPlotItem().getViewBox().mapViewToScene(QPointF(self.record.study.values[index], y))
-        return self.mapFromScene(scene)
+from app.study.study_plot import StudyPlot
 
 
 class StudyDialog(QDialog):
@@ -138,6 +45,35 @@ class StudyDialog(QDialog):
             "studyListEdit", "", "Or the values themselves, separated by commas (used instead of the range when given)"
         )
         self.list_edit.setPlaceholderText("or a list: 1, 2, 5, 10")
+        self.metric_combo = QComboBox()
+        self.metric_combo.setObjectName("studyMetricCombo")
+        self.metric_combo.setToolTip(wrap_tip("What the plot shows of each run; the tooltips give every figure"))
+        for name, label in METRIC_CHOICES:
+            self.metric_combo.addItem(label, name)
+        self.tolerance_edit = self._edit(
+            "studyToleranceEdit",
+            DEFAULT_TOLERANCE,
+            "Settling time is the time until |δ| stays below this many metres (blank: 2 % of the first |δ|). "
+            "A study keeps the tolerance it ran with: change it, then Run study again",
+        )
+        self.tolerance_edit.setPlaceholderText("2 % of |δ0|")
+        form = self._form()
+        self.note = QLabel()
+        self.note.setObjectName("studyNoteLabel")
+        self.note.setWordWrap(True)
+        buttons = self._buttons()
+        self.plot = StudyPlot()
+        self.metric_combo.currentIndexChanged.connect(
+            lambda _: self.plot.show_study(self.plot.record, self.chosen_metric)
+        )
+        layout = QVBoxLayout(self)
+        layout.addLayout(form)
+        layout.addWidget(self.note)
+        layout.addWidget(buttons)
+        layout.addWidget(self.plot, 1)
+
+    def _form(self) -> QFormLayout:
+        """The fields, a row each: parameter, range, list, metric and tolerance."""
         form = QFormLayout()
         form.addRow("Parameter", self.parameter_combo)
         range_row = QHBoxLayout()
@@ -146,9 +82,15 @@ class StudyDialog(QDialog):
             range_row.addWidget(edit)
         form.addRow("Range", range_row)
         form.addRow("Values", self.list_edit)
-        self.note = QLabel()
-        self.note.setObjectName("studyNoteLabel")
-        self.note.setWordWrap(True)
+        metric_row = QHBoxLayout()
+        metric_row.addWidget(self.metric_combo, 1)
+        metric_row.addWidget(QLabel("settling tolerance (m)"))
+        metric_row.addWidget(self.tolerance_edit)
+        form.addRow("Metric", metric_row)
+        return form
+
+    def _buttons(self) -> QDialogButtonBox:
+        """Close, Run study (the default: Enter in a field runs the study) and Cancel."""
         self.run_button = QPushButton("Run study")
         self.run_button.setObjectName("studyRunButton")
         self.run_button.setDefault(True)
@@ -163,12 +105,7 @@ class StudyDialog(QDialog):
         buttons.rejected.connect(self.close)
         self.run_button.clicked.connect(self.run_requested)
         self.cancel_button.clicked.connect(self.cancel_requested)
-        self.plot = StudyPlot()
-        layout = QVBoxLayout(self)
-        layout.addLayout(form)
-        layout.addWidget(self.note)
-        layout.addWidget(buttons)
-        layout.addWidget(self.plot, 1)
+        return buttons
 
     def _edit(self, name: str, text: str, tip: str) -> QLineEdit:
         edit = QLineEdit(text)
@@ -180,6 +117,25 @@ class StudyDialog(QDialog):
     def parameter(self) -> str:
         """The parameter chosen, by its name (``gain``)."""
         return str(self.parameter_combo.currentData())
+
+    @property
+    def chosen_metric(self) -> str:
+        """The metric chosen, by its field name (``max_error``)."""
+        return str(self.metric_combo.currentData())
+
+    def offer(self, choices: tuple[tuple[str, str], ...]) -> None:
+        """Offer these parameters (name, label), keeping the one chosen if it is still offered."""
+        offered = [
+            (self.parameter_combo.itemData(k), self.parameter_combo.itemText(k))
+            for k in range(self.parameter_combo.count())
+        ]
+        if offered == list(choices):
+            return
+        chosen = self.parameter
+        self.parameter_combo.clear()
+        for name, label in choices:
+            self.parameter_combo.addItem(label, name)
+        self.parameter_combo.setCurrentIndex(max(0, self.parameter_combo.findData(chosen)))
 
     def say(self, text: str, problem: bool = False) -> None:
         """Show ``text`` under the fields (in red for something to fix)."""

@@ -55,6 +55,11 @@ def _send(
     QApplication.sendEvent(viewport, event)
 
 
+def pointer_move(widget, point: QPoint) -> None:
+    """The pointer moved to ``point`` of ``widget``'s viewport, no button held (a real move event)."""
+    _send(widget, QEvent.Type.MouseMove, point, Qt.MouseButton.NoButton, Qt.MouseButton.NoButton)
+
+
 def pixel_size(canvas) -> float:
     """Size of one viewport pixel of the canvas, in metres (how close a drawn point can be to the one aimed at)."""
     a = canvas.data_point(QPoint(0, 0))

@@ -96,7 +96,7 @@ CORRUPT_FILES: dict[str, tuple[str | bytes, str]] = {
     "binary garbage": (b"\xff\xfe\x00\x81session", "not UTF-8"),
     "a list at the top": ("[1, 2, 3]", "top level"),
     "not a twolink session": (mutated(setter("format", "other-app")), "not a twolink session"),
-    "future version": (mutated(setter("version", 4)), "newer twolink"),
+    "future version": (mutated(setter("version", 5)), "newer twolink"),
     "version zero": (mutated(setter("version", 0)), "version"),
     "version as text": (mutated(setter("version", "1")), "version must be a whole number"),
     "version as true": (mutated(setter("version", True)), "version must be a whole number"),
@@ -332,7 +332,7 @@ def test_save_refuses_something_that_is_not_a_session(tmp_path: Path) -> None:
         (lambda: Session(parameters=[1, 2]), "mapping"),
         (lambda: Session(runs=("run",)), "runs[0]"),
         (lambda: Session(pending_strokes=([0.0],)), "pending_strokes[0]"),
-        (lambda: Session(version=4), "version"),
+        (lambda: Session(version=5), "version"),
     ],
 )
 def test_bad_values_given_by_the_app_are_arg_errors(build, phrase: str) -> None:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 from collections.abc import Callable
 from dataclasses import replace
 from pathlib import Path
@@ -55,7 +56,7 @@ def test_a_session_with_studies_round_trips(tmp_path: Path) -> None:
     assert gains.summaries[-1].status is RunStatus.UNSTABLE_INTEGRATION_ERROR
     path = save_session(tmp_path / "studies.json", session)
     document = json.loads(path.read_text(encoding="utf-8"))
-    assert document["version"] == STUDIES_VERSION == 3
+    assert document["version"] == STUDIES_VERSION == 4
     assert None in document["studies"][0]["summaries"]["settling_time"]
     assert document["studies"][1]["summaries"]["status"] == ["ok", "ok"]
     again = load_session(path)
@@ -83,10 +84,12 @@ def test_sessions_without_studies_stay_at_version_2(tmp_path: Path) -> None:
 def test_an_older_file_with_studies_or_a_newer_version_is_refused() -> None:
     document = session_document(session_with_studies())
     document["version"] = 2
-    with pytest.raises(FileFormatError, match=r"studies appear in version 3 files only, but this file says version 2"):
+    with pytest.raises(
+        FileFormatError, match=r"studies appear in version 3 files and later only, but this file says version 2"
+    ):
         session_from_json(json.dumps(document), "old.json")
-    document["version"] = 4
-    with pytest.raises(FileFormatError, match=r"version is 4: the file was written by a newer twolink; .* up to 3"):
+    document["version"] = 5
+    with pytest.raises(FileFormatError, match=r"version is 5: the file was written by a newer twolink; .* up to 4"):
         session_from_json(json.dumps(document), "new.json")
 
 
@@ -146,3 +149,72 @@ def test_a_replay_reproduces_the_summaries_and_detects_a_changed_one() -> None:
     changed = StudyRecord(gains.study, (*gains.summaries[:2], changed_line, gains.summaries[3]))
     assert changed != gains
     assert replay_study(changed)[1] == [2]
+
+
+def version_3_document() -> dict[str, Any]:
+    """A session with studies as twolink wrote it before version 4: no final_error or max_joint_rate columns."""
+    document = session_document(session_with_studies())
+    document["version"] = 3
+    for study in document["studies"]:
+        for name in ("final_error", "max_joint_rate"):
+            del study["summaries"][name]
+    return document
+
+
+def test_a_version_3_file_opens_its_studies_lack_only_the_new_figures_and_a_replay_adds_them() -> None:
+    session = session_from_json(json.dumps(version_3_document()), "old.json")
+    assert session.version == 3
+    gains = session.studies[0]
+    assert all(line.final_error is None and line.max_joint_rate is None for line in gains.summaries)
+    replayed, differing = replay_study(gains)
+    assert differing == []  # the figures it holds are reproduced; the missing ones are not compared
+    assert all(line.final_error is not None for line in replayed.summaries)
+    # Saved again it is a version 4 file; a study still lacking them is written without their columns.
+    document = session_document(session)
+    assert document["version"] == 4 and "final_error" not in document["studies"][0]["summaries"]
+    assert "final_error" in session_document(replace(session, studies=(replayed,)))["studies"][0]["summaries"]
+
+
+@pytest.mark.parametrize(
+    ("change", "field"),
+    [
+        (lambda study: study.update(tolerance=0.001), "studies[0].tolerance is not a known field"),
+        (lambda study: study["summaries"].update(final_error=[]), "studies[0].summaries.final_error is not a known"),
+    ],
+)
+def test_a_version_3_file_holds_none_of_version_4s_fields(
+    change: Callable[[dict[str, Any]], object], field: str
+) -> None:
+    document = version_3_document()
+    change(document["studies"][0])
+    with pytest.raises(FileFormatError, match=re.escape(field)):
+        session_from_json(json.dumps(document), "old.json")
+
+
+def test_a_grid_study_with_a_tolerance_round_trips_and_replays(tmp_path: Path) -> None:
+    grid = Study(base(), "gain", (10.0, 500.0, 300.0), 1e-4, "h", (0.002, 0.005))
+    record = studied(grid, runs=5)  # cancelled before its last cell
+    path = save_session(tmp_path / "grid.json", Session(studies=(record,)))
+    document = json.loads(path.read_text(encoding="utf-8"))["studies"][0]
+    assert document["second_parameter"] == "h" and document["second_values"] == [0.002, 0.005]
+    assert document["tolerance"] == 1e-4 and len(document["summaries"]["max_joint_rate"]) == 5
+    again = load_session(path).studies[0]
+    assert again == record and again.study.is_grid and again.study.tolerance == 1e-4
+    assert replay_study(again) == (record, [])
+    statuses = [str(line.status) for line in again.summaries]
+    assert statuses == ["ok", "ok", "ok", "UNSTABLE_INTEGRATION_ERROR", "ok"]  # K h = 2.5 at (500, 0.005)
+
+
+@pytest.mark.parametrize(
+    ("change", "field"),
+    [
+        (lambda study: study.update(tolerance="small"), "studies[0].tolerance must be a number"),
+        (lambda study: study.update(tolerance=-1), "studies[0].tolerance is not a settling tolerance"),
+        (lambda study: study.update(second_values=[0.01]), "studies[0].second_values are given without"),
+        (lambda study: study.update(second_parameter="h"), "studies[0].second_values must hold 1 to 10,000"),
+        (lambda study: study.update(second_parameter="elbow", second_values=[1]), "studies[0].second_parameter must"),
+    ],
+)
+def test_corrupt_version_4_study_fields_are_named(change: Callable[[dict[str, Any]], object], field: str) -> None:
+    with pytest.raises(FileFormatError, match=re.escape(field)):
+        session_from_json(_edit(change), "bad.json")

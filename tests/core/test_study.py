@@ -7,13 +7,14 @@ import warnings
 
 import pytest
 
-from core import RunResult, SimulationError, StartPose, simulate
+from core import StartPose
 from core.errors import ArgError
 from core.inputs import SamplesInput
 from core.session import RunRecord
 from core.study import MAX_STUDY_RUNS, Study, StudyRun, linear_values, same_summary
 from core.summary import RunSummary, summarize
 from core.vocabulary import RunStatus
+from tests.common import simulated_alone
 
 
 def given(solver: str = "euler", **changes: object) -> RunRecord:
@@ -22,23 +23,9 @@ def given(solver: str = "euler", **changes: object) -> RunRecord:
     return RunRecord.given("0.6*cos(t)", "0.6*sin(t)", -0.1, 0.6, **settings)  # type: ignore[arg-type]
 
 
-def alone(record: RunRecord) -> RunSummary:
+def alone(record: RunRecord, tolerance: float | None = None) -> RunSummary:
     """summarize(simulate(...)) of one record, run by itself (a failed run: its partial)."""
-    parameters = record.parameters
-    try:
-        run = simulate(
-            parameters.arm(),
-            record.reference(),
-            parameters.vmax,
-            parameters.gain,
-            parameters.solver,
-            parameters.elbow,
-            **parameters.start_keywords(),
-        )
-    except SimulationError as error:
-        assert isinstance(error.partial, RunResult)
-        run = error.partial
-    return summarize(run)
+    return summarize(simulated_alone(record), tolerance)
 
 
 def run_all(study: Study, slice_size: int) -> list[RunSummary]:
@@ -64,6 +51,9 @@ def run_all(study: Study, slice_size: int) -> list[RunSummary]:
         ("dx0", (-0.1, 0.0, 0.05, 0.2), given()),
         ("dy0", (0.02, 0.3), given(start=StartPose(offset=(0.01, 0.0)))),
         ("gain", (1.0, 50.0, 3000.0), given(start=StartPose(q=(0.3, 1.2)))),
+        ("damping", (0.0, 0.05, 0.3), given(law="dls:0.01", start=StartPose(offset=(0.05, 0.0)))),
+        ("alpha", (0.5, 2.0, 8.0), given(law="transpose:1", start=StartPose(offset=(0.05, 0.0)))),
+        ("gain", (1.0, 30.0), given(law="dls:0.05")),
     ],
 )
 def test_each_run_summarises_as_simulate_of_its_record(
@@ -119,7 +109,24 @@ def test_a_reference_that_cannot_be_built_is_a_failed_summary() -> None:
 @pytest.mark.parametrize(
     ("make", "message"),
     [
-        (lambda: Study(given(), "solver", (1.0,)), "parameter must be one of gain, vmax, h, l1, l2, dx0, dy0"),
+        (lambda: Study(given(), "solver", (1.0,)), "parameter must be one of gain, vmax, h, l1, l2, dx0, dy0, damping"),
+        (
+            lambda: Study(given(), "damping", (0.1,)),
+            "damping is λ of damped least squares, but this run's law is resolved-rate: choose that law",
+        ),
+        (lambda: Study(given(law="dls:0.1"), "alpha", (0.1,)), "alpha is α of the Jacobian transpose law, but"),
+        (lambda: Study(given(law="dls:0.1"), "damping", (0.1, -1.0)), "values[1] (-1.0) is not a valid damping"),
+        (lambda: Study(given(), "gain", (1.0,), tolerance=0.0), "tolerance is not a settling tolerance"),
+        (lambda: Study(given(), "gain", (1.0,), second_values=(1.0,)), "second_values are given without"),
+        (lambda: Study(given(), "gain", (1.0,), second_parameter="gain", second_values=(1.0,)), "is gain again"),
+        (
+            lambda: Study(given(), "gain", (1.0,) * 101, second_parameter="h", second_values=(0.001,) * 100),
+            "make a grid of 101 × 100 = 10,100 runs, more than a study's 10,000",
+        ),
+        (
+            lambda: Study(given(), "gain", (1.0,), second_parameter="h", second_values=(0.001, -1.0)),
+            "second_values[1] (-1.0) is not a valid h",
+        ),
         (lambda: Study(given(start=StartPose(q=(0.1, 1.0))), "dx0", (0.1,)), "starts from joint angles"),
         (lambda: Study(given(), "gain", ()), "values must hold 1 to 10,000 numbers, found 0"),
         (lambda: Study(given(), "gain", (1.0,) * (MAX_STUDY_RUNS + 1)), "found 10,001"),
@@ -184,3 +191,40 @@ def test_linear_values_between_the_ends_of_the_float_range_are_finite() -> None:
         warnings.simplefilter("error")
         assert linear_values(1e308, -1e308, 3) == (1e308, 0.0, -1e308)
         assert linear_values(-1.7e308, 1.7e308, 2) == (-1.7e308, 1.7e308)
+
+
+def test_a_study_of_the_damping_sets_the_law_of_each_run() -> None:
+    study = Study(given(law="dls:0.01"), "damping", (0.02, 0.3))
+    assert [study.record(k).parameters.law.spec for k in range(2)] == ["dls:0.02", "dls:0.3"]
+    study = Study(given(law="transpose:1"), "alpha", (4.0,))
+    assert study.record(0).parameters.law.spec == "transpose:4"
+
+
+def test_a_tolerance_is_the_settling_band_of_every_run() -> None:
+    base = given(start=StartPose(offset=(0.05, 0.0)))
+    study = Study(base, "gain", (5.0, 20.0), tolerance=1e-4)
+    summaries = run_all(study, 2)
+    for index, summary in enumerate(summaries):
+        assert same_summary(summary, alone(study.record(index), 1e-4))
+        assert summary.settling_time != alone(study.record(index)).settling_time  # not the 2 % band
+    assert "tolerance" not in Study(base, "gain", (5.0,)).describe() and study != Study(base, "gain", (5.0, 20.0))
+
+
+def test_a_grid_runs_each_value_of_the_first_with_every_value_of_the_second() -> None:
+    study = Study(given(), "gain", (10.0, 500.0, 1100.0), second_parameter="h", second_values=(0.001, 0.002))
+    assert len(study) == 6 and study.shape == (3, 2) and study.is_grid
+    assert [study.cell(k) for k in range(6)] == [(0, 0), (0, 1), (1, 0), (1, 1), (2, 0), (2, 1)]
+    assert study.settings(3) == (("gain", 500.0), ("h", 0.002))
+    assert study.describe() == "6 runs: gain from 10 to 1100 × h from 0.001 to 0.002"
+    summaries = run_all(study, 4)
+    for index, summary in enumerate(summaries):
+        record = study.record(index)
+        gain, h = study.settings(index)[0][1], study.settings(index)[1][1]
+        assert record.parameters.gain == gain and record.parameters.h == h
+        assert same_summary(summary, alone(record))
+        # Euler's stability limit: K h > 2 diverges, K h < 2 does not.
+        assert (summary.status is RunStatus.UNSTABLE_INTEGRATION_ERROR) == (gain * h > 2)
+    with pytest.raises(IndexError):
+        study.cell(6)
+    both = Study(given(), "dx0", (0.01,), second_parameter="dy0", second_values=(0.02,))
+    assert both.record(0).parameters.start == StartPose(offset=(0.01, 0.02))

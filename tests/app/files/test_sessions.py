@@ -225,7 +225,7 @@ def corrupt(document: dict, name: str) -> str:
     elif name == "runs not a list":
         document["runs"] = {"0": document["runs"][0]}
     elif name == "unknown version":
-        document["version"] = 4
+        document["version"] = 5
     elif name == "huge number":
         return text.replace('"vmax": 1.0', '"vmax": 1e400', 1)
     elif name == "huge integer":

@@ -9,7 +9,7 @@ import sys
 from pathlib import Path
 
 from core import Arm, Reference, RunResult, SimulationError, simulate
-from core.summary import summarize
+from core.summary import SUMMARY_COLUMNS, summarize
 from tests.common import ROOT
 
 ENV = {"PYTHONPATH": str(ROOT), "PATH": "/usr/bin:/bin", "QT_QPA_PLATFORM": "offscreen"}
@@ -34,11 +34,11 @@ def rows_of(path: Path) -> list[dict[str, str]]:
         return list(csv.DictReader(handle))
 
 
-def assert_row_is(row: dict[str, str], run: RunResult) -> None:
+def assert_row_is(row: dict[str, str], run: RunResult, tolerance: float | None = None) -> None:
     """A summary line against simulate's run: the same status and sample count, the figures to the bit."""
-    summary = summarize(run)
+    summary = summarize(run, tolerance)
     assert row["status"] == str(run.status) and int(row["samples"]) == len(run)
-    for name in ("stop_time", "max_error", "rms_error", "settling_time"):
+    for name in SUMMARY_COLUMNS[2:]:
         expected = getattr(summary, name)
         assert (math.isnan(expected) and row[name] == "nan") or float(row[name]) == expected, name
 

@@ -45,7 +45,7 @@ def test_a_sweep_of_the_damping_gives_one_row_per_value_in_the_damping_column(
     assert "the first run 1 (damping = 0.0) with SINGULAR_CONFIGURATION_ERROR" in err  # λ = 0 is resolved rate
     rows = rows_of(summary)
     assert list(rows[0]) == ["run", "damping", "status", "samples", "stop_time", "max_error", "rms_error",
-                             "settling_time"]  # fmt: skip
+                             "settling_time", "final_error", "max_joint_rate"]  # fmt: skip
     values = np.linspace(0.0, 0.1, 5).tolist()
     assert [float(row["damping"]) for row in rows] == values and [row["run"] for row in rows] == list("12345")
     for row, damping in zip(rows, values, strict=True):

@@ -8,8 +8,17 @@ import pytest
 
 from app.model import WindowModel
 from app.model.parameters import Parameters
-from app.model.studies import StudyShelf, make_study, runs_per_step, study_base, study_values
-from core import ArgError, Mode, Reference
+from app.model.studies import (
+    StudyShelf,
+    make_study,
+    runs_per_step,
+    spans_decades,
+    study_base,
+    study_choices,
+    study_tolerance,
+    study_values,
+)
+from core import ArgError, DampedLeastSquares, JacobianTranspose, Mode, Reference, ResolvedRate
 from core.inputs import ExpressionInput, SamplesInput
 from core.study import Study, StudyRun
 
@@ -82,3 +91,21 @@ def test_the_shelf_keeps_every_study_and_says_when_they_change() -> None:
 
 def test_steps_hold_about_the_same_samples() -> None:
     assert runs_per_step(1_101) == 181 and runs_per_step(10_000_000) == 1 and runs_per_step(0) >= 1
+
+
+def test_the_tolerance_field_and_the_parameters_each_law_offers() -> None:
+    assert study_tolerance(" 1e-3 ") == 0.001 and study_tolerance("  ") is None
+    with pytest.raises(ArgError, match="Tolerance: 'small' is not a number"):
+        study_tolerance("small")
+    with pytest.raises(ArgError, match="Tolerance: the settling tolerance must be greater than 0"):
+        study_tolerance("0")
+    names = [name for name, _ in study_choices(ResolvedRate())]
+    assert "damping" not in names and "alpha" not in names and names[0] == "gain"
+    assert "damping" in dict(study_choices(DampedLeastSquares(0.1))) and "alpha" in dict(
+        study_choices(JacobianTranspose(1))
+    )
+
+
+def test_log_axes_only_for_positive_values_over_more_than_a_decade() -> None:
+    assert spans_decades([1.0, 10.5]) and not spans_decades([1.0, 10.0]) and not spans_decades([-1.0, 100.0])
+    assert not spans_decades([]) and not spans_decades([0.0, 5.0])

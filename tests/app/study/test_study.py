@@ -6,101 +6,27 @@ from __future__ import annotations
 import json
 import math
 
-from PySide6.QtCore import QEvent, QPoint, QPointF, Qt
-from PySide6.QtGui import QMouseEvent
+from PySide6.QtCore import Qt
 from PySide6.QtWidgets import QApplication
 
 import numpy as np
 import pytest
 
-from app.model.studies import axis_floor, plotted_error, point_tip
-from core import COLUMNS, Mode, Solver, simulate
+from app.model.studies import axis_floor, point_tip, study_points
+from core import COLUMNS, Mode, Solver
 from core.session import RunRecord
-from core.study import same_summary
+from core.study import Study, StudyRecord, same_summary
 from core.summary import RunSummary, summarize
 from core.vocabulary import RunStatus
-from tests.app.helpers import SteppingClock, choose, menu_bar_menus, open_from, save_to
-
-
-def simulated_alone(record: RunRecord):
-    """core.simulate of one study run's record (its partial run when it fails)."""
-    parameters = record.parameters
-    try:
-        return simulate(
-            parameters.arm(),
-            record.reference(),
-            parameters.vmax,
-            parameters.gain,
-            parameters.solver,
-            parameters.elbow,
-            **parameters.start_keywords(),
-        )
-    except Exception as error:  # a SimulationError with its partial run
-        return error.partial  # type: ignore[attr-defined]
-
-
-def open_study_dialog(window, qtbot):
-    """Simulation → Study… (the Simulation menu's own action, as a click on it triggers it)."""
-    menus = menu_bar_menus(window)
-    action = next(action for action in menus["&Simulation"].actions() if action.objectName() == "studyAction")
-    assert action.text() == "Study…" and action.isEnabled()
-    action.trigger()
-    dialog = window.studies.dialog
-    assert dialog is not None and not dialog.isModal()
-    qtbot.waitExposed(dialog)
-    return dialog
-
-
-def type_into(qtbot, edit, text: str) -> None:
-    """Select what the field holds and type ``text`` over it."""
-    edit.setFocus()
-    qtbot.keyClick(edit, Qt.Key.Key_A, Qt.KeyboardModifier.ControlModifier)
-    qtbot.keyClicks(edit, text)
-
-
-def pick_parameter(qtbot, dialog, name: str) -> None:
-    """Choose the parameter with the keyboard: Home, then Down until it is the one."""
-    combo = dialog.parameter_combo
-    combo.setFocus()
-    qtbot.keyClick(combo, Qt.Key.Key_Home)
-    for _ in range(combo.count()):
-        if combo.currentData() == name:
-            return
-        qtbot.keyClick(combo, Qt.Key.Key_Down)
-    assert combo.currentData() == name
-
-
-def run_typed_study(window, qtbot, parameter: str, start: str, stop: str, count: str) -> None:
-    dialog = open_study_dialog(window, qtbot)
-    pick_parameter(qtbot, dialog, parameter)
-    type_into(qtbot, dialog.from_edit, start)
-    type_into(qtbot, dialog.to_edit, stop)
-    type_into(qtbot, dialog.count_edit, count)
-    qtbot.mouseClick(dialog.run_button, Qt.MouseButton.LeftButton)
-    qtbot.waitUntil(lambda: window.studies.work is None, timeout=20_000)
-
-
-def move_over(plot, pixel: QPoint) -> None:
-    """A real mouse move (no button) over the plot's viewport at ``pixel``."""
-    viewport = plot.viewport()
-    event = QMouseEvent(
-        QEvent.Type.MouseMove,
-        QPointF(pixel),
-        QPointF(viewport.mapToGlobal(pixel)),
-        Qt.MouseButton.NoButton,
-        Qt.MouseButton.NoButton,
-        Qt.KeyboardModifier.NoModifier,
-    )
-    QApplication.sendEvent(viewport, event)
-
-
-def plotted_points(plot) -> dict[int, tuple[float, float, str]]:
-    """Every point the plot shows: run index -> (x, y, status of its item)."""
-    points = {}
-    for status, item in plot._items.items():
-        for spot in item.points():
-            points[int(spot.data())] = (spot.pos().x(), spot.pos().y(), str(status))
-    return points
+from tests.app.helpers import SteppingClock, choose, open_from, save_to
+from tests.app.study.helpers import (
+    move_over,
+    open_study_dialog,
+    plotted_points,
+    run_typed_study,
+    simulated_alone,
+    type_into,
+)
 
 
 def test_a_typed_study_plots_each_run_as_simulate_summarises_it_and_a_clicked_point_opens_the_run(make_window, qtbot):
@@ -115,28 +41,33 @@ def test_a_typed_study_plots_each_run_as_simulate_summarises_it_and_a_clicked_po
     assert base.parameters.solver is Solver.EULER and base.mode is Mode.GIVEN
     # Each run is the panel's run with its gain: its summary is simulate's, bit for bit (Euler), on a sample.
     for index in (0, 5, 11):
-        assert same_summary(record.summaries[index], summarize(simulated_alone(record.study.record(index))))
+        expected = summarize(simulated_alone(record.study.record(index)), record.study.tolerance)
+        assert same_summary(record.summaries[index], expected)
+    assert record.study.tolerance == 0.001  # the dialog's settling tolerance
     statuses = {str(line.status) for line in record.summaries}
     assert statuses == {"ok", "UNSTABLE_INTEGRATION_ERROR"}  # K h > 2 is beyond Euler's limit
-    # The plot: every run a point at (gain, log10 max |δ|), in its status's item, the legend naming the statuses.
+    # The plot: every run a point at (log10 gain, log10 max |δ|), both spanning decades, in its status's item, the
+    # legend naming the statuses.
     points = plotted_points(dialog.plot)
-    floor = axis_floor(record.summaries)
+    assert study_points(record, "max_error").log_x and dialog.plot.getAxis("bottom").logMode
+    assert dialog.plot.getAxis("left").logMode
     assert sorted(points) == list(range(12))
     for index, (x, y, status) in points.items():
         line = record.summaries[index]
-        assert x == record.study.values[index] and status == str(line.status)
-        assert y == pytest.approx(math.log10(plotted_error(line, floor)), rel=0, abs=1e-12)
+        assert x == pytest.approx(math.log10(record.study.values[index]), rel=0, abs=1e-12)
+        assert status == str(line.status)
+        assert y == pytest.approx(math.log10(line.max_error), rel=0, abs=1e-12)
     legend = [label.text for _, label in dialog.plot.legend.items]
     assert any("ok" in text for text in legend) and any("UNSTABLE_INTEGRATION_ERROR" in text for text in legend)
     assert "every run" in dialog.note.text() and "Study of gain" in window.statusBar().currentMessage()
 
-    # Hovering a point tells its value, status and max |δ|.
+    # Hovering a point tells its value, status and max |δ| (then every other figure).
     chosen = 3
     pixel = dialog.plot.point_pixel(chosen)
     move_over(dialog.plot, pixel)
     tip = dialog.plot.getPlotItem().getViewBox().toolTip()
     assert f"gain = {record.study.values[chosen]:g}" in tip and "status: ok" in tip
-    assert f"{record.summaries[chosen].max_error:.4g} m" in tip
+    assert f"max |δ| (m): {record.summaries[chosen].max_error:.4g} m" in tip
 
     # A real click on that point opens its run in the runs table, equal to simulate's.
     before = len(window.model.runs)
@@ -209,7 +140,7 @@ def test_a_study_is_saved_in_the_session_and_replayed_when_it_opens(make_window,
     assert window.files.save_session()
     assert "1 study" in window.statusBar().currentMessage()
     document = json.loads(path.read_text(encoding="utf-8"))
-    assert document["version"] == 3 and document["studies"][0]["parameter"] == "vmax"
+    assert document["version"] == 4 and document["studies"][0]["parameter"] == "vmax"
 
     fresh = make_window()
     open_from(monkeypatch, path)
@@ -239,11 +170,16 @@ def test_opening_a_session_says_when_a_study_replays_differently(make_window, qt
     assert fresh.files.shelf.latest == window.files.shelf.latest
 
 
-def test_a_point_at_zero_error_is_drawn_at_the_floor_and_said_so() -> None:
-    zero = RunSummary(RunStatus.OK, 11, 1.0, 0.0, 0.0, 0.0)
-    other = RunSummary(RunStatus.OK, 11, 1.0, 1e-9, 1e-10, 0.0)
-    floor = axis_floor([zero, other])
-    assert floor == pytest.approx(1e-10) and plotted_error(zero, floor) == floor
-    assert plotted_error(other, floor) == 1e-9
-    assert "max |δ| = 0 m (drawn at the axis floor)" in point_tip("gain", 2.0, zero)
-    assert "max |δ| = 1e-09 m" in point_tip("gain", 2.0, other)
+def test_a_point_at_zero_error_is_drawn_at_the_floor_of_a_log_axis_and_said_so() -> None:
+    base = RunRecord.given("0.6*cos(t)", "0.6*sin(t)", 0, 0.1, l1=1, l2=0.8, vmax=1, h=0.01)
+    zero = RunSummary(RunStatus.OK, 11, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    small, large = (RunSummary(RunStatus.OK, 11, 1.0, error, error, 0.0, error, 1.0) for error in (1e-9, 1e-6))
+    spread = StudyRecord(Study(base, "gain", (1.0, 2.0, 3.0)), (zero, small, large))
+    points = study_points(spread, "max_error")
+    assert points.log_y and not points.log_x and points.floor == pytest.approx(1e-10) == axis_floor([0.0, 1e-9], True)
+    assert points.at_floor == {0} and points.y == pytest.approx((-10.0, -9.0, -6.0))
+    assert "max |δ| (m): 0 m (drawn at the axis floor)" in point_tip(spread.study, 0, zero, "max_error", True)
+    assert "max |δ| (m): 1e-09 m\n" in point_tip(spread.study, 1, small, "max_error")
+    # Within a decade the axis is linear: zero is drawn at zero.
+    close = StudyRecord(Study(base, "gain", (1.0, 2.0)), (zero, small))
+    assert not study_points(close, "max_error").log_y and study_points(close, "max_error").y == (0.0, 1e-9)
