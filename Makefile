@@ -66,6 +66,7 @@ bench: $(STAMP)
 	@if [ -f benchmarks/bench_gui.py ]; then QT_QPA_PLATFORM=offscreen $(BIN)/python benchmarks/bench_gui.py; fi
 	QT_QPA_PLATFORM=offscreen $(BIN)/python benchmarks/bench_law.py
 	QT_QPA_PLATFORM=offscreen $(BIN)/python benchmarks/bench_envelope.py
+	QT_QPA_PLATFORM=offscreen $(BIN)/python benchmarks/bench_study.py
 	$(BIN)/python benchmarks/bench_files.py
 
 clean:

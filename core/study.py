@@ -15,10 +15,11 @@ import math
 
 import numpy as np
 
-from core.batch import release_spare_memory, simulate_batch
+from core.batch import STEPPED_TOGETHER_FROM, release_spare_memory, simulate_batch
 from core.checks import number_problem, shown
 from core.errors import ArgError, SimulationError
 from core.inputs import ExpressionInput, SamplesInput
+from core.law import ResolvedRate
 from core.records import RunRecord
 from core.reference import Reference
 from core.results import RunResult
@@ -102,6 +103,17 @@ class StudyRun:
         steps = [values for _, parameter, values in self.study.axes_named() if parameter == "h"]
         shortest = min(steps[0]) if steps else self.study.base.parameters.h
         return int((run_input.tmax - run_input.tmin) / shortest) + 1
+
+    def stepped_together(self) -> int:
+        """The fewest runs :func:`core.simulate_batch` steps together for this study (fewer go one by one, slower
+        a run); 1 when its runs go one by one however many there are (another law, or a start at joint angles)."""
+        parameters = self.study.base.parameters
+        one_by_one = (
+            not isinstance(parameters.law, ResolvedRate)
+            or (parameters.start is not None and parameters.start.q is not None)
+            or any(parameter in ("damping", "alpha") for _, parameter, _ in self.study.axes_named())
+        )
+        return 1 if one_by_one else STEPPED_TOGETHER_FROM[parameters.solver]
 
     def step(self, runs: int) -> bool:
         """Run the next ``runs`` runs (fewer at the end); True once the study is done."""

@@ -150,7 +150,9 @@ class Study:
         for name, parameter, values in self.axes_named():
             for index, value in enumerate(values):
                 try:
-                    self._record_of(with_value(self.base.parameters, parameter, value))
+                    parameters = with_value(self.base.parameters, parameter, value)
+                    if parameter == "h":  # the one parameter a record checks against its input (the run's length)
+                        self._record_of(parameters)
                 except SimulationError as error:
                     raise InvalidField(
                         f"{name}[{index}]", f"({value!r}) is not a valid {parameter}: {error.message}"

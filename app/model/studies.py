@@ -59,10 +59,17 @@ _METRIC_UNITS = {
 DEFAULT_TOLERANCE = "0.001"
 #: Values (of the parameter, or of a metric) whose largest is more than this many times the smallest go on a log axis.
 LOG_SPAN = 10.0
-#: Each step of a study computes about this many samples over its runs, then the slice checks its budget. A batch
+#: A step of a study computes at most about this many samples over its runs, then the slice checks its budget. A batch
 #: has a cost per sample whatever its width (numpy's per-call overhead), so narrow steps waste it; wide ones keep the
 #: window from painting. `python benchmarks/bench_study.py` measures the trade-off this value makes.
 SAMPLES_PER_STEP = 200_000
+#: The first step of a study computes about this many samples: its pace is not known yet, and its points are the
+#: first on screen (a few runs one by one are done sooner than a batch's first step).
+FIRST_STEP_SAMPLES = 5_000
+#: Each later step takes as many runs as fit in this long at the pace of the step before (never more than
+#: SAMPLES_PER_STEP's, never fewer than the batch steps together): a slow law (run by run) or a slow machine gets
+#: narrower steps, so Cancel is answered soon.
+STEP_SECONDS = 0.08
 #: On a log axis, a zero or missing figure (a run that never left its path, or with no samples) is drawn this far
 #: below the smallest positive one (a decade).
 FLOOR_DECADES = 1.0
@@ -84,26 +91,56 @@ OTHER_COLOUR = "#17becf"
 
 
 class StudyShelf:
-    """The window's studies, oldest first; ``changed`` fires when one is added or all are replaced (a session opened)."""
+    """The window's studies, oldest first, and the one the dialog shows (``shown``, its index).
+
+    ``changed`` fires when one is added, another is chosen, or all are replaced; ``opened``
+    fires too when they are replaced (a session opened), so the dialog takes the shown study's
+    values into its fields.
+    """
 
     def __init__(self) -> None:
         self.studies: list[StudyRecord] = []
+        self.shown: int | None = None
         self.changed: Event[()] = Event()
+        self.opened: Event[()] = Event()
 
     @property
     def latest(self) -> StudyRecord | None:
-        """The study the dialog shows: the last one made or opened."""
+        """The last study made or opened."""
         return self.studies[-1] if self.studies else None
 
+    @property
+    def current(self) -> StudyRecord | None:
+        """The study the dialog shows: the last one made, or the one chosen from the list."""
+        return None if self.shown is None else self.studies[self.shown]
+
     def add(self, record: StudyRecord) -> None:
-        """A study finished (or was cancelled, keeping the runs done)."""
+        """A study finished (or was cancelled, keeping the runs done): it is the one shown."""
         self.studies.append(record)
+        self.shown = len(self.studies) - 1
         self.changed.emit()
 
+    def choose(self, index: int) -> None:
+        """Show study ``index`` (0 is the first)."""
+        if not 0 <= index < len(self.studies):
+            raise ArgError(f"There is no study {index + 1}: the window has {len(self.studies)}.")
+        if index != self.shown:
+            self.shown = index
+            self.changed.emit()
+
     def replace_all(self, records: Iterable[StudyRecord]) -> None:
-        """The studies of an opened session in place of the window's."""
+        """The studies of an opened session in place of the window's; the last one is shown."""
         self.studies = list(records)
+        self.shown = len(self.studies) - 1 if self.studies else None
         self.changed.emit()
+        self.opened.emit()
+
+    def names(self) -> list[str]:
+        """What the dialog's list says of each study: its number and :meth:`core.study.Study.describe`."""
+        return [
+            f"{number}: {record.study.describe()}{'' if record.complete else ' (cancelled)'}"
+            for number, record in enumerate(self.studies, start=1)
+        ]
 
 
 def _number(text: str, field: str) -> float:
@@ -164,9 +201,37 @@ def make_study(model: WindowModel, parameter: str, values: Sequence[float], tole
         raise ArgError(f"Cannot study {LABELS.get(parameter, parameter)}: {error.message}") from None
 
 
-def runs_per_step(samples_per_run: int) -> int:
-    """How many runs one step of a study takes, so that a step computes about :data:`SAMPLES_PER_STEP` samples."""
-    return max(1, SAMPLES_PER_STEP // max(1, samples_per_run))
+def runs_per_step(samples_per_run: int, samples: int = SAMPLES_PER_STEP) -> int:
+    """How many runs make about ``samples`` samples (:data:`SAMPLES_PER_STEP`): the most one step of a study takes."""
+    return max(1, samples // max(1, samples_per_run))
+
+
+class StepSizer:
+    """How many runs the next step of a study takes: as many as fit :data:`STEP_SECONDS` at the pace measured.
+
+    It starts at :data:`FIRST_STEP_SAMPLES` worth of runs, grows at most twofold a step, never
+    beyond :func:`runs_per_step`'s and never below ``together`` (the fewest runs the batch steps
+    together, :meth:`core.study.StudyRun.stepped_together`: fewer cost more a run, so the pace
+    measured on them would keep the steps narrow for good).
+
+    Example:
+        >>> sizer = StepSizer(1_101)
+        >>> sizer.runs, sizer.most
+        (4, 181)
+        >>> sizer.took(0.5, 4)  # 125 ms a run: the next step is one run
+        >>> sizer.runs
+        1
+    """
+
+    def __init__(self, samples_per_run: int, together: int = 1) -> None:
+        self.most = runs_per_step(samples_per_run)
+        self.least = max(1, min(self.most, together))
+        self.runs = min(self.most, runs_per_step(samples_per_run, FIRST_STEP_SAMPLES))
+
+    def took(self, seconds: float, runs: int) -> None:
+        """The last step ran ``runs`` runs in ``seconds``: size the next one."""
+        fitting = self.most if seconds <= 0 else int(STEP_SECONDS * runs / seconds)
+        self.runs = max(self.least, min(self.most, 2 * runs, fitting))
 
 
 def study_choices(law: Law) -> tuple[tuple[str, str], ...]:

@@ -49,7 +49,42 @@ class _CollectionPause:
 _COLLECTION = _CollectionPause()
 
 
-class ComputeAhead:
+def collection_begin() -> None:
+    """A worker thread of another kind (a study's) starts: automatic collection pauses while any worker runs."""
+    _COLLECTION.begin()
+
+
+def collection_end() -> None:
+    """That worker has been seen to end, on the GUI thread: collection may run again once no worker runs."""
+    _COLLECTION.end()
+
+
+class WorkerOutcome:
+    """How a worker thread ended, under its lock: a run's error, or a crash (a bug) to raise on the GUI thread."""
+
+    #: What the thread computes, for the crash's message ("the run").
+    computing = "the work"
+
+    def __init__(self) -> None:
+        self._lock = threading.Lock()
+        self._error: SimulationError | None = None
+        self._crash: BaseException | None = None
+
+    @property
+    def error(self) -> SimulationError | None:
+        """The error that ended the work (``None`` while it goes, or when it finished or was cancelled)."""
+        with self._lock:
+            return self._error
+
+    def raise_crash(self) -> None:
+        """Raise, in the caller's thread, an unexpected exception that ended the worker (a bug, never a run's error)."""
+        with self._lock:
+            crash = self._crash
+        if crash is not None:
+            raise RuntimeError(f"computing {self.computing} on its worker thread failed") from crash
+
+
+class ComputeAhead(WorkerOutcome):
     """Computes ``simulator`` to its end (or its error) on a daemon thread, a chunk at a time.
 
     Each chunk's rows are published under a lock; :meth:`take` hands out rows already
@@ -57,15 +92,17 @@ class ComputeAhead:
     thread to stop after its current chunk and waits for it.
     """
 
+    computing = "the run"
+
     def __init__(self, simulator: Simulator, chunk: int = WORKER_CHUNK, latest_only: bool = False) -> None:
         if chunk < 1:
             raise ValueError(f"chunk must be at least 1 sample, got {chunk!r}")
+        super().__init__()
         self.simulator = simulator
         self.chunk = chunk
         #: Publish only each chunk's last sample (a run with nothing drawn shows its progress and latest values):
         #: no copy of every row for a frame loop that would look at the last one.
         self.latest_only = latest_only
-        self._lock = threading.Lock()
         self._cancelled = threading.Event()
         # Cleared while the playback is paused: the worker waits before its next chunk.
         self._go_on = threading.Event()
@@ -75,8 +112,6 @@ class ComputeAhead:
         self._computed = len(simulator)
         self._blocks: list[tuple[int, np.ndarray]] = [(0, simulator.rows(0, self._computed))]
         self._done = False
-        self._error: SimulationError | None = None
-        self._crash: BaseException | None = None
         self._thread = threading.Thread(target=self._run, name="twolink-compute", daemon=True)
         self._collection_paused = False
 
@@ -107,19 +142,6 @@ class ComputeAhead:
             # The flag is set in the thread's last lines: wait for them, then collection may run again.
             self.join()
         return done
-
-    @property
-    def error(self) -> SimulationError | None:
-        """The error that ended the run (``None`` while it goes, or when it finished or was cancelled)."""
-        with self._lock:
-            return self._error
-
-    def raise_crash(self) -> None:
-        """Raise, in the caller's thread, an unexpected exception that ended the worker (a bug, never a run's error)."""
-        with self._lock:
-            crash = self._crash
-        if crash is not None:
-            raise RuntimeError("computing the run on its worker thread failed") from crash
 
     def take(self, start: int, stop: int) -> SampleBlock:
         """Published samples ``start`` to ``stop`` (``stop`` at most :attr:`computed`); earlier rows are let go.

@@ -80,6 +80,9 @@ class SlicedWork(QObject):
     ended = Signal(object, object)
     #: The work in a sentence: "<what> is going on".
     what = "Long work"
+    #: How long the first slice, done before :meth:`start` returns, may take (work that shows its progress as it
+    #: goes, as a study's points do, takes a short one).
+    first_slice_seconds = FIRST_SLICE_SECONDS
 
     def __init__(self, clock: Clock, timer_name: str, parent: QObject | None = None) -> None:
         super().__init__(parent)
@@ -100,7 +103,7 @@ class SlicedWork(QObject):
         """Open and do a first slice; raises FILE_ERROR at once. Continues from the event loop if not done."""
         self.started_at = self._clock()
         self._open()
-        self._run_slice(FIRST_SLICE_SECONDS)
+        self._run_slice(self.first_slice_seconds)
         if not self.done:
             self._timer.start()
 

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
-from PySide6.QtCore import QObject
+import math
+
+from PySide6.QtCore import QObject, QSettings, QTimer
 from PySide6.QtWidgets import QWidget
 
 from app.model import WindowModel, session_mapping
@@ -16,22 +18,33 @@ from app.model.studies import (
     study_tolerance,
     study_values,
 )
+from app.model.study_ahead import StudyAhead
+from app.model.study_form import StudyForm
 from app.services.messages import MessageCenter
 from app.services.progress import LongWork
 from app.study.study_dialog import StudyDialog
 from app.study.study_work import SlicedStudy
 from core import ResolvedRate, SimulationError
 from core.session import replay_run
-from core.study import StudyRecord
+from core.study import Study, StudyRecord
 from core.vocabulary import Mode
+
+#: Where the fields of the last study run are kept between launches.
+SETTINGS_GROUP = "study"
+#: While a study runs its plot is redrawn at most this often (clock seconds), and after its first slice.
+REDRAW_SECONDS = 0.1
+#: How often a cancelled study's thread, finishing the step it was in, is looked at until it has ended (ms).
+REAP_MILLISECONDS = 50
 
 
 class StudyCommands(QObject):
     """Opens the Study dialog, runs its study of the panel's Given signal and keeps the result in ``shelf``.
 
-    A new study is added to the shelf (the dialog plots the latest; a session saves them
-    all); a cancelled one keeps the runs it did. Clicking a point simulates that run from
-    its record and adds it to the runs table, selected.
+    A new study is added to the shelf and shown, its points drawn as its slices come; the
+    dialog lists the shelf's studies to choose from (a session saves them all); a cancelled
+    one keeps the runs it did. Clicking a point simulates that run from its record and adds it
+    to the runs table, selected. The fields of the last study run are kept in ``settings``.
+    With ``in_thread`` a study's runs are computed on a worker thread.
     """
 
     def __init__(
@@ -42,6 +55,8 @@ class StudyCommands(QObject):
         messages: MessageCenter,
         clock: Clock,
         shelf: StudyShelf,
+        settings: QSettings | None = None,
+        in_thread: bool = False,
     ) -> None:
         super().__init__(parent)
         self._parent = parent
@@ -50,9 +65,19 @@ class StudyCommands(QObject):
         self.messages = messages
         self.clock = clock
         self.shelf = shelf
+        self.settings = settings
+        self.in_thread = in_thread
         self.dialog: StudyDialog | None = None
+        # Threads of cancelled studies still finishing their step: looked at until they have ended.
+        self._finishing: list[StudyAhead] = []
+        self._reaper = QTimer(self)
+        self._reaper.setObjectName("studyThreadReaper")
+        self._reaper.setInterval(REAP_MILLISECONDS)
+        self._reaper.timeout.connect(self._reap)
         self.work: SlicedStudy | None = None
-        shelf.changed.connect(self._show_latest)
+        self._drawn_at = -math.inf
+        shelf.changed.connect(self._show_current)
+        shelf.opened.connect(self._show_current_form)
         model.parameters_changed.connect(self._say_what_is_studied)
 
     def open_dialog(self) -> StudyDialog:
@@ -61,9 +86,13 @@ class StudyCommands(QObject):
             dialog = StudyDialog(self._parent)
             dialog.run_requested.connect(self.run_study)
             dialog.cancel_requested.connect(self.cancel)
+            dialog.study_chosen.connect(self.choose_study)
             dialog.plot.point_clicked.connect(self.open_point)
             self.dialog = dialog
-            self._show_latest()
+            self._say_what_is_studied()  # the parameters offered, before the kept fields choose one
+            dialog.show_form(self._kept_form())
+            self._show_current()
+            self._show_current_form()
         self._say_what_is_studied()
         if self.dialog.isVisible():
             # Open already (perhaps behind the window): bring it to the front.
@@ -72,6 +101,23 @@ class StudyCommands(QObject):
         else:
             self.dialog.show()
         return self.dialog
+
+    def _kept_form(self) -> StudyForm:
+        if self.settings is None:
+            return StudyForm()
+        self.settings.beginGroup(SETTINGS_GROUP)
+        try:
+            return StudyForm.from_settings({key: self.settings.value(key) for key in self.settings.childKeys()})
+        finally:
+            self.settings.endGroup()
+
+    def _keep_form(self, form: StudyForm) -> None:
+        if self.settings is None:
+            return
+        self.settings.beginGroup(SETTINGS_GROUP)
+        for key, text in form.settings().items():
+            self.settings.setValue(key, text)
+        self.settings.endGroup()
 
     def _say_what_is_studied(self) -> None:
         dialog = self.dialog
@@ -89,6 +135,11 @@ class StudyCommands(QObject):
         else:
             dialog.say("Studies the panel's Given signal with the panel's parameters, one run per value.")
 
+    def _study_of(self, form: StudyForm) -> Study:
+        """The study the fields ask for, of the panel's Given signal; ARG_ERROR naming the field to fix."""
+        values = study_values(form.start, form.stop, form.count, form.listed)
+        return make_study(self.model, form.parameter, values, study_tolerance(form.tolerance))
+
     def run_study(self) -> bool:
         """Run study: build the study from the dialog and the panel, and start its runs; True when started."""
         dialog = self.dialog
@@ -96,41 +147,61 @@ class StudyCommands(QObject):
         if self.model.is_running or self.model.work is not None:
             dialog.say("Wait for the run, export or replay going on to end (or Cancel it), then run the study.", True)
             return False
+        form = dialog.form()
         try:
-            values = study_values(dialog.from_edit.text(), dialog.to_edit.text(), dialog.count_edit.text(),
-                                  dialog.list_edit.text())  # fmt: skip
-            study = make_study(self.model, dialog.parameter, values, study_tolerance(dialog.tolerance_edit.text()))
+            study = self._study_of(form)
         except SimulationError as error:
             dialog.say(error.message, problem=True)
             return False
-        work = SlicedStudy(study, self.clock, self.long_work)
+        self._keep_form(form)
+        work = SlicedStudy(study, self.clock, self.long_work, self.in_thread)
         self.work = work
         work.progressed.connect(lambda fraction: self._progressed(work, fraction))
         dialog.set_running(True)
         dialog.say(f"Running {study.describe()}…")
+        # The new study's plot from the start, empty until its first slice: never the study shown before.
+        dialog.plot.show_study(StudyRecord(study), dialog.chosen_metric)
+        self._drawn_at = -math.inf
         self.long_work.start_sliced(work, self._ended, "Study")
         return True
 
     def _progressed(self, work: SlicedStudy, _fraction: float) -> None:
-        if self.dialog is not None:
-            self.dialog.say(f"Ran {len(work.run.summaries):,} of {work.run.total:,} runs…")
+        dialog = self.dialog
+        if dialog is None or work.cancelling:
+            return
+        dialog.say(f"Ran {len(work.summaries):,} of {work.total:,} runs…")
+        now = self.clock()
+        if work.summaries and now - self._drawn_at >= REDRAW_SECONDS:
+            self._drawn_at = now
+            dialog.plot.show_study(work.record(), dialog.chosen_metric)
+            # Painted now: the study's next slice comes before the event loop's own repaint would.
+            dialog.plot.viewport().repaint()
 
     def cancel(self) -> None:
-        """Cancel (in the dialog, or the status bar's): stop the study, keeping the runs done."""
-        if self.work is not None and not self.work.done:
-            self.long_work.cancel()
+        """The dialog's Cancel: say "Cancelling…" and stop the study at its next slice, keeping the runs done."""
+        work = self.work
+        if work is None or work.done:
+            return
+        if self.dialog is not None:
+            self.dialog.set_cancelling()
+        work.request_cancel()
 
     def _ended(self, outcome: StudyRecord | None, error: SimulationError | None) -> None:
         work = self.work
         assert work is not None
         self.work = None
-        record = outcome if outcome is not None else work.run.record()
+        record = outcome if outcome is not None else work.record()
+        if work.ahead is not None and not work.ahead.seen_ended():
+            self._finishing.append(work.ahead)
+            self._reaper.start()
         if self.dialog is not None:
             self.dialog.set_running(False)
         if error is not None:
             self.messages.error(error)
         if record.summaries:
             self.shelf.add(record)
+        else:
+            self._show_current()  # nothing was run: the study shown before comes back
         failed = sum(1 for line in record.summaries if line.status.failed)
         done = f"{len(record.summaries):,} of {len(record.study):,} runs" if not record.complete else "every run"
         text = (
@@ -141,19 +212,47 @@ class StudyCommands(QObject):
             self.dialog.say(text)
         self.messages.info(text)
 
-    def _show_latest(self) -> None:
-        if self.dialog is not None:
-            self.dialog.plot.show_study(self.shelf.latest, self.dialog.chosen_metric)
+    def _reap(self) -> None:
+        self._finishing = [ahead for ahead in self._finishing if not ahead.seen_ended()]
+        if not self._finishing:
+            self._reaper.stop()
+
+    def shutdown(self) -> None:
+        """The window closes: wait for the threads of cancelled studies (a step each at most)."""
+        for ahead in self._finishing:
+            ahead.join()
+        self._finishing = []
+        self._reaper.stop()
+
+    def choose_study(self, index: int) -> None:
+        """A study picked from the dialog's list: show it, and its values in the fields."""
+        if self.work is not None:
+            return
+        self.shelf.choose(index)
+        self._show_current_form()
+
+    def _show_current(self) -> None:
+        dialog = self.dialog
+        if dialog is None:
+            return
+        dialog.list_studies(self.shelf.names(), self.shelf.shown)
+        if self.work is None:
+            dialog.plot.show_study(self.shelf.current, dialog.chosen_metric)
+
+    def _show_current_form(self) -> None:
+        record = self.shelf.current
+        if self.dialog is not None and record is not None and self.work is None:
+            self.dialog.show_form(StudyForm.of_study(record.study, self.dialog.chosen_metric))
 
     def open_point(self, index: int) -> int | None:
         """A point was clicked: simulate that run from its record, add it to the runs table and select it."""
-        record = self.shelf.latest
+        record = self.dialog.plot.record if self.dialog is not None else None
         if record is None or self.model.is_running or self.model.refuse_while_busy("open a run of the study"):
             return None
         study = record.study
         run_record = study.record(index)
         result = replay_run(run_record)
-        value = f"{study.parameter} = {study.values[index]:g}"
+        value = ", ".join(f"{parameter} = {number:g}" for parameter, number in study.settings(index))
         if not len(result):
             self.messages.info(f"The run with {value} has no samples ({result.status}): nothing to open.")
             return None

@@ -112,7 +112,10 @@ class MainWindow(QMainWindow):
         self.files = FileCommands(
             self, model, self.settings, self.long_work, self.messages, self.canvas, self.time_plots, self.clock
         )
-        self.studies = StudyCommands(self, model, self.long_work, self.messages, self.clock, self.files.shelf)
+        self.studies = StudyCommands(
+            self, model, self.long_work, self.messages, self.clock, self.files.shelf, self.settings,
+            self.compute_in_thread,
+        )  # fmt: skip
         self.commands = WindowActions(self)
         self.law_toggle = LawToggle(self.canvas, self.canvas.law_overlay, self.commands.show_law, self.settings)
         self.history = UndoHistory(model, self.commands.undo, self.commands.redo, self.messages, self)
@@ -330,6 +333,7 @@ class MainWindow(QMainWindow):
             return
         self.save_settings()
         self.runner.shutdown()
+        self.studies.shutdown()
         event.accept()
 
     def _may_close(self) -> bool:

@@ -9,6 +9,7 @@ import pytest
 from app.model import WindowModel
 from app.model.parameters import Parameters
 from app.model.studies import (
+    StepSizer,
     StudyShelf,
     make_study,
     runs_per_step,
@@ -18,9 +19,10 @@ from app.model.studies import (
     study_tolerance,
     study_values,
 )
+from app.model.study_form import StudyForm
 from core import ArgError, DampedLeastSquares, JacobianTranspose, Mode, Reference, ResolvedRate
 from core.inputs import ExpressionInput, SamplesInput
-from core.study import Study, StudyRun
+from core.study import Study, StudyRun, linear_values
 
 
 def test_the_range_and_the_list_become_values() -> None:
@@ -109,3 +111,43 @@ def test_the_tolerance_field_and_the_parameters_each_law_offers() -> None:
 def test_log_axes_only_for_positive_values_over_more_than_a_decade() -> None:
     assert spans_decades([1.0, 10.5]) and not spans_decades([1.0, 10.0]) and not spans_decades([-1.0, 100.0])
     assert not spans_decades([]) and not spans_decades([0.0, 5.0])
+
+
+def test_a_studys_fields_are_its_range_or_its_list_and_settings_are_checked() -> None:
+    base = study_base(WindowModel())
+    ranged = StudyForm.of_study(Study(base, "gain", linear_values(1, 100, 50), 0.001), "rms_error")
+    assert (ranged.start, ranged.stop, ranged.count, ranged.listed) == ("1", "100", "50", "")
+    assert ranged.tolerance == "0.001" and ranged.metric == "rms_error"
+    listed = StudyForm.of_study(Study(base, "l2", (0.5, 0.6, 0.9)), "max_error")
+    assert listed.listed == "0.5, 0.6, 0.9" and listed.tolerance == ""
+    assert study_values(listed.start, listed.stop, listed.count, listed.listed) == (0.5, 0.6, 0.9)
+    assert StudyForm.from_settings(ranged.settings()) == ranged
+    odd = StudyForm.from_settings({"parameter": "solver", "metric": 3, "second_parameter": "gain", "count": "7"})
+    assert odd == StudyForm(count="7")
+
+
+def test_the_shelf_shows_the_study_chosen() -> None:
+    shelf = StudyShelf()
+    opened: list[int] = []
+    shelf.opened.connect(lambda: opened.append(len(shelf.studies)))
+    run = StudyRun(Study(study_base(WindowModel()), "gain", (1.0, 2.0)), 1)
+    run.step(1)
+    shelf.replace_all([run.record(), run.record()])
+    assert shelf.shown == 1 and opened == [2] and shelf.names()[0] == "1: 2 runs of gain from 1 to 2 (cancelled)"
+    shelf.choose(0)
+    assert shelf.current is shelf.studies[0]
+    with pytest.raises(ArgError, match="There is no study 3"):
+        shelf.choose(2)
+
+
+def test_steps_fit_their_time_at_the_pace_measured() -> None:
+    sizer = StepSizer(1_101)
+    assert sizer.runs == 4 and sizer.most == 181
+    sizer.took(0.01, 4)  # fast: grows, at most twofold
+    assert sizer.runs == 8
+    sizer.took(0.02, 8)  # 2.5 ms a run: 20 fit in 50 ms
+    assert sizer.runs == 16
+    sizer.took(0.0, 100)
+    assert sizer.runs == 181  # never beyond SAMPLES_PER_STEP's worth
+    sizer.took(10.0, 144)  # slow: down to one run
+    assert sizer.runs == 1

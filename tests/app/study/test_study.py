@@ -118,10 +118,13 @@ def test_cancel_mid_study_keeps_the_runs_done(make_window, qtbot):
     work.step()
     assert window.long_work.indicator.isVisible()  # the status bar's progress bar and Cancel
     assert dialog.note.text().startswith("Ran ") and "of 3,000 runs" in dialog.note.text()
-    done = len(work.run.summaries)
+    done = len(work.summaries)
     assert 0 < done < 3000
     qtbot.mouseClick(dialog.cancel_button, Qt.MouseButton.LeftButton)
-    assert window.studies.work is None and window.model.work is None
+    # Said at once; the study stops at the next turn of the event loop, no further run done.
+    assert dialog.note.text().startswith("Cancelling…") and not dialog.cancel_button.isEnabled()
+    qtbot.waitUntil(lambda: window.studies.work is None, timeout=5_000)
+    assert window.model.work is None
     record = window.files.shelf.latest
     assert record is not None and not record.complete and len(record.summaries) == done
     assert "(cancelled)" in window.statusBar().currentMessage()
