@@ -1,4 +1,7 @@
-"""`twolink sweep`: one parameter over a list or a range of values, the rest as `twolink simulate`; a summary CSV.
+"""`twolink sweep`: one parameter (or a grid of two) over lists or ranges of values, the rest as `twolink simulate`.
+
+Writes a summary CSV, one line per run (a grid: each value of the first parameter with every
+value of the second).
 
 The runs go through :func:`core.simulate_batch` (in slices, so memory stays bounded) and
 each is summarised by :func:`core.summary.summarize`. Imports no Qt.
@@ -90,11 +93,13 @@ def add_sweep_parser(commands: argparse._SubParsersAction[argparse.ArgumentParse
     """The `sweep` subcommand's options: those of `simulate`, where the sweepable ones take several values."""
     sweep = commands.add_parser(
         "sweep",
-        help="simulate one parameter over a list or range of values and write a summary CSV",
+        help="simulate one parameter (or a grid of two) over lists or ranges of values and write a summary CSV",
         description=(
             "Simulate the same reference for each value of one parameter (--gain, --vmax, --h, --l1, --l2, "
             f"--elbow, --dx0, --dy0, --damping or --alpha), all at once. VALUES is {_VALUES_HELP}; the other "
-            "options as in `twolink simulate`. Writes one line per run: the value, status, samples, stop time, "
+            "options as in `twolink simulate`. Two parameters with several values make a grid: each value of the "
+            "first (in the order above) with every value of the second. "
+            "Writes one line per run: the value(s), status, samples, stop time, "
             "max and RMS |d|, settling time (from the start to the first sample after which |d| stays below "
             "--tolerance, or max(2% of |d0|, 1e-6 m) without it; nan if it ends above it or the run failed), "
             "final |d| and the largest joint rate (rad/s)."
@@ -147,7 +152,8 @@ def add_sweep_parser(commands: argparse._SubParsersAction[argparse.ArgumentParse
 
 @dataclass(frozen=True)
 class _Plan:
-    """The runs of a sweep: the swept parameter (or None), its values, and per run what simulate_batch takes.
+    """The runs of a sweep: the swept parameters (none, one, or two for a grid), their values run by run, and per
+    run what simulate_batch takes.
 
     The references are not kept: a sweep of many values of h would hold them all (exit 4 for
     a MemoryError). Each run has its step and its sample count; :meth:`references` builds a
@@ -155,8 +161,8 @@ class _Plan:
     checked the formulas) stays for the whole sweep.
     """
 
-    parameter: str | None
-    values: list[object]
+    swept: list[str]
+    values: list[list[object]]
     arms: list[Arm]
     steps: list[float]
     lengths: list[int]
@@ -191,18 +197,7 @@ def _plan(args: argparse.Namespace, parser: argparse.ArgumentParser) -> _Plan:
     settling_tolerance(args.tolerance)  # ARG_ERROR before any run for a tolerance that is not a positive length
     given = {name: getattr(args, name) for name in SWEPT if getattr(args, name) is not None}
     given.setdefault("h", [0.001])
-    swept = [name for name, values in given.items() if len(values) > 1]
-    if len(swept) > 1:
-        parser.error(
-            f"sweep one parameter at a time: {' and '.join('--' + name for name in swept)} have several values"
-        )
-    parameter = swept[0] if swept else None
-    count = len(given[parameter]) if parameter else 1
-
-    def each(name: str) -> list[object]:
-        values: list[object] = given[name]
-        return values * count if len(values) == 1 else values
-
+    swept, count, each = _grid(given, parser)
     if args.reference:
         loaded = Reference.from_csv(args.reference)
         steps, lengths = [loaded.h] * count, [len(loaded)] * count
@@ -223,8 +218,8 @@ def _plan(args: argparse.Namespace, parser: argparse.ArgumentParser) -> _Plan:
         given.setdefault("dy0", [0.0])
         offsets = list(zip(each("dx0"), each("dy0"), strict=True))
     return _Plan(
-        parameter,
-        given[parameter] if parameter else [],
+        swept,
+        [each(name) for name in swept],
         [Arm(l1, l2) for l1, l2 in zip(each("l1"), each("l2"), strict=True)],  # type: ignore[arg-type]
         steps,
         lengths,
@@ -232,21 +227,43 @@ def _plan(args: argparse.Namespace, parser: argparse.ArgumentParser) -> _Plan:
         each("gain"),  # type: ignore[arg-type]
         each("elbow"),  # type: ignore[arg-type]
         offsets,  # type: ignore[arg-type]
-        _laws(args.law, given, count),
+        _laws(args.law, {name: each(name) for name in LAW_PARAMETERS if name in given}, count),
         build,
         built,
     )
 
 
-def _laws(law: str | None, given: dict[str, list[float]], count: int) -> list[Law]:
-    """Each run's law: --law's for all, or one per value of --damping or --alpha; ARG_ERROR names a bad value's run."""
+def _grid(
+    given: dict[str, list[object]], parser: argparse.ArgumentParser
+) -> tuple[list[str], int, Callable[[str], list[object]]]:
+    """The swept parameters (those with several values: none, one, or two for a grid), the number of runs, and
+    each option's value run by run (a grid: each value of the first with every value of the second)."""
+    swept = [name for name, values in given.items() if len(values) > 1]
+    if len(swept) > 2:
+        named = ", ".join("--" + name for name in swept[:-1]) + f" and --{swept[-1]}"
+        parser.error(f"sweep one or two parameters at a time: {named} have several values")
+    sizes = [len(given[name]) for name in swept]
+    count = math.prod(sizes)
+
+    def each(name: str) -> list[object]:
+        values = given[name]
+        if name not in swept:
+            return values * count
+        if name == swept[0]:
+            return [value for value in values for _ in range(count // sizes[0])]
+        return values * sizes[0]
+
+    return swept, count, each
+
+
+def _laws(law: str | None, given: dict[str, list[object]], count: int) -> list[Law]:
+    """Each run's law: --law's for all, or one per run from --damping or --alpha; ARG_ERROR names a bad value's run."""
     for name, (kind, _) in LAW_PARAMETERS.items():
         if name in given:
-            values = given[name] * count if len(given[name]) == 1 else given[name]
             laws = []
-            for k, value in enumerate(values):
+            for k, value in enumerate(given[name]):
                 try:
-                    laws.append(kind(value))
+                    laws.append(kind(value))  # type: ignore[arg-type]  # a float, as values_of reads it
                 except ArgError as error:
                     where = f"run {k + 1} of {count}: " if count > 1 else ""
                     raise ArgError(f"{where}{error.message}") from None
@@ -340,13 +357,18 @@ def _run_slices(
     return summaries
 
 
+def _value_text(name: str, value: object) -> str:
+    """A swept value as the summary writes it: the elbow as its word, a number at full precision."""
+    return str(value) if name == "elbow" else repr(value)
+
+
 def _write_summary(target: AtomicTextFile, plan: _Plan, summaries: Sequence[RunSummary]) -> None:
-    """The summary CSV into ``target``: ``run``, the swept parameter, then :data:`SUMMARY_COLUMNS`."""
-    header = ["run", *([plan.parameter] if plan.parameter else []), *SUMMARY_COLUMNS]
+    """The summary CSV into ``target``: ``run``, the swept parameter(s), then :data:`SUMMARY_COLUMNS`."""
+    header = ["run", *plan.swept, *SUMMARY_COLUMNS]
     target.write(",".join(header) + "\n")
     for k, summary in enumerate(summaries):
-        value = [str(plan.values[k]) if plan.parameter == "elbow" else repr(plan.values[k])] if plan.values else []
-        target.write(",".join([str(k + 1), *value, *summary.row()]) + "\n")
+        values = [_value_text(name, column[k]) for name, column in zip(plan.swept, plan.values, strict=True)]
+        target.write(",".join([str(k + 1), *values, *summary.row()]) + "\n")
 
 
 def run_sweep(args: argparse.Namespace, parser: argparse.ArgumentParser, written: list[Path] | None = None) -> int:
@@ -388,13 +410,14 @@ def _report(plan: _Plan, summaries: Sequence[RunSummary], elapsed: float) -> int
     said = ", ".join(f"{number} {status}" for status, number in statuses.items())
     errors = [summary.max_error for summary in summaries if summary.samples]
     spread = f"; max |d| {min(errors):.3g} to {max(errors):.3g} m" if errors else ""
-    what = f" of {plan.parameter}" if plan.parameter else ""
+    what = f" of {' × '.join(plan.swept)}" if plan.swept else ""
     print(f"{len(summaries)} runs{what}: {said}{spread}; {elapsed * 1e3:.1f} ms")
     failed = [k for k, summary in enumerate(summaries) if summary.status.failed]
     if not failed:
         return 0
     first = failed[0]
-    value = f" ({plan.parameter} = {plan.values[first]})" if plan.parameter else ""
+    settings = ", ".join(f"{name} = {column[first]}" for name, column in zip(plan.swept, plan.values, strict=True))
+    value = f" ({settings})" if settings else ""
     print(
         f"twolink: {len(failed)} of {len(summaries)} runs failed, the first run {first + 1}{value} with "
         f"{summaries[first].status} (the status column of the summary says which).",

@@ -8,6 +8,7 @@ into the points of its plot for the metric chosen (:func:`study_points`).
 
 from __future__ import annotations
 
+import html
 import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
@@ -153,8 +154,10 @@ def _number(text: str, field: str) -> float:
     return value
 
 
-def study_values(start: str, stop: str, count: str, listed: str = "") -> tuple[float, ...]:
+def study_values(start: str, stop: str, count: str, listed: str = "", field: str = "") -> tuple[float, ...]:
     """The values the dialog asks for: ``listed`` (``1, 2, 5``) when given, else ``count`` values from ``start`` to ``stop``.
+
+    ``field`` goes before the fields' names in messages (``"Across "``: the second parameter's).
 
     Example:
         >>> study_values("1", "2", "3"), study_values("", "", "", "0.5, 4")
@@ -165,13 +168,13 @@ def study_values(start: str, stop: str, count: str, listed: str = "") -> tuple[f
         if len(parts) > MAX_STUDY_RUNS:
             raise ArgError(f"Values: {len(parts):,} values are more than a study's {MAX_STUDY_RUNS:,}; list fewer.")
         return tuple(_number(part, f"Values (number {index})") for index, part in enumerate(parts, start=1))
-    first, last = _number(start, "From"), _number(stop, "To")
+    first, last = _number(start, f"{field}From"), _number(stop, f"{field}To")
     try:
         runs = int(count.strip())
     except ValueError:
         runs = 0
     if not 1 <= runs <= MAX_STUDY_RUNS:
-        raise ArgError(f"Count: {count.strip()!r} must be a whole number of runs from 1 to {MAX_STUDY_RUNS:,}.")
+        raise ArgError(f"{field}Count: {count.strip()!r} must be a whole number of runs from 1 to {MAX_STUDY_RUNS:,}.")
     return linear_values(first, last, runs)
 
 
@@ -192,13 +195,22 @@ def study_base(model: WindowModel) -> RunRecord:
     return session_mapping.given_record(model.parameters, given, name)
 
 
-def make_study(model: WindowModel, parameter: str, values: Sequence[float], tolerance: float | None = None) -> Study:
-    """The study of the panel's Given signal over ``values`` of ``parameter``; ARG_ERROR with what to fix."""
+def make_study(
+    model: WindowModel,
+    parameter: str,
+    values: Sequence[float],
+    tolerance: float | None = None,
+    second_parameter: str | None = None,
+    second_values: Sequence[float] = (),
+) -> Study:
+    """The study of the panel's Given signal over ``values`` of ``parameter`` (and, for a grid, ``second_values`` of
+    ``second_parameter``); ARG_ERROR with what to fix."""
     base = study_base(model)
     try:
-        return Study(base, parameter, tuple(values), tolerance)
+        return Study(base, parameter, tuple(values), tolerance, second_parameter, tuple(second_values))
     except SimulationError as error:
-        raise ArgError(f"Cannot study {LABELS.get(parameter, parameter)}: {error.message}") from None
+        studied = " × ".join(LABELS.get(name, name) for name in (parameter, second_parameter) if name is not None)
+        raise ArgError(f"Cannot study {studied}: {error.message}") from None
 
 
 def runs_per_step(samples_per_run: int, samples: int = SAMPLES_PER_STEP) -> int:
@@ -260,6 +272,32 @@ def metric_label(metric: str, study: Study | None = None) -> str:
         band = "2 % of |δ0|" if study.tolerance is None else f"{study.tolerance:g} m"
         return f"settling time to |δ| < {band} (s)"
     return METRIC_LABELS[metric]
+
+
+def axis_label(metric: str, study: Study | None = None) -> str:
+    """The metric's axis label as pyqtgraph's HTML, in lines short enough for a small plot (settling: its band below).
+
+    Example:
+        >>> axis_label("rms_error")
+        'RMS |δ| (m)'
+    """
+    lines = [METRIC_LABELS[metric]]
+    if metric == "settling_time" and study is not None:
+        lines.append(f"to |δ| < {'2 % of |δ0|' if study.tolerance is None else f'{study.tolerance:g} m'}")
+    return "<br>".join(html.escape(line) for line in lines)
+
+
+def decade_text(number: float) -> str:
+    """A log axis's label of ``number``: plain, at 1, 2 and 5 times a power of ten only ("" between them).
+
+    Example:
+        >>> [decade_text(value) for value in (0.002, 0.003, 50.0, 100.0)]
+        ['0.002', '', '50', '100']
+    """
+    if not number > 0 or not math.isfinite(number):
+        return ""
+    mantissa = round(number / 10 ** math.floor(math.log10(number) + 1e-9), 6)
+    return f"{number:.3g}" if mantissa in (1.0, 2.0, 5.0) else ""
 
 
 def spans_decades(values: Iterable[float]) -> bool:

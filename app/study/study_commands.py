@@ -19,7 +19,7 @@ from app.model.studies import (
     study_values,
 )
 from app.model.study_ahead import StudyAhead
-from app.model.study_form import StudyForm
+from app.model.study_form import NO_SECOND, StudyForm
 from app.services.messages import MessageCenter
 from app.services.progress import LongWork
 from app.study.study_dialog import StudyDialog
@@ -33,6 +33,8 @@ from core.vocabulary import Mode
 SETTINGS_GROUP = "study"
 #: While a study runs its plot is redrawn at most this often (clock seconds), and after its first slice.
 REDRAW_SECONDS = 0.1
+#: The dialog's size when it first opens, if the screen has room (pixels).
+DIALOG_SIZE = (860, 740)
 #: How often a cancelled study's thread, finishing the step it was in, is looked at until it has ended (ms).
 REAP_MILLISECONDS = 50
 
@@ -88,11 +90,15 @@ class StudyCommands(QObject):
             dialog.cancel_requested.connect(self.cancel)
             dialog.study_chosen.connect(self.choose_study)
             dialog.plot.point_clicked.connect(self.open_point)
+            dialog.map.cell_clicked.connect(self.open_point)
             self.dialog = dialog
             self._say_what_is_studied()  # the parameters offered, before the kept fields choose one
             dialog.show_form(self._kept_form())
             self._show_current()
             self._show_current_form()
+            # Room for the plot, within the screen (a small one is 1024 × 640).
+            screen = dialog.screen().availableGeometry()
+            dialog.resize(min(DIALOG_SIZE[0], screen.width()), min(DIALOG_SIZE[1], screen.height() - 40))
         self._say_what_is_studied()
         if self.dialog.isVisible():
             # Open already (perhaps behind the window): bring it to the front.
@@ -138,7 +144,11 @@ class StudyCommands(QObject):
     def _study_of(self, form: StudyForm) -> Study:
         """The study the fields ask for, of the panel's Given signal; ARG_ERROR naming the field to fix."""
         values = study_values(form.start, form.stop, form.count, form.listed)
-        return make_study(self.model, form.parameter, values, study_tolerance(form.tolerance))
+        tolerance = study_tolerance(form.tolerance)
+        if form.second_parameter == NO_SECOND:
+            return make_study(self.model, form.parameter, values, tolerance)
+        second = study_values(form.second_start, form.second_stop, form.second_count, field="Across ")
+        return make_study(self.model, form.parameter, values, tolerance, form.second_parameter, second)
 
     def run_study(self) -> bool:
         """Run study: build the study from the dialog and the panel, and start its runs; True when started."""
@@ -160,7 +170,7 @@ class StudyCommands(QObject):
         dialog.set_running(True)
         dialog.say(f"Running {study.describe()}…")
         # The new study's plot from the start, empty until its first slice: never the study shown before.
-        dialog.plot.show_study(StudyRecord(study), dialog.chosen_metric)
+        dialog.show_study(StudyRecord(study))
         self._drawn_at = -math.inf
         self.long_work.start_sliced(work, self._ended, "Study")
         return True
@@ -173,9 +183,9 @@ class StudyCommands(QObject):
         now = self.clock()
         if work.summaries and now - self._drawn_at >= REDRAW_SECONDS:
             self._drawn_at = now
-            dialog.plot.show_study(work.record(), dialog.chosen_metric)
+            dialog.show_study(work.record())
             # Painted now: the study's next slice comes before the event loop's own repaint would.
-            dialog.plot.viewport().repaint()
+            dialog.paint_now()
 
     def cancel(self) -> None:
         """The dialog's Cancel: say "Cancelling…" and stop the study at its next slice, keeping the runs done."""
@@ -204,9 +214,10 @@ class StudyCommands(QObject):
             self._show_current()  # nothing was run: the study shown before comes back
         failed = sum(1 for line in record.summaries if line.status.failed)
         done = f"{len(record.summaries):,} of {len(record.study):,} runs" if not record.complete else "every run"
+        studied = " × ".join(LABELS[parameter] for _, parameter, _ in record.study.axes_named())
         text = (
-            f"Study of {LABELS[record.study.parameter]}: {done}{' (cancelled)' if not record.complete else ''}; "
-            f"{failed:,} failed. Click a point to open its run."
+            f"Study of {studied}: {done}{' (cancelled)' if not record.complete else ''}; "
+            f"{failed:,} failed. Click a {'cell' if record.study.is_grid else 'point'} to open its run."
         )
         if self.dialog is not None:
             self.dialog.say(text)
@@ -237,7 +248,7 @@ class StudyCommands(QObject):
             return
         dialog.list_studies(self.shelf.names(), self.shelf.shown)
         if self.work is None:
-            dialog.plot.show_study(self.shelf.current, dialog.chosen_metric)
+            dialog.show_study(self.shelf.current)
 
     def _show_current_form(self) -> None:
         record = self.shelf.current
@@ -246,7 +257,7 @@ class StudyCommands(QObject):
 
     def open_point(self, index: int) -> int | None:
         """A point was clicked: simulate that run from its record, add it to the runs table and select it."""
-        record = self.dialog.plot.record if self.dialog is not None else None
+        record = self.dialog.shown_record if self.dialog is not None else None
         if record is None or self.model.is_running or self.model.refuse_while_busy("open a run of the study"):
             return None
         study = record.study

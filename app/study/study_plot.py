@@ -2,16 +2,28 @@
 
 from __future__ import annotations
 
+import math
+
 from PySide6.QtCore import QPoint, QPointF, Signal
 from PySide6.QtWidgets import QWidget
 
 import pyqtgraph as pg
 
-from app.model.studies import LABELS, StudyPoints, metric_label, point_tip, status_colour, study_points
+from app.model.studies import LABELS, StudyPoints, axis_label, decade_text, point_tip, status_colour, study_points
 from core.study import StudyRecord
 from core.vocabulary import RunStatus
 
 POINT_SIZE = 9
+#: A run drawn at the axis floor (no figure, or zero on a log axis) is an open triangle pointing down.
+FLOOR_SYMBOL = "t"
+
+
+class StudyAxis(pg.AxisItem):
+    """An axis whose logarithmic ticks are labelled at 1, 2 and 5 times a power of ten only, as plain numbers
+    (pyqtgraph's own labels every minor tick, which run into each other over a decade or two)."""
+
+    def logTickStrings(self, values: list[float], scale: float, spacing: float) -> list[str]:
+        return [decade_text(10 ** float(value) * scale) for value in values]
 
 
 class StudyPlot(pg.PlotWidget):
@@ -25,7 +37,7 @@ class StudyPlot(pg.PlotWidget):
     point_clicked = Signal(int)
 
     def __init__(self, parent: QWidget | None = None) -> None:
-        super().__init__(parent, background="w")
+        super().__init__(parent, background="w", axisItems={name: StudyAxis(name) for name in ("left", "bottom")})
         self.setObjectName("studyPlot")
         for name in ("left", "bottom"):
             axis = self.getAxis(name)
@@ -36,6 +48,10 @@ class StudyPlot(pg.PlotWidget):
         self.showGrid(x=True, y=True, alpha=0.25)
         self.legend = self.addLegend(offset=(-10, -10), labelTextColor="k", brush=pg.mkBrush(255, 255, 255, 220))
         self._items: dict[RunStatus, pg.ScatterPlotItem] = {}
+        # Not drawn: the legend's sample of a run at the floor.
+        self._floor_sample = pg.ScatterPlotItem(
+            size=POINT_SIZE, symbol=FLOOR_SYMBOL, pen=pg.mkPen("#555555"), brush=pg.mkBrush("w")
+        )
         self.record: StudyRecord | None = None
         self.shown_metric = "max_error"
         self.points: StudyPoints | None = None
@@ -70,23 +86,44 @@ class StudyPlot(pg.PlotWidget):
         for index, line in enumerate(summaries):
             groups.setdefault(line.status, []).append(index)
         self.points = None if record is None else study_points(record, self.shown_metric)
+        points = self.points
         for status in sorted(set(groups) | set(self._items), key=str):
             indices = groups.get(status, [])
-            item = self._item(status)
-            points = self.points
-            xs = [points.x[k] for k in indices] if points is not None else []
-            ys = [points.y[k] for k in indices] if points is not None else []
-            item.setData(x=xs, y=ys, data=indices)
+            self._draw(self._item(status), status, indices)
             if indices:
-                self.legend.addItem(item, f"{status} ({len(indices)})")
-        if record is not None and self.points is not None:
-            self.getAxis("bottom").setLogMode(self.points.log_x)
-            self.getAxis("left").setLogMode(self.points.log_y)
+                self.legend.addItem(self._items[status], f"{status} ({len(indices)})")
+        if record is not None and points is not None:
+            if points.at_floor:
+                self.legend.addItem(self._floor_sample, f"no figure: at the floor ({len(points.at_floor)})")
+            self.getAxis("bottom").setLogMode(points.log_x)
+            self.getAxis("left").setLogMode(points.log_y)
             self.setLabel("bottom", LABELS.get(record.study.parameter, record.study.parameter))
-            self.setLabel("left", metric_label(self.shown_metric, record.study))
-        if summaries:
-            # Fitted now (not at the next paint), so a point's pixel is known as soon as it is drawn.
-            self.getPlotItem().getViewBox().autoRange()
+            self.setLabel("left", axis_label(self.shown_metric, record.study))
+        if summaries and record is not None and points is not None:
+            # Fitted now (not at the next paint), so a point's pixel is known as soon as it is drawn; across, every
+            # value of the study from the first points on, so the axis stays put while the points come.
+            box = self.getPlotItem().getViewBox()
+            box.autoRange()
+            ends = [min(record.study.values), max(record.study.values)]
+            low, high = (math.log10(end) for end in ends) if points.log_x else ends
+            box.setXRange(low, high, padding=0.05)
+
+    def _draw(self, item: pg.ScatterPlotItem, status: RunStatus, indices: list[int]) -> None:
+        """The points of one status: filled circles, or open triangles for those drawn at the floor."""
+        points = self.points
+        if points is None:
+            item.setData(x=[], y=[], data=[])
+            return
+        colour = status_colour(status)
+        floor = [k in points.at_floor for k in indices]
+        item.setData(
+            x=[points.x[k] for k in indices],
+            y=[points.y[k] for k in indices],
+            data=indices,
+            symbol=[FLOOR_SYMBOL if low else "o" for low in floor],
+            brush=[pg.mkBrush("w") if low else pg.mkBrush(colour) for low in floor],
+            pen=[pg.mkPen(colour, width=1.5) if low else pg.mkPen("k", width=0.5) for low in floor],
+        )
 
     def _tip(self, x: float, y: float, data: object) -> str:
         assert self.record is not None and self.points is not None

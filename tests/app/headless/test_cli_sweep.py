@@ -79,8 +79,9 @@ def test_exit_codes_and_messages_in_a_process_of_its_own(tmp_path: Path) -> None
     assert done.stdout.startswith("2 runs of gain: 2 ok")
     usage = twolink("sweep", *CIRCLE, "--gain", "1:100", "--out", "s.csv", cwd=tmp_path)
     assert usage.returncode == 2 and "start:stop:count" in usage.stderr and "Traceback" not in usage.stderr
-    both = twolink("sweep", *CIRCLE, "--gain", "1,2", "--vmax", "1,2", "--out", "s.csv", cwd=tmp_path)
-    assert both.returncode == 2 and "one parameter at a time: --gain and --vmax have several values" in both.stderr
+    three = twolink("sweep", *CIRCLE, "--gain", "1,2", "--vmax", "1,2", "--l1=1,1.1", "--out", "s.csv", cwd=tmp_path)
+    assert three.returncode == 2
+    assert "one or two parameters at a time: --gain, --vmax and --l1 have several values" in three.stderr
     before = (tmp_path / "s.csv").read_bytes()
     refused = twolink("sweep", *CIRCLE, "--gain=-1,2", "--out", "s.csv", cwd=tmp_path)
     assert refused.returncode == 3 and "ARG_ERROR: run 1 of 2: gain must be greater than 0" in refused.stderr

@@ -84,8 +84,8 @@ def test_one_damping_value_is_the_law_of_a_sweep_of_another_parameter(tmp_path: 
         (["--law", "resolved-rate", "--alpha", "1"], "--alpha gives α of the transpose law (it sets the law)"),
         (["--damping", "0.05", "--alpha", "1"], "--damping sweeps λ of damped least squares and --alpha α of the "
          "transpose law: give one"),
-        (["--damping", "0.01,0.1", "--gain", "1,2"], "sweep one parameter at a time: --gain and --damping have "
-         "several values"),
+        (["--damping", "0.01,0.1", "--gain", "1,2", "--h", "0.001,0.002"], "sweep one or two parameters at a "
+         "time: --gain, --h and --damping have several values"),
         (["--alpha", "1:2"], "'1:2' is not a list of values"),
     ],
 )  # fmt: skip

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from PySide6.QtCore import QPoint, Qt
 
-from tests.app.helpers import menu_bar_menus, pointer_move
+from tests.app.helpers import menu_bar_menus, open_from, pointer_move, save_to
 from tests.common import simulated_alone as simulated_alone
 
 
@@ -68,3 +68,15 @@ def plotted_points(plot) -> dict[int, tuple[float, float, str]]:
         for spot in item.points():
             points[int(spot.data())] = (spot.pos().x(), spot.pos().y(), str(status))
     return points
+
+
+def reopened(window, make_window, qtbot, monkeypatch, path):
+    """Save ``window``'s session to ``path`` and open it in a new window, its studies replayed: the new window."""
+    save_to(monkeypatch, path)
+    assert window.files.save_session()
+    fresh = make_window()
+    open_from(monkeypatch, path)
+    fresh.commands.open_session.trigger()
+    studies = len(window.files.shelf.studies)
+    qtbot.waitUntil(lambda: fresh.model.work is None and len(fresh.files.shelf.studies) == studies, timeout=30_000)
+    return fresh

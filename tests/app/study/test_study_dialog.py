@@ -9,8 +9,8 @@ import math
 
 from PySide6.QtCore import Qt
 
-from tests.app.helpers import SteppingClock, open_from, save_to
-from tests.app.study.helpers import open_study_dialog, pick, plotted_points, run_typed_study, type_into
+from tests.app.helpers import SteppingClock
+from tests.app.study.helpers import open_study_dialog, pick, plotted_points, reopened, run_typed_study, type_into
 
 
 def fields_of(dialog) -> tuple[str, str, str, str]:
@@ -97,19 +97,13 @@ def test_the_windows_studies_are_listed_to_choose_from_and_a_session_keeps_them(
     qtbot.mouseClick(dialog.plot.viewport(), Qt.MouseButton.LeftButton, pos=pixel)
     assert window.model.runs[len(window.model.runs) - 1].record.parameters.gain == 9.0
 
-    path = tmp_path / "two.json"
-    save_to(monkeypatch, path)
-    assert window.files.save_session()
-    fresh = make_window()
-    open_from(monkeypatch, path)
-    fresh.commands.open_session.trigger()
-    qtbot.waitUntil(lambda: fresh.model.work is None and len(fresh.files.shelf.studies) == 2, timeout=20_000)
-    reopened = open_study_dialog(fresh, qtbot)
-    assert reopened.study_combo.count() == 2 and reopened.study_combo.currentIndex() == 1
-    assert fields_of(reopened) == ("vmax", "0.5", "3", "4")  # the shown study's own values, not the defaults
-    reopened.study_combo.setFocus()
-    qtbot.keyClick(reopened.study_combo, Qt.Key.Key_Up)
-    assert fields_of(reopened) == ("gain", "2", "9", "7") and len(plotted_points(reopened.plot)) == 7
+    fresh = reopened(window, make_window, qtbot, monkeypatch, tmp_path / "two.json")
+    again = open_study_dialog(fresh, qtbot)
+    assert again.study_combo.count() == 2 and again.study_combo.currentIndex() == 1
+    assert fields_of(again) == ("vmax", "0.5", "3", "4")  # the shown study's own values, not the defaults
+    again.study_combo.setFocus()
+    qtbot.keyClick(again.study_combo, Qt.Key.Key_Up)
+    assert fields_of(again) == ("gain", "2", "9", "7") and len(plotted_points(again.plot)) == 7
 
 
 def test_the_fields_keep_the_values_last_run_between_launches(make_window, qtbot, settings):

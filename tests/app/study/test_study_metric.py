@@ -74,7 +74,7 @@ def test_settling_time_is_to_the_tolerance_typed_and_the_tooltip_gives_every_fig
     run_typed_study(window, qtbot, "gain", "10", "40", "4")
     record = window.files.shelf.latest
     assert record is not None and record.study.tolerance == 1e-4
-    assert dialog.plot.getAxis("left").labelText == "settling time to |δ| < 0.0001 m (s)"
+    assert dialog.plot.getAxis("left").labelText == "settling time (s)<br>to |δ| &lt; 0.0001 m"
     for index, (_, y, _) in plotted_points(dialog.plot).items():
         alone = summarize(simulated_alone(record.study.record(index)), 1e-4)
         # δ dies out as 0.1 e^(-K t): inside 1e-4 m from about ln(1000) / K.
@@ -110,4 +110,4 @@ def test_a_bad_tolerance_is_named_and_a_blank_one_is_the_2_percent_band(make_win
     record = window.files.shelf.latest
     assert record is not None and record.study.tolerance is None
     pick(qtbot, dialog.metric_combo, "settling_time")
-    assert dialog.plot.getAxis("left").labelText == "settling time to |δ| < 2 % of |δ0| (s)"
+    assert dialog.plot.getAxis("left").labelText == "settling time (s)<br>to |δ| &lt; 2 % of |δ0|"
