@@ -9,6 +9,7 @@ the thread finish the step it is in, whose runs are dropped.
 
 from __future__ import annotations
 
+import sys
 import threading
 
 from app.model.worker import WorkerOutcome, collection_begin, collection_end
@@ -17,6 +18,35 @@ from core.batch import release_spare_memory
 from core.study import StudyRun
 from core.summary import RunSummary
 
+#: While a study's thread runs, Python hands the GIL between threads this often (s) rather than every 5 ms: the
+#: window's thread waits for it after each call into Qt, dozens of times a repaint or a click.
+SWITCH_SECONDS = 0.0005
+
+
+class _QuickerSwitching:
+    """The interpreter's switch interval at :data:`SWITCH_SECONDS` while any study's thread runs, as it was after."""
+
+    def __init__(self) -> None:
+        self._lock = threading.Lock()
+        self._threads = 0
+        self._was = sys.getswitchinterval()
+
+    def begin(self) -> None:
+        with self._lock:
+            if self._threads == 0:
+                self._was = sys.getswitchinterval()
+                sys.setswitchinterval(min(self._was, SWITCH_SECONDS))
+            self._threads += 1
+
+    def end(self) -> None:
+        with self._lock:
+            self._threads -= 1
+            if self._threads == 0:
+                sys.setswitchinterval(self._was)
+
+
+_SWITCHING = _QuickerSwitching()
+
 
 class StudyAhead(WorkerOutcome):
     """Steps ``run`` on a daemon thread until it is done or cancelled: ``first`` runs, then ``runs`` at a time.
@@ -24,7 +54,7 @@ class StudyAhead(WorkerOutcome):
     The thread owns ``run`` until it ends; :meth:`take` hands out the summaries published so
     far. :meth:`cancel` asks the thread to stop after its current step and returns at once;
     :meth:`seen_ended` (on the GUI thread) says whether it has, and lets garbage collection
-    run again once it has.
+    run again once it has (and the interpreter switches threads as before).
     """
 
     computing = "the study"
@@ -42,6 +72,7 @@ class StudyAhead(WorkerOutcome):
     def start(self) -> None:
         """Start the thread (automatic garbage collection pauses until it is seen to end)."""
         collection_begin()
+        _SWITCHING.begin()
         self._collection_paused = True
         self._thread.start()
 
@@ -61,6 +92,7 @@ class StudyAhead(WorkerOutcome):
         if self._collection_paused:
             self._collection_paused = False
             collection_end()
+            _SWITCHING.end()
         return True
 
     def join(self) -> None:

@@ -31,8 +31,10 @@ from core.vocabulary import Mode
 
 #: Where the fields of the last study run are kept between launches.
 SETTINGS_GROUP = "study"
-#: While a study runs its plot is redrawn at most this often (clock seconds), and after its first slice.
+#: While a study runs its plot is redrawn at most this often (clock seconds), and after its first slice ...
 REDRAW_SECONDS = 0.1
+#: ... and never sooner than this many times the last redraw took.
+REDRAW_SHARE = 5.0
 #: The dialog's size when it first opens, if the screen has room (pixels).
 DIALOG_SIZE = (860, 740)
 #: How often a cancelled study's thread, finishing the step it was in, is looked at until it has ended (ms).
@@ -77,7 +79,7 @@ class StudyCommands(QObject):
         self._reaper.setInterval(REAP_MILLISECONDS)
         self._reaper.timeout.connect(self._reap)
         self.work: SlicedStudy | None = None
-        self._drawn_at = -math.inf
+        self._drawn_at, self._redraw_every = -math.inf, REDRAW_SECONDS
         shelf.changed.connect(self._show_current)
         shelf.opened.connect(self._show_current_form)
         model.parameters_changed.connect(self._say_what_is_studied)
@@ -171,30 +173,33 @@ class StudyCommands(QObject):
         dialog.say(f"Running {study.describe()}…")
         # The new study's plot from the start, empty until its first slice: never the study shown before.
         dialog.show_study(StudyRecord(study))
-        self._drawn_at = -math.inf
+        self._drawn_at, self._redraw_every = -math.inf, REDRAW_SECONDS
         self.long_work.start_sliced(work, self._ended, "Study")
         return True
 
     def _progressed(self, work: SlicedStudy, _fraction: float) -> None:
         dialog = self.dialog
-        if dialog is None or work.cancelling:
+        if dialog is None:
             return
         dialog.say(f"Ran {len(work.summaries):,} of {work.total:,} runs…")
         now = self.clock()
-        if work.summaries and now - self._drawn_at >= REDRAW_SECONDS:
+        if work.summaries and now - self._drawn_at >= self._redraw_every:
             self._drawn_at = now
             dialog.show_study(work.record())
             # Painted now: the study's next slice comes before the event loop's own repaint would.
             dialog.paint_now()
+            # A redraw of thousands of points is slow (slower still beside the study's thread): never more than a
+            # fifth of the window's time, so a click is answered soon.
+            self._redraw_every = max(REDRAW_SECONDS, REDRAW_SHARE * (self.clock() - now))
 
     def cancel(self) -> None:
-        """The dialog's Cancel: say "Cancelling…" and stop the study at its next slice, keeping the runs done."""
+        """The dialog's Cancel: say "Cancelling…" (painted at once) and stop the study, keeping the runs done."""
         work = self.work
         if work is None or work.done:
             return
         if self.dialog is not None:
             self.dialog.set_cancelling()
-        work.request_cancel()
+        work.cancel()
 
     def _ended(self, outcome: StudyRecord | None, error: SimulationError | None) -> None:
         work = self.work

@@ -274,6 +274,7 @@ class StudyDialog(QDialog):
         self.study_combo.setEnabled(not running)
 
     def set_cancelling(self) -> None:
-        """Cancel pressed: say so until the study has stopped."""
+        """Cancel pressed: say so, painted at once, while the study stops (its end says how it ended)."""
         self.cancel_button.setEnabled(False)
         self.say(CANCELLING)
+        self.note.repaint()

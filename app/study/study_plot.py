@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 from PySide6.QtCore import QPoint, QPointF, Signal
+from PySide6.QtGui import QBrush, QPen
 from PySide6.QtWidgets import QWidget
 
 import pyqtgraph as pg
@@ -48,6 +49,10 @@ class StudyPlot(pg.PlotWidget):
         self.showGrid(x=True, y=True, alpha=0.25)
         self.legend = self.addLegend(offset=(-10, -10), labelTextColor="k", brush=pg.mkBrush(255, 255, 255, 220))
         self._items: dict[RunStatus, pg.ScatterPlotItem] = {}
+        # Made once: each status's fill and floor outline, the points' outline and the floor points' fill.
+        self._brushes: dict[RunStatus, QBrush] = {}
+        self._floor_pens: dict[RunStatus, QPen] = {}
+        self._outline, self._hollow = pg.mkPen("k", width=0.5), pg.mkBrush("w")
         # Not drawn: the legend's sample of a run at the floor.
         self._floor_sample = pg.ScatterPlotItem(
             size=POINT_SIZE, symbol=FLOOR_SYMBOL, pen=pg.mkPen("#555555"), brush=pg.mkBrush("w")
@@ -61,10 +66,12 @@ class StudyPlot(pg.PlotWidget):
         item = self._items.get(status)
         if item is None:
             colour = status_colour(status)
+            self._brushes[status] = pg.mkBrush(colour)
+            self._floor_pens[status] = pg.mkPen(colour, width=1.5)
             item = pg.ScatterPlotItem(
                 size=POINT_SIZE,
-                pen=pg.mkPen("k", width=0.5),
-                brush=pg.mkBrush(colour),
+                pen=self._outline,
+                brush=self._brushes[status],
                 hoverable=True,
                 hoverSize=POINT_SIZE + 4,
                 tip=self._tip,
@@ -114,15 +121,19 @@ class StudyPlot(pg.PlotWidget):
         if points is None:
             item.setData(x=[], y=[], data=[])
             return
-        colour = status_colour(status)
+        xs, ys = [points.x[k] for k in indices], [points.y[k] for k in indices]
+        if not points.at_floor.intersection(indices):
+            # One style for all (a study of thousands of runs would make as many pens and brushes otherwise).
+            item.setData(x=xs, y=ys, data=indices, symbol="o", brush=self._brushes[status], pen=self._outline)
+            return
         floor = [k in points.at_floor for k in indices]
         item.setData(
-            x=[points.x[k] for k in indices],
-            y=[points.y[k] for k in indices],
+            x=xs,
+            y=ys,
             data=indices,
             symbol=[FLOOR_SYMBOL if low else "o" for low in floor],
-            brush=[pg.mkBrush("w") if low else pg.mkBrush(colour) for low in floor],
-            pen=[pg.mkPen(colour, width=1.5) if low else pg.mkPen("k", width=0.5) for low in floor],
+            brush=[self._hollow if low else self._brushes[status] for low in floor],
+            pen=[self._floor_pens[status] if low else self._outline for low in floor],
         )
 
     def _tip(self, x: float, y: float, data: object) -> str:

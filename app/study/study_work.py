@@ -25,9 +25,9 @@ class SlicedStudy(SlicedWork):
     by :class:`app.model.studies.StepSizer` to the pace measured.
 
     The outcome is the :class:`core.study.StudyRecord`; after a cancel (outcome ``None``)
-    :meth:`record` still holds the runs done, which the window keeps. Its first slice is short,
-    so the first points are drawn soon; :meth:`request_cancel` stops it at the next turn of the
-    event loop (after the dialog has painted "Cancelling…").
+    :meth:`record` still holds the runs done, which the window keeps (a thread finishes the
+    step it is in, whose runs are dropped). Its first slice is short, so the first points are
+    drawn soon.
     """
 
     what = "A study"
@@ -37,7 +37,6 @@ class SlicedStudy(SlicedWork):
         super().__init__(clock, "studyTimer", parent)
         self.run = StudyRun(study)
         self.sizer = StepSizer(self.run.samples_per_run(), self.run.stepped_together())
-        self.cancelling = False
         #: The worker thread computing the runs (``None``: the slices compute them).
         self.ahead = StudyAhead(self.run, self.sizer.runs, self.sizer.most) if in_thread else None
         self._taken: list[RunSummary] = []
@@ -62,17 +61,6 @@ class SlicedStudy(SlicedWork):
     def record(self) -> StudyRecord:
         """The study with the summaries of the runs done so far."""
         return StudyRecord(self.run.study, tuple(self.summaries))
-
-    def request_cancel(self) -> None:
-        """Cancel at the next slice, keeping the runs done (the timer's next turn, so a paint comes first)."""
-        self.cancelling = True
-
-    def step(self) -> None:
-        """One slice, or the cancel asked for."""
-        if self.cancelling:
-            self.cancel()
-        else:
-            super().step()
 
     def _open(self) -> None:
         """Start the worker thread, if there is one; the runs' references are built as their steps come."""

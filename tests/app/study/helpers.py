@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from PySide6.QtCore import QPoint, Qt
+from PySide6.QtCore import QEvent, QObject, QPoint, Qt
 
 from tests.app.helpers import menu_bar_menus, open_from, pointer_move, save_to
 from tests.common import simulated_alone as simulated_alone
@@ -17,6 +17,7 @@ def open_study_dialog(window, qtbot):
     dialog = window.studies.dialog
     assert dialog is not None and not dialog.isModal()
     qtbot.waitExposed(dialog)
+    qtbot.waitUntil(lambda: dialog.windowHandle().isExposed())  # again after its first resize: it paints
     return dialog
 
 
@@ -80,3 +81,18 @@ def reopened(window, make_window, qtbot, monkeypatch, path):
     studies = len(window.files.shelf.studies)
     qtbot.waitUntil(lambda: fresh.model.work is None and len(fresh.files.shelf.studies) == studies, timeout=30_000)
     return fresh
+
+
+class PaintedTexts(QObject):
+    """The texts a label showed each time it was painted (what a user saw, not only what it holds at the end)."""
+
+    def __init__(self, label) -> None:
+        super().__init__()
+        self.label = label
+        self.texts: list[str] = []
+        label.installEventFilter(self)
+
+    def eventFilter(self, watched, event) -> bool:
+        if event.type() == QEvent.Type.Paint:
+            self.texts.append(self.label.text())
+        return False

@@ -20,6 +20,7 @@ from core.summary import RunSummary, summarize
 from core.vocabulary import RunStatus
 from tests.app.helpers import SteppingClock, choose, open_from, save_to
 from tests.app.study.helpers import (
+    PaintedTexts,
     move_over,
     open_study_dialog,
     plotted_points,
@@ -120,11 +121,11 @@ def test_cancel_mid_study_keeps_the_runs_done(make_window, qtbot):
     assert dialog.note.text().startswith("Ran ") and "of 3,000 runs" in dialog.note.text()
     done = len(work.summaries)
     assert 0 < done < 3000
+    painted = PaintedTexts(dialog.note)
     qtbot.mouseClick(dialog.cancel_button, Qt.MouseButton.LeftButton)
-    # Said at once; the study stops at the next turn of the event loop, no further run done.
-    assert dialog.note.text().startswith("Cancelling…") and not dialog.cancel_button.isEnabled()
-    qtbot.waitUntil(lambda: window.studies.work is None, timeout=5_000)
-    assert window.model.work is None
+    # "Cancelling…" is painted as the click is taken, then the study stops, no further run done.
+    assert painted.texts and painted.texts[0].startswith("Cancelling…")
+    assert window.studies.work is None and window.model.work is None
     record = window.files.shelf.latest
     assert record is not None and not record.complete and len(record.summaries) == done
     assert "(cancelled)" in window.statusBar().currentMessage()

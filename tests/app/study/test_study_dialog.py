@@ -1,5 +1,5 @@
 """The Study dialog while a study runs and after, with real events: points as each slice comes (never the previous
-study's), Cancel saying "Cancelling…", a log axis over decades only, the window's studies listed to choose from, and
+study's), Cancel answered at once, saying "Cancelling…", a log axis over decades only, the window's studies listed to choose from, and
 the fields kept as they were last run (between launches too) or as the chosen study ran."""
 
 from __future__ import annotations
@@ -10,7 +10,15 @@ import math
 from PySide6.QtCore import Qt
 
 from tests.app.helpers import SteppingClock
-from tests.app.study.helpers import open_study_dialog, pick, plotted_points, reopened, run_typed_study, type_into
+from tests.app.study.helpers import (
+    PaintedTexts,
+    open_study_dialog,
+    pick,
+    plotted_points,
+    reopened,
+    run_typed_study,
+    type_into,
+)
 
 
 def fields_of(dialog) -> tuple[str, str, str, str]:
@@ -43,18 +51,17 @@ def test_points_appear_as_each_slice_is_computed_and_never_the_previous_studys(m
     assert len(plotted_points(dialog.plot)) == len(window.files.shelf.latest.summaries) == drawn[-1]
 
 
-def test_cancel_says_cancelling_until_the_study_has_stopped(make_window, qtbot):
+def test_cancel_says_cancelling_as_the_study_stops_and_keeps_the_runs_done(make_window, qtbot):
     window = make_window(SteppingClock(0.05))
     dialog = open_study_dialog(window, qtbot)
     type_into(qtbot, dialog.count_edit, "3000")
     qtbot.mouseClick(dialog.run_button, Qt.MouseButton.LeftButton)
     work = window.studies.work
     done = len(work.summaries)
+    painted = PaintedTexts(dialog.note)
     qtbot.mouseClick(dialog.cancel_button, Qt.MouseButton.LeftButton)
-    assert dialog.note.text() == "Cancelling… (the runs done are kept)" and window.studies.work is work
-    assert not dialog.cancel_button.isEnabled() and not dialog.run_button.isEnabled()
-    work.step()  # the next slice stops the study instead of running more
-    assert window.studies.work is None and len(work.summaries) == done
+    assert painted.texts[0] == "Cancelling… (the runs done are kept)"  # painted while the study stops
+    assert window.studies.work is None and work.done and len(work.summaries) == done
     assert "(cancelled)" in dialog.note.text() and dialog.run_button.isEnabled()
     assert window.files.shelf.latest.summaries == tuple(work.summaries)
 
@@ -128,9 +135,10 @@ def test_on_the_real_clock_a_study_runs_on_its_own_thread_and_cancel_leaves_it_t
     work = window.studies.work
     assert work.ahead is not None and not gc.isenabled()  # no collection on the worker thread while it runs
     qtbot.waitUntil(lambda: len(plotted_points(dialog.plot)) > 0, timeout=10_000)
+    painted = PaintedTexts(dialog.note)
     qtbot.mouseClick(dialog.cancel_button, Qt.MouseButton.LeftButton)
-    assert dialog.note.text().startswith("Cancelling…")
-    qtbot.waitUntil(lambda: window.studies.work is None, timeout=5_000)
+    assert painted.texts[0].startswith("Cancelling…") and window.studies.work is None  # answered at once
+    assert work.ahead._thread.is_alive() or gc.isenabled()  # the thread may still be in its step
     kept = window.files.shelf.latest
     assert kept is not None and 0 < len(kept.summaries) < 10_000 and "(cancelled)" in dialog.note.text()
     assert len(plotted_points(dialog.plot)) == len(kept.summaries)
