@@ -174,7 +174,7 @@ def test_opening_a_session_says_when_a_study_replays_differently(make_window, qt
     assert fresh.files.shelf.latest == window.files.shelf.latest
 
 
-def test_a_point_at_zero_error_is_drawn_at_the_floor_of_a_log_axis_and_said_so() -> None:
+def test_a_point_at_zero_error_is_drawn_at_the_floor_and_said_so() -> None:
     base = RunRecord.given("0.6*cos(t)", "0.6*sin(t)", 0, 0.1, l1=1, l2=0.8, vmax=1, h=0.01)
     zero = RunSummary(RunStatus.OK, 11, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     small, large = (RunSummary(RunStatus.OK, 11, 1.0, error, error, 0.0, error, 1.0) for error in (1e-9, 1e-6))
