@@ -1,10 +1,8 @@
-"""The Study dialog (Simulation → Study…): parameter, range or list, Run study / Cancel, and the plot of max |δ| per run."""
+"""The Study dialog (Simulation → Study…): parameter(s), ranges, metric, Run study / Cancel, the studies, the plot or map."""
 
 from __future__ import annotations
 
-import math
-
-from PySide6.QtCore import QPoint, QPointF, Signal
+from PySide6.QtCore import Signal
 from PySide6.QtWidgets import (
     QComboBox,
     QDialog,
@@ -14,130 +12,105 @@ from PySide6.QtWidgets import (
     QLabel,
     QLineEdit,
     QPushButton,
+    QStackedWidget,
     QVBoxLayout,
     QWidget,
 )
 
-import pyqtgraph as pg
-
-from app.model.studies import LABELS, STUDY_CHOICES, axis_floor, plotted_error, point_tip, status_colour
+from app.model.studies import METRIC_CHOICES, STUDY_CHOICES
+from app.model.study_form import NO_SECOND, StudyForm
 from app.model.texts import wrap_tip
+from app.study.study_map import StudyMap
+from app.study.study_plot import StudyPlot
 from core.study import StudyRecord
-from core.vocabulary import RunStatus
 
-POINT_SIZE = 9
-
-
-class StudyPlot(pg.PlotWidget):
-    """Max |δ| of each run against the studied value, on a log axis; one scatter item per status, made once.
-
-    ``point_clicked`` carries the index of the run clicked (its place in the study's values).
-    """
-
-    point_clicked = Signal(int)
-
-    def __init__(self, parent: QWidget | None = None) -> None:
-        super().__init__(parent, background="w")
-        self.setObjectName("studyPlot")
-        for name in ("left", "bottom"):
-            axis = self.getAxis(name)
-            axis.setPen(pg.mkPen("k"))
-            axis.setTextPen(pg.mkPen("k"))
-        self.setMinimumSize(520, 300)
-        self.showGrid(x=True, y=True, alpha=0.25)
-        # The points are given as log10(max |δ|); the axis labels them as powers of ten.
-        self.getAxis("left").setLogMode(True)
-        self.getAxis("left").enableAutoSIPrefix(False)  # powers of ten already: no "(x0.001)" on the label
-        self.setLabel("left", "max |δ| (m)")
-        self.legend = self.addLegend(offset=(-10, -10), labelTextColor="k", brush=pg.mkBrush(255, 255, 255, 220))
-        self._items: dict[RunStatus, pg.ScatterPlotItem] = {}
-        self.record: StudyRecord | None = None
-
-    def _item(self, status: RunStatus) -> pg.ScatterPlotItem:
-        """The points of one status, made the first time that status appears and updated with setData after."""
-        item = self._items.get(status)
-        if item is None:
-            colour = status_colour(status)
-            item = pg.ScatterPlotItem(
-                size=POINT_SIZE,
-                pen=pg.mkPen("k", width=0.5),
-                brush=pg.mkBrush(colour),
-                hoverable=True,
-                hoverSize=POINT_SIZE + 4,
-                tip=self._tip,
-            )
-            item.setObjectName(f"studyPoints_{status}")
-            item.sigClicked.connect(self._clicked)
-            self.addItem(item)
-            self._items[status] = item
-        return item
-
-    def show_study(self, record: StudyRecord | None) -> None:
-        """Plot ``record``'s runs (nothing for ``None``)."""
-        self.record = record
-        self.legend.clear()
-        groups: dict[RunStatus, list[int]] = {}
-        summaries = () if record is None else record.summaries
-        for index, line in enumerate(summaries):
-            groups.setdefault(line.status, []).append(index)
-        floor = axis_floor(summaries)
-        for status in sorted(set(groups) | set(self._items), key=str):
-            indices = groups.get(status, [])
-            item = self._item(status)
-            assert record is not None or not indices
-            xs = [record.study.values[k] for k in indices] if record is not None else []
-            ys = [math.log10(plotted_error(summaries[k], floor)) for k in indices]
-            item.setData(x=xs, y=ys, data=indices)
-            if indices:
-                self.legend.addItem(item, f"{status} ({len(indices)})")
-        if record is not None:
-            self.setLabel("bottom", LABELS.get(record.study.parameter, record.study.parameter))
-        if summaries:
-            # Fitted now (not at the next paint), so a point's pixel is known as soon as it is drawn.
-            self.getPlotItem().getViewBox().autoRange()
-
-    def _tip(self, x: float, y: float, data: object) -> str:
-        assert self.record is not None
-        index = int(data)  # type: ignore[call-overload]  # the run's index, set with setData
-        return point_tip(self.record.study.parameter, self.record.study.values[index], self.record.summaries[index])
-
-    def _clicked(self, _item: pg.ScatterPlotItem, points: list[pg.SpotItem], _event: object) -> None:
-        if len(points):
-            self.point_clicked.emit(int(points[0].data()))
-
-    def point_pixel(self, index: int) -> QPoint:
-        """Where run ``index``'s point is on this widget's viewport, in pixels (tests click there)."""
-        assert self.record is not None
-        summaries = self.record.summaries
-        y = math.log10(plotted_error(summaries[index], axis_floor(summaries)))
-        scene = self.getPlotItem().getViewBox().mapViewToScene(QPointF(self.record.study.values[index], y))
-        return self.mapFromScene(scene)
+CANCELLING = "Cancelling… (the runs done are kept)"
 
 
 class StudyDialog(QDialog):
-    """The fields of a study, Run study / Cancel, a note, and the plot; not modal, so the window stays usable."""
+    """The fields of a study, Run study / Cancel, a note, the window's studies and their plot or map; not modal.
+
+    ``run_requested`` and ``cancel_requested`` are the two buttons; ``study_chosen`` carries the
+    index of the study picked from the list (``studyChoiceCombo``). A study of one parameter is
+    drawn in ``plot``, a grid of two in ``map``.
+    """
 
     run_requested = Signal()
     cancel_requested = Signal()
+    study_chosen = Signal(int)
 
     def __init__(self, parent: QWidget | None = None) -> None:
         super().__init__(parent)
         self.setObjectName("studyDialog")
         self.setWindowTitle("Study")
         self.setModal(False)
-        self.parameter_combo = QComboBox()
-        self.parameter_combo.setObjectName("studyParameterCombo")
-        for name, label in STUDY_CHOICES:
-            self.parameter_combo.addItem(label, name)
-        self.from_edit = self._edit("studyFromEdit", "1", "The first value of the range")
-        self.to_edit = self._edit("studyToEdit", "100", "The last value of the range")
+        self._make_fields()
+        self.study_combo = QComboBox()
+        self.study_combo.setObjectName("studyChoiceCombo")
+        self.study_combo.setToolTip(wrap_tip("The window's studies (saved with the session): choose one to see it"))
+        self.study_combo.setPlaceholderText("no study yet")
+        self.study_combo.activated.connect(self.study_chosen)
+        self.note = QLabel()
+        self.note.setObjectName("studyNoteLabel")
+        self.note.setWordWrap(True)
+        self.plot = StudyPlot()
+        self.map = StudyMap()
+        self.views = QStackedWidget()
+        self.views.setObjectName("studyViews")
+        self.views.addWidget(self.plot)
+        self.views.addWidget(self.map)
+        self.metric_combo.currentIndexChanged.connect(lambda _: self.show_study(self.shown_record))
+        self.second_combo.currentIndexChanged.connect(lambda _: self._second_fields_enabled())
+        self._second_fields_enabled()
+        layout = QVBoxLayout(self)
+        layout.addLayout(self._form())
+        layout.addWidget(self.note)
+        layout.addWidget(self._buttons())
+        layout.addWidget(self.views, 1)
+
+    def _make_fields(self) -> None:
+        defaults = StudyForm()
+        self.parameter_combo = self._combo("studyParameterCombo", STUDY_CHOICES, "The parameter each run changes")
+        self.from_edit = self._edit("studyFromEdit", defaults.start, "The first value of the range")
+        self.to_edit = self._edit("studyToEdit", defaults.stop, "The last value of the range")
         self.count_edit = self._edit(
-            "studyCountEdit", "50", "How many runs, evenly spaced from From to To (1 to 10,000)"
+            "studyCountEdit", defaults.count, "How many runs, evenly spaced from From to To (1 to 10,000)"
         )
         self.list_edit = self._edit(
             "studyListEdit", "", "Or the values themselves, separated by commas (used instead of the range when given)"
         )
         self.list_edit.setPlaceholderText("or a list: 1, 2, 5, 10")
+        self.second_combo = self._combo(
+            "studySecondParameterCombo",
+            ((NO_SECOND, "none: one parameter, a plot"), *STUDY_CHOICES),
+            "A second parameter makes the study a grid: each value of the first with every value of the second, "
+            "drawn as a map",
+        )
+        self.second_from_edit = self._edit("studySecondFromEdit", defaults.second_start, "The second's first value")
+        self.second_to_edit = self._edit("studySecondToEdit", defaults.second_stop, "The second's last value")
+        self.second_count_edit = self._edit(
+            "studySecondCountEdit",
+            defaults.second_count,
+            "How many values of the second (the grid has count × count runs)",
+        )
+        self.metric_combo = self._combo(
+            "studyMetricCombo", METRIC_CHOICES, "What the plot shows of each run; the tooltips give every figure"
+        )
+        self.tolerance_edit = self._edit(
+            "studyToleranceEdit",
+            defaults.tolerance,
+            "Settling time is the time until |δ| stays below this many metres (blank: 2 % of the first |δ|). "
+            "A study keeps the tolerance it ran with: change it, then Run study again",
+        )
+        self.tolerance_edit.setPlaceholderText("2 % of |δ0|")
+
+    def _second_fields_enabled(self) -> None:
+        chosen = self.second_parameter != NO_SECOND
+        for edit in (self.second_from_edit, self.second_to_edit, self.second_count_edit):
+            edit.setEnabled(chosen)
+
+    def _form(self) -> QFormLayout:
+        """The fields, a row each: parameter, range, list, metric and tolerance, the studies."""
         form = QFormLayout()
         form.addRow("Parameter", self.parameter_combo)
         range_row = QHBoxLayout()
@@ -146,9 +119,26 @@ class StudyDialog(QDialog):
             range_row.addWidget(edit)
         form.addRow("Range", range_row)
         form.addRow("Values", self.list_edit)
-        self.note = QLabel()
-        self.note.setObjectName("studyNoteLabel")
-        self.note.setWordWrap(True)
+        second_row = QHBoxLayout()
+        second_row.addWidget(self.second_combo, 1)
+        for label, edit in (
+            ("from", self.second_from_edit),
+            ("to", self.second_to_edit),
+            ("count", self.second_count_edit),
+        ):
+            second_row.addWidget(QLabel(label))
+            second_row.addWidget(edit)
+        form.addRow("Across", second_row)
+        metric_row = QHBoxLayout()
+        metric_row.addWidget(self.metric_combo, 1)
+        metric_row.addWidget(QLabel("settling tolerance (m)"))
+        metric_row.addWidget(self.tolerance_edit)
+        form.addRow("Metric", metric_row)
+        form.addRow("Shown", self.study_combo)
+        return form
+
+    def _buttons(self) -> QDialogButtonBox:
+        """Close, Run study (the default: Enter in a field runs the study) and Cancel."""
         self.run_button = QPushButton("Run study")
         self.run_button.setObjectName("studyRunButton")
         self.run_button.setDefault(True)
@@ -156,19 +146,13 @@ class StudyDialog(QDialog):
         self.cancel_button.setObjectName("studyCancelButton")
         self.cancel_button.setEnabled(False)
         buttons = QDialogButtonBox(QDialogButtonBox.StandardButton.Close)
-        # Enter in a field runs the study, not Close.
         buttons.button(QDialogButtonBox.StandardButton.Close).setAutoDefault(False)
         buttons.addButton(self.run_button, QDialogButtonBox.ButtonRole.ActionRole)
         buttons.addButton(self.cancel_button, QDialogButtonBox.ButtonRole.ActionRole)
         buttons.rejected.connect(self.close)
         self.run_button.clicked.connect(self.run_requested)
         self.cancel_button.clicked.connect(self.cancel_requested)
-        self.plot = StudyPlot()
-        layout = QVBoxLayout(self)
-        layout.addLayout(form)
-        layout.addWidget(self.note)
-        layout.addWidget(buttons)
-        layout.addWidget(self.plot, 1)
+        return buttons
 
     def _edit(self, name: str, text: str, tip: str) -> QLineEdit:
         edit = QLineEdit(text)
@@ -176,10 +160,107 @@ class StudyDialog(QDialog):
         edit.setToolTip(wrap_tip(tip))
         return edit
 
+    def _combo(self, name: str, choices: tuple[tuple[str, str], ...], tip: str) -> QComboBox:
+        combo = QComboBox()
+        combo.setObjectName(name)
+        combo.setToolTip(wrap_tip(tip))
+        for data, label in choices:
+            combo.addItem(label, data)
+        return combo
+
     @property
     def parameter(self) -> str:
         """The parameter chosen, by its name (``gain``)."""
         return str(self.parameter_combo.currentData())
+
+    @property
+    def second_parameter(self) -> str:
+        """The second parameter chosen (:data:`app.model.study_form.NO_SECOND`: none)."""
+        return str(self.second_combo.currentData())
+
+    @property
+    def chosen_metric(self) -> str:
+        """The metric chosen, by its field name (``max_error``)."""
+        return str(self.metric_combo.currentData())
+
+    def form(self) -> StudyForm:
+        """What the fields hold."""
+        return StudyForm(
+            self.parameter,
+            self.from_edit.text(),
+            self.to_edit.text(),
+            self.count_edit.text(),
+            self.list_edit.text(),
+            self.second_parameter,
+            self.second_from_edit.text(),
+            self.second_to_edit.text(),
+            self.second_count_edit.text(),
+            self.chosen_metric,
+            self.tolerance_edit.text(),
+        )
+
+    def show_form(self, form: StudyForm) -> None:
+        """Put ``form`` in the fields (a parameter not offered now leaves the choice as it is)."""
+        for combo, name in ((self.parameter_combo, form.parameter), (self.second_combo, form.second_parameter)):
+            index = combo.findData(name)
+            if index >= 0:
+                combo.setCurrentIndex(index)
+        for edit, text in (
+            (self.from_edit, form.start),
+            (self.to_edit, form.stop),
+            (self.count_edit, form.count),
+            (self.list_edit, form.listed),
+            (self.second_from_edit, form.second_start),
+            (self.second_to_edit, form.second_stop),
+            (self.second_count_edit, form.second_count),
+            (self.tolerance_edit, form.tolerance),
+        ):
+            edit.setText(text)
+        self.metric_combo.setCurrentIndex(max(0, self.metric_combo.findData(form.metric)))
+
+    def offer(self, choices: tuple[tuple[str, str], ...]) -> None:
+        """Offer these parameters (name, label), as the first and the second, keeping those chosen if still offered."""
+        for combo, offered in (
+            (self.parameter_combo, choices),
+            (self.second_combo, ((NO_SECOND, self.second_combo.itemText(0)), *choices)),
+        ):
+            if [(combo.itemData(k), combo.itemText(k)) for k in range(combo.count())] == list(offered):
+                continue
+            chosen = combo.currentData()
+            combo.clear()
+            for name, label in offered:
+                combo.addItem(label, name)
+            combo.setCurrentIndex(max(0, combo.findData(chosen)))
+
+    @property
+    def shown_record(self) -> StudyRecord | None:
+        """The study the plot or the map shows."""
+        view = self.views.currentWidget()
+        assert isinstance(view, StudyPlot | StudyMap)
+        return view.record
+
+    def paint_now(self) -> None:
+        """Repaint the plot or the map at once (not at the event loop's next turn)."""
+        view = self.map.view if self.views.currentWidget() is self.map else self.plot
+        view.viewport().repaint()
+
+    def show_study(self, record: StudyRecord | None, metric: str | None = None) -> None:
+        """Show ``record`` by ``metric`` (the one chosen when not given): a grid in the map, else in the plot."""
+        grid = record is not None and record.study.is_grid
+        view: StudyPlot | StudyMap = self.map if grid else self.plot
+        other: StudyPlot | StudyMap = self.plot if grid else self.map
+        other.show_study(None)
+        self.views.setCurrentWidget(view)
+        view.show_study(record, self.chosen_metric if metric is None else metric)
+
+    def list_studies(self, names: list[str], shown: int | None) -> None:
+        """The window's studies in the list, ``shown`` (an index) chosen."""
+        combo = self.study_combo
+        combo.blockSignals(True)  # filling the list is not a user's choice
+        combo.clear()
+        combo.addItems(names)
+        combo.setCurrentIndex(-1 if shown is None else shown)
+        combo.blockSignals(False)
 
     def say(self, text: str, problem: bool = False) -> None:
         """Show ``text`` under the fields (in red for something to fix)."""
@@ -187,6 +268,13 @@ class StudyDialog(QDialog):
         self.note.setText(text)
 
     def set_running(self, running: bool) -> None:
-        """Run study off and Cancel on while a study goes on."""
+        """Run study and the list off, Cancel on, while a study goes on (the plot shows that study)."""
         self.run_button.setEnabled(not running)
         self.cancel_button.setEnabled(running)
+        self.study_combo.setEnabled(not running)
+
+    def set_cancelling(self) -> None:
+        """Cancel pressed: say so, painted at once, while the study stops (its end says how it ended)."""
+        self.cancel_button.setEnabled(False)
+        self.say(CANCELLING)
+        self.note.repaint()

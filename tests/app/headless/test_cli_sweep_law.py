@@ -47,7 +47,7 @@ def test_a_damping_sweep_gives_one_row_per_value_in_its_column(
     assert "the first run 1 (damping = 0.0) with SINGULAR_CONFIGURATION_ERROR" in err  # λ = 0 is resolved rate
     rows = rows_of(summary)
     assert list(rows[0]) == ["run", "damping", "status", "samples", "stop_time", "max_error", "rms_error",
-                             "settling_time"]  # fmt: skip
+                             "settling_time", "final_error", "max_joint_rate"]  # fmt: skip
     values = np.linspace(0.0, 0.1, 5).tolist()
     assert [float(row["damping"]) for row in rows] == values and [row["run"] for row in rows] == list("12345")
     for row, damping in zip(rows, values, strict=True):
@@ -87,8 +87,8 @@ def test_one_damping_value_is_the_law_of_a_sweep_of_the_gain(tmp_path: Path) -> 
         (["--law", "resolved-rate", "--alpha", "1"], "--alpha gives α of the transpose law (it sets the law)"),
         (["--damping", "0.05", "--alpha", "1"], "--damping sweeps λ of damped least squares and --alpha α of the "
          "transpose law: give one"),
-        (["--damping", "0.01,0.1", "--gain", "1,2"], "sweep one parameter at a time: --gain and --damping have "
-         "several values"),
+        (["--damping", "0.01,0.1", "--gain", "1,2", "--h", "0.001,0.002"], "sweep one or two parameters at a "
+         "time: --gain, --h and --damping have several values"),
         (["--alpha", "1:2"], "'1:2' is not a list of values"),
     ],
 )  # fmt: skip
