@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import re
 import textwrap
+from collections.abc import Callable
 
 from app.model.parameters import Validation
 from core import Mode, RunStatus
@@ -86,3 +87,34 @@ def tip_lines(tip: str) -> list[str]:
     if "<br>" in tip or "<b>" in tip:
         return [re.sub(r"<[^>]+>", "", line) for line in tip.replace("\n", " ").split("<br>")]
     return tip.split("\n")
+
+
+#: Marks a text cut short (one character, as Qt's own elision draws it).
+ELLIPSIS = "…"
+
+
+def elide_at_word(text: str, fits: Callable[[str], bool]) -> str:
+    """``text`` whole if it ``fits``, else cut after its last whole word that fits with "…" after it.
+
+    A first word too long alone is cut within it (a half word beats nothing); ``fits`` says whether
+    a text fits the space, e.g. in pixels of a font.
+
+    Example:
+        >>> elide_at_word("Drag inside the ring to slow the cursor", lambda text: len(text) <= 26)
+        'Drag inside the ring to…'
+        >>> elide_at_word("Run 3 finished: 1,101 samples, max |δ| 2e-05 m", lambda text: len(text) <= 32)
+        'Run 3 finished: 1,101 samples…'
+    """
+    if fits(text):
+        return text
+    words = text.split(" ")
+    for count in range(len(words) - 1, 0, -1):
+        # A cut after "samples," or "—" reads better without the mark the next words needed.
+        candidate = " ".join(words[:count]).rstrip(" ,;:—–-") + ELLIPSIS
+        if fits(candidate):
+            return candidate
+    for length in range(len(text) - 1, 0, -1):
+        candidate = text[:length].rstrip() + ELLIPSIS
+        if fits(candidate):
+            return candidate
+    return ELLIPSIS

@@ -2,18 +2,23 @@
 
 from __future__ import annotations
 
+import math
 import sys
+import time
 import traceback
 from collections.abc import Callable
 from types import TracebackType
 
-from PySide6.QtCore import QObject, Qt, Signal
-from PySide6.QtWidgets import QFrame, QHBoxLayout, QLabel, QStatusBar, QToolButton, QWidget
+from PySide6.QtCore import QObject, QRect, Qt, Signal
+from PySide6.QtGui import QPainter, QPaintEvent, QResizeEvent
+from PySide6.QtWidgets import QFrame, QHBoxLayout, QLabel, QStatusBar, QStyle, QStyleOption, QToolButton, QWidget
 
-from app.model.texts import wrap_tip
+from app.model.texts import elide_at_word, wrap_tip
 from core import SimulationError
 
 INTERNAL_ERROR = "INTERNAL_ERROR"
+#: A message stays this long (clock seconds) before a running run's progress line, redrawn every frame, covers it.
+HOLD_SECONDS = 2.0
 
 
 class ErrorBanner(QFrame):
@@ -74,6 +79,58 @@ class ErrorBanner(QFrame):
             self.setVisible(visible)
 
 
+class ElidingStatusBar(QStatusBar):
+    """A status bar whose message, when too long for the space beside its permanent widgets, is cut at a word
+    with "…", the whole text in its tooltip (Qt's own cuts it mid-word: "slow the cu")."""
+
+    def __init__(self, parent: QWidget | None = None) -> None:
+        super().__init__(parent)
+        self.setObjectName("statusBar")
+        #: The message as drawn now: whole, or cut at a word.
+        self.shown_message = ""
+        self.messageChanged.connect(self._update_tooltip)
+
+    def message_rect(self) -> QRect:
+        """Where the message is drawn: Qt's margins, left of the first permanent widget shown (or the size grip)."""
+        right = self.width() - 12
+        for child in self.findChildren(QWidget, options=Qt.FindChildOption.FindDirectChildrenOnly):
+            # While a message shows, Qt hides every widget but the permanent ones.
+            if child.isVisible() and child.x() > 0:
+                right = min(right, child.x() - 2)
+        return QRect(6, 0, max(0, right - 6), self.height())
+
+    def _update_tooltip(self) -> None:
+        message = self.currentMessage()
+        width = self.message_rect().width()
+        metrics = self.fontMetrics()
+        self.shown_message = elide_at_word(message, lambda text: metrics.horizontalAdvance(text) <= width)
+        tip = wrap_tip(message) if self.shown_message != message else ""
+        if tip != self.toolTip():
+            self.setToolTip(tip)
+
+    def resizeEvent(self, event: QResizeEvent) -> None:
+        super().resizeEvent(event)
+        self._update_tooltip()
+
+    def paintEvent(self, event: QPaintEvent) -> None:
+        super().paintEvent(event)
+        if not self.currentMessage():
+            return
+        # The permanent widgets may have grown since the message came: measure again, then draw over Qt's text.
+        self._update_tooltip()
+        rect = self.message_rect()
+        painter = QPainter(self)
+        painter.setClipRect(rect)
+        painter.fillRect(rect, self.palette().window())
+        option = QStyleOption()
+        option.initFrom(self)
+        self.style().drawPrimitive(QStyle.PrimitiveElement.PE_PanelStatusBar, option, painter, self)
+        painter.setPen(self.palette().windowText().color())
+        flags = Qt.AlignmentFlag.AlignLeading | Qt.AlignmentFlag.AlignVCenter | Qt.TextFlag.TextSingleLine
+        painter.drawText(rect, int(flags), self.shown_message)
+        painter.end()
+
+
 def _escape(text: str) -> str:
     return text.replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;")
 
@@ -86,17 +143,37 @@ class MessageCenter(QObject):
 
     error_reported = Signal(str, str)
 
-    def __init__(self, status_bar: QStatusBar, banner: ErrorBanner, parent: QObject | None = None) -> None:
+    def __init__(
+        self,
+        status_bar: QStatusBar,
+        banner: ErrorBanner,
+        parent: QObject | None = None,
+        clock: Callable[[], float] = time.perf_counter,
+    ) -> None:
         super().__init__(parent)
         self._status_bar = status_bar
         self._banner = banner
+        self._clock = clock
+        self._said_at = -math.inf
         # The banner shows an error about the inputs (a refused start, a bad file), not a
         # run the table keeps: changing the inputs removes its cause.
         self._banner_about_inputs = False
 
     def info(self, text: str, timeout_ms: int = 0) -> None:
         """Say what is happening, in the status bar (until the next message, or for ``timeout_ms``)."""
+        self._said_at = self._clock()
         self._status_bar.showMessage(text, timeout_ms)
+
+    def progress(self, text: str, replaces: tuple[str, ...] = ()) -> None:
+        """A running run's line, said at every frame; a message said less than :data:`HOLD_SECONDS` ago stays instead,
+        unless it starts with one of ``replaces`` (the run's own earlier words, which this line brings up to date).
+
+        Without the wait, an answer to something the user did while a run goes (a refused
+        export, say) would be covered a frame later, before anyone could read it.
+        """
+        current = self._status_bar.currentMessage()
+        if self._clock() - self._said_at >= HOLD_SECONDS or (replaces and current.startswith(replaces)):
+            self._status_bar.showMessage(text)
 
     def error(self, error: SimulationError) -> None:
         """Show a simulation error: status bar and banner, both naming the code."""
@@ -109,6 +186,7 @@ class MessageCenter(QObject):
         The banner goes too when its error was about the inputs; an error of a run in the
         table stays until dismissed or the next run.
         """
+        self._said_at = self._clock()
         self._status_bar.showMessage(hint)
         if self._banner_about_inputs:
             self._banner_about_inputs = False
@@ -129,6 +207,7 @@ class MessageCenter(QObject):
         self._banner.dismiss()
 
     def _show(self, code: str, message: str) -> None:
+        self._said_at = self._clock()
         self._status_bar.showMessage(f"{code}: {message}")
         self._banner.show_error(code, message)
         self.error_reported.emit(code, message)

@@ -6,7 +6,7 @@ import numpy as np
 
 from app.canvas.canvas import ArmCanvas
 from app.model import ActiveRun, Run, WindowModel, texts
-from app.model.jobs import LiveJob
+from app.model.jobs import LiveJob, PlaybackJob
 from app.model.runs import Path
 from app.model.stroke_check import StrokeCheck, segment_curve
 from app.panel.controls import ControlsPanel
@@ -17,13 +17,12 @@ from core import Mode, PlotMode, SampleBlock
 from core.checks import shown
 from core.law_terms import latest_law_terms, law_terms_at
 
-# The status bar shows the running time every this many frames (about 6 times a second).
-STATUS_EVERY_FRAMES = 10
+#: What the status bar says while a released live run catches up with the clock (Esc ends it where it is).
+CATCHING_UP = "catching up — Esc stops"
 
 
 class RunDisplay:
-    """Renders the model on the canvas, the time plots, the readouts and the check note; keeps no state of its own
-    beyond a frame counter for the status bar."""
+    """Renders the model on the canvas, the time plots, the readouts and the check note; keeps no state of its own."""
 
     def __init__(
         self,
@@ -42,7 +41,6 @@ class RunDisplay:
         self.check_note = check_note
         self.controls = controls
         self.messages = messages
-        self._frames_since_status = 0
         model.parameters_changed.connect(self.show_parameters)
         model.pending_changed.connect(self.show_pending)
         model.queued.connect(self.show_queued)
@@ -130,7 +128,6 @@ class RunDisplay:
         if isinstance(job, LiveJob) and active.plot_mode is not PlotMode.NONE:
             # The arm is at the pressed point already: so are the law's terms.
             self.canvas.law_overlay.follow(lambda: latest_law_terms(job.simulator))
-        self._frames_since_status = 0
 
     def show_frame(self, samples: SampleBlock) -> None:
         """The samples the running run computed since the last frame."""
@@ -142,19 +139,13 @@ class RunDisplay:
             self.time_plots.append(samples)
             simulator = active.job.simulator
             self.canvas.law_overlay.follow(lambda: latest_law_terms(simulator), every_frame=True)
+        # One clock: the readouts and the status bar show the same sample's time, at every frame.
+        t = float(samples.t[-1])
         self.readouts.show_sample(
-            active.arm,
-            float(samples.t[-1]),
-            float(samples.q1[-1]),
-            float(samples.q2[-1]),
-            float(samples.dx[-1]),
-            float(samples.dy[-1]),
+            active.arm, t, float(samples.q1[-1]), float(samples.q2[-1]), float(samples.dx[-1]), float(samples.dy[-1])
         )
-        self._frames_since_status += 1
-        if self._frames_since_status >= STATUS_EVERY_FRAMES:
-            self._frames_since_status = 0
-            behind = " (computing slower than the playback speed)" if getattr(active.job, "fell_behind", False) else ""
-            self.messages.info(f"Run {active.number}: t = {shown(float(samples.t[-1]), 3)} s{behind}")
+        # What the model said as the run started ("Run 3 running…") is this line's first version.
+        self.messages.progress(running_status(active, t), replaces=(f"Run {active.number} ", f"Run {active.number}:"))
 
     # ------------------------------------------------------------ finished runs
     def show_selection(self) -> None:
@@ -216,3 +207,20 @@ class RunDisplay:
         """Nothing drawn but the ring."""
         self.canvas.clear_content()
         self.time_plots.show_run(None)
+
+
+def running_status(active: ActiveRun, t: float) -> str:
+    """The status bar's line for the running run at its sample of time ``t`` (the readouts' ``t``), and what it is doing.
+
+    A live run says whether it follows the cursor or catches up after the release; a playback
+    whether computing falls behind its speed.
+    """
+    text = f"Run {active.number}: t = {shown(t, 3)} s"
+    job = active.job
+    if isinstance(job, LiveJob):
+        if not job.released:
+            return f"{text}, following the cursor — release to end"
+        return f"{text}, {CATCHING_UP}" if job.simulator.catching_up else text
+    if isinstance(job, PlaybackJob) and job.fell_behind:
+        text += " (computing slower than the playback speed)"
+    return text

@@ -21,7 +21,7 @@ from app.plots.plot_choice import PlotChoice
 from app.plots.plots import TimePlots
 from app.plots.readouts import CheckNote, ReadoutPanel
 from app.plots.scrubber import ScrubBar
-from app.services.messages import ErrorBanner, MessageCenter
+from app.services.messages import ElidingStatusBar, ErrorBanner, MessageCenter
 from app.services.progress import LongWork
 from app.services.runner import NO_PLOT_COMPUTE_BUDGET, PROGRESS_INTERVAL_MS, Runner
 from app.study.study_commands import StudyCommands
@@ -93,11 +93,12 @@ class MainWindow(QMainWindow):
     # ================================================================ building
     def _build_widgets(self) -> None:
         model = self.model
+        self.setStatusBar(ElidingStatusBar())
         self.runner = Runner(self.clock, self)
         self.canvas = ArmCanvas(self.clock)
         self.time_plots = TimePlots()
         self.banner = ErrorBanner()
-        self.messages = MessageCenter(self.statusBar(), self.banner, self)
+        self.messages = MessageCenter(self.statusBar(), self.banner, self, self.clock)
         self.controls = ControlsPanel()
         self.runs_table = RunsTable(model)
         self.readouts = ReadoutPanel()
