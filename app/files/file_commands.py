@@ -10,8 +10,9 @@ from PySide6.QtWidgets import QFileDialog, QMessageBox, QWidget
 
 from app.canvas.canvas import ArmCanvas
 from app.files.animation.command import AnimationCommand
+from app.files.folders import FileKind, FolderMemory
 from app.files.frames_export import FramesExport
-from app.files.picture_export import PICTURE_FILTERS, choice_for, export_picture
+from app.files.picture_command import PictureCommand
 from app.files.session_work import RerunCheck, SessionReplay
 from app.model import WindowModel
 from app.model import session_mapping as mapping
@@ -72,34 +73,28 @@ class FileCommands:
         self.last_open_ok = False
         # Quitting asked to export first and the export goes on from the event loop: close once it is written.
         self.close_after_export = False
-        self.animation = AnimationCommand(parent, model, settings, long_work, messages, clock)
+        #: Where each kind of file dialog opens.
+        self.folders = FolderMemory(settings)
+        self.animation = AnimationCommand(parent, model, settings, self.folders, long_work, messages, clock)
+        self.picture = PictureCommand(parent, settings, self.folders, messages, canvas, time_plots)
         #: The window's studies (Simulation → Study…): saved with the session, replayed when one opens.
         self.shelf = StudyShelf()
-
-    # ------------------------------------------------------------ folders
-    def last_folder(self, kind: str) -> Path:
-        """The folder the user last chose for ``kind`` of file ("export", "session", …), else home."""
-        return Path(str(self.settings.value(f"files/{kind}_folder", str(Path.home()))))
-
-    def remember_folder(self, kind: str, folder: str | Path) -> None:
-        """Open the next dialog for ``kind`` of file where the user went this time."""
-        self.settings.setValue(f"files/{kind}_folder", str(folder))
 
     # ------------------------------------------------------------ references
     def load_reference(self) -> None:
         """File → Load reference CSV…: use a file's samples as the given signal."""
-        folder = str(self.last_folder("reference"))
+        folder = str(self.folders.last(FileKind.REFERENCE))
         path, _ = QFileDialog.getOpenFileName(
             self.parent, "Load reference CSV", folder, "CSV files (*.csv);;All files (*)"
         )
         if not path:
             return
+        self.folders.remember(FileKind.REFERENCE, Path(path).parent)
         try:
             reference = Reference.from_csv(path)
         except SimulationError as error:
             self.messages.error(error)
             return
-        self.remember_folder("reference", Path(path).parent)
         self.model.use_reference(reference, Path(path).name)
         self.messages.info(f"Loaded {Path(path).name}: {len(reference):,} samples, h = {reference.h:g} s")
 
@@ -112,28 +107,29 @@ class FileCommands:
             return False
         if self.model.refuse_while_busy("export again"):
             return False
-        folder = self.last_folder("export")
+        folder = self.folders.last(FileKind.RESULTS)
         path, _ = QFileDialog.getSaveFileName(
             self.parent, "Export results CSV", str(folder / "twolink-results.csv"), "CSV files (*.csv);;All files (*)"
         )
         if not path:
             return False
+        self.folders.remember(FileKind.RESULTS, Path(path).parent)
         numbers = [run.number for run in runs]
         results = [run.result for run in runs]
         samples = sum(len(result) for result in results)
 
         def ended(written: Path | None, error: SimulationError | None) -> None:
             self.last_export_ok = written is not None
+            # Quitting waits for this export only: one that failed or was cancelled returns to the window.
+            quitting, self.close_after_export = self.close_after_export, False
             if error is not None:
                 self.messages.error(error)
             elif written is None:
                 self.messages.info("Export cancelled: no file was written (an earlier file is unchanged).")
             else:
-                self.remember_folder("export", written.parent)
                 self.model.runs.mark_exported(numbers)
                 self.messages.info(f"Exported {plural(len(runs), 'run')} ({samples:,} rows) to {written}")
-                if self.close_after_export:
-                    self.close_after_export = False
+                if quitting:
                     self.parent.close()
 
         try:
@@ -144,23 +140,23 @@ class FileCommands:
             return False
         return self.long_work.exporting or self.last_export_ok
 
-    def export_picture(self) -> bool:
-        """File → Export picture…: the canvas and/or the time plots as PNG or SVG; returns True when written."""
-        folder = self.last_folder("picture")
-        path, selected = QFileDialog.getSaveFileName(
-            self.parent, "Export picture", str(folder / "twolink.png"), ";;".join(PICTURE_FILTERS)
-        )
-        if not path:
+    def export_before_quitting(self) -> bool:
+        """The quit prompt's Export CSV…: every run; True when written, so the window may close now.
+
+        A long export goes on from the event loop and closes the window once it is written.
+        """
+        self.model.select(())
+        if not self.export_results():
             return False
-        target, what, picture_format = choice_for(path, selected)
-        try:
-            written = export_picture(target, what, picture_format, self.canvas, self.time_plots)
-        except SimulationError as error:
-            self.messages.error(error)
+        if self.long_work.exporting:
+            self.close_after_export = True
             return False
-        self.remember_folder("picture", written.parent)
-        self.messages.info(f"Saved the picture to {written}")
         return True
+
+    def export_picture(self) -> bool:
+        """File → Export picture…: the canvas and/or the time plots as PNG or SVG at a chosen size; True when its
+        dialog opened (:class:`app.files.picture_command.PictureCommand` writes the file)."""
+        return self.picture.start()
 
     def export_frames(self) -> bool:
         """File → Export animation frames…: the run in focus (or the last) as numbered PNGs; True when started."""
@@ -172,11 +168,14 @@ class FileCommands:
             self.messages.info("Wait for the run, export or replay going on to end (or Cancel it), then export frames.")
             return False
         chosen = QFileDialog.getExistingDirectory(
-            self.parent, "Export animation frames into", str(self.last_folder("frames"))
+            self.parent, "Export animation frames into", str(self.folders.last(FileKind.FRAMES))
         )
         if not chosen:
             return False
-        export = FramesExport(chosen, run, self.canvas.size(), self.clock, self.long_work)
+        self.folders.remember(FileKind.FRAMES, chosen)
+        export = FramesExport(
+            chosen, run, self.canvas.size(), self.clock, self.long_work, extras=self.animation.frame_extras()
+        )
 
         def ended(written: Path | None, error: SimulationError | None) -> None:
             if error is not None:
@@ -184,7 +183,6 @@ class FileCommands:
             elif written is None:
                 self.messages.info("Frame export cancelled: no frames were kept.")
             else:
-                self.remember_folder("frames", chosen)
                 self.messages.info(export.summary(written))
 
         try:
@@ -203,7 +201,7 @@ class FileCommands:
         """File → Save session… (Ctrl+S): write the session as JSON (atomically); returns True when written."""
         if self.model.is_running or self.model.replaying:
             return False
-        folder = self.last_folder("session")
+        folder = self.folders.last(FileKind.SESSION)
         path, _ = QFileDialog.getSaveFileName(
             self.parent,
             "Save session",
@@ -214,12 +212,12 @@ class FileCommands:
             return False
         if not Path(path).suffix:
             path += ".json"
+        self.folders.remember(FileKind.SESSION, Path(path).parent)
         try:
             written = save_session(path, replace(self.model.session(), studies=tuple(self.shelf.studies)))
         except SimulationError as error:
             self.messages.error(error)
             return False
-        self.remember_folder("session", Path(path).parent)
         # A saved session replays every run bit for bit: quitting need not ask about them.
         self.model.runs.mark_exported()
         studies = (
@@ -239,12 +237,13 @@ class FileCommands:
         """
         if self.model.is_running or self.model.refuse_while_busy("open the session"):
             return False
-        folder = str(self.last_folder("session"))
+        folder = str(self.folders.last(FileKind.SESSION))
         path, _ = QFileDialog.getOpenFileName(
             self.parent, "Open session", folder, "twolink sessions (*.json);;All files (*)"
         )
         if not path:
             return False
+        self.folders.remember(FileKind.SESSION, Path(path).parent)
         name = Path(path).name
         self.messages.info(f"Opening {name}…")
         try:
@@ -286,7 +285,6 @@ class FileCommands:
                 return False
         session = opened.session
         self.model.apply_session(opened.parameters, opened.loaded, session.pending_strokes, restored)
-        self.remember_folder("session", Path(opened.path).parent)
         differing = [str(self.model.runs[row].number) for row, run in enumerate(restored) if not run.matches_summary]
         note = f"; run {', '.join(differing)} replayed differently from the saved summary" if differing else ""
         if differing and session.version in CHANGES_SINCE:

@@ -1,4 +1,5 @@
-"""File → Export animation frames…: a run replayed as numbered PNG files of the arm canvas, rendered off-screen."""
+"""File → Export animation frames…: a run replayed as numbered PNG files of the arm canvas (with, if chosen, a caption
+and a δ plot), rendered off-screen."""
 
 from __future__ import annotations
 
@@ -10,10 +11,12 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from PySide6.QtCore import QObject, QSize
+from PySide6.QtGui import QPixmap
 
 import numpy as np
 
 from app.canvas.canvas import STATIC_POINTS_PER_RUN, ArmCanvas
+from app.files.frame_view import FrameExtras, FrameView
 from app.model import Run
 from app.model.jobs import Clock
 from app.services.progress import SlicedExport
@@ -78,9 +81,9 @@ class CanvasFrames(SlicedExport):
     """A run replayed frame by frame on a hidden canvas of its own, from a zero-interval QTimer.
 
     The shared part of the animation exports: the frame plan, the hidden canvas and
-    what each frame shows. Subclasses say where each rendered frame goes
-    (:meth:`_save_frame`), and open, commit and discard their target. The window's
-    canvas is never touched.
+    what each frame shows (``extras``: a caption above the canvas, a δ plot beneath, within
+    ``size``). Subclasses say where each rendered frame goes (:meth:`_save_frame`), and open,
+    commit and discard their target. The window's canvas is never touched.
     """
 
     def __init__(
@@ -92,15 +95,18 @@ class CanvasFrames(SlicedExport):
         parent: QObject | None = None,
         fps: float = FRAMES_PER_SECOND,
         max_frames: int = MAX_FRAMES,
+        extras: FrameExtras | None = None,
     ) -> None:
         super().__init__(clock, timer_name, parent)
         self.run = run
+        self.extras = FrameExtras() if extras is None else extras
         self.size = size if size.width() > 0 and size.height() > 0 else FALLBACK_SIZE
         result = run.result
         self.requested_fps = fps
         self.plan = plan_frames(result.t, fps, max_frames)
         self.written = 0
         self._canvas: ArmCanvas | None = None
+        self._view: FrameView | None = None
         # The trace is drawn thinned like a finished run's; each frame adds its own last sample exactly.
         self._stride = max(1, int(math.ceil(len(result) / STATIC_POINTS_PER_RUN)))
 
@@ -115,9 +121,9 @@ class CanvasFrames(SlicedExport):
             raise FileError(f"Run {self.run.number} has no samples: there is nothing to animate.")
 
     def _make_canvas(self) -> ArmCanvas:
-        """A hidden canvas of the export's size, showing the run's arm and its whole reference."""
+        """A hidden canvas showing the run's arm and its whole reference, in a frame of the export's size."""
         canvas = ArmCanvas(self._clock)
-        canvas.resize(self.size)
+        self._view = FrameView(canvas, self.run, self.size, self.extras)
         canvas.colour_run(self.run.number)
         if self.run.arm is not None:
             # The run's own arm: the panel's lengths may have changed since it ran.
@@ -142,6 +148,13 @@ class CanvasFrames(SlicedExport):
         if last and result.failed:
             # Where an error ended the run, marked as the window marks it, once the arm gets there.
             canvas.stop_markers.setData([float(result.x[-1] - result.dx[-1])], [float(result.y[-1] - result.dy[-1])])
+        assert self._view is not None
+        self._view.show_sample(index)
+
+    def _grab_frame(self) -> QPixmap:
+        """The frame drawn last: the canvas with its caption and δ plot."""
+        assert self._view is not None
+        return self._view.grab_frame()
 
     def _save_frame(self, canvas: ArmCanvas, frame: int) -> None:
         """Put frame number ``frame`` (from 0), drawn on ``canvas``, where the export collects them; FILE_ERROR on failure."""
@@ -160,9 +173,11 @@ class CanvasFrames(SlicedExport):
         return True
 
     def _drop_canvas(self) -> None:
-        if self._canvas is not None:
-            self._canvas.deleteLater()
-            self._canvas = None
+        # The view holds the canvas: deleting it deletes both.
+        if self._view is not None:
+            self._view.deleteLater()
+            self._view = None
+        self._canvas = None
 
 
 class FramesExport(CanvasFrames):
@@ -182,6 +197,7 @@ class FramesExport(CanvasFrames):
         parent: QObject | None = None,
         fps: float | None = None,
         max_frames: int | None = None,
+        extras: FrameExtras | None = None,
     ) -> None:
         # Read when called, not when defined, so a changed module setting applies.
         super().__init__(
@@ -192,6 +208,7 @@ class FramesExport(CanvasFrames):
             parent,
             FRAMES_PER_SECOND if fps is None else fps,
             MAX_FRAMES if max_frames is None else max_frames,
+            extras,
         )
         self.folder = Path(folder)
         self._temporary: Path | None = None
@@ -206,7 +223,12 @@ class FramesExport(CanvasFrames):
         rate = f"{self.plan.fps:.3g} frames per simulated second"
         if self.plan.fps < self.requested_fps:
             rate += f" (lowered from {self.requested_fps:g} to keep at most {len(self.plan)} frames)"
-        return f"Saved {len(self.plan)} frames of run {self.run.number} at {rate} to {written}"
+        shown = [
+            name for name, wanted in (("caption", self.extras.caption), ("δ plot", self.extras.delta_plot)) if wanted
+        ]
+        # Set in Export animation…, which has the check boxes: say so, or a user would not know where.
+        extras = f", with the {' and '.join(shown)} set in Export animation…" if shown else ""
+        return f"Saved {len(self.plan)} frames of run {self.run.number} at {rate}{extras} to {written}"
 
     def _open(self) -> None:
         """Create the temporary folder and the hidden canvas; FILE_ERROR if the folder cannot be used."""
@@ -223,7 +245,7 @@ class FramesExport(CanvasFrames):
     def _save_frame(self, canvas: ArmCanvas, frame: int) -> None:
         assert self._temporary is not None
         path = self._temporary / frame_name(self.run.number, frame + 1)
-        if not canvas.grab().save(str(path), "PNG"):
+        if not self._grab_frame().save(str(path), "PNG"):
             raise FileError(
                 f"Cannot write the frame {str(path)!r}: the folder may be full or read-only. No frames were kept."
             )

@@ -1,4 +1,5 @@
-"""File → Export picture…: the canvas and/or the time plots as PNG or SVG with pyqtgraph's exporters, written atomically."""
+"""File → Export picture…: the canvas and/or the time plots as PNG or SVG at a chosen size, with pyqtgraph's exporters,
+written atomically."""
 
 from __future__ import annotations
 
@@ -6,6 +7,7 @@ import contextlib
 import os
 import tempfile
 from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 
 from PySide6.QtCore import QBuffer, QByteArray, QIODevice, QPoint, QRectF, QSize
@@ -30,6 +32,53 @@ PICTURE_FILTERS: dict[str, tuple[str, str]] = {
 }
 
 
+#: A picture is at least this many pixels and at most this many on each side.
+MIN_PICTURE_SIDE = 16
+MAX_PICTURE_SIDE = 10_000
+MIN_SCALE, MAX_SCALE = 0.25, 8.0
+
+
+@dataclass(frozen=True)
+class PictureSize:
+    """How big a picture is: ``scale`` times its size on screen, or ``width`` pixels wide (``by_width``), the
+    height following the view's proportions."""
+
+    by_width: bool = False
+    scale: float = 1.0
+    width: int = 1920
+
+    def factor(self, screen_width: float) -> float:
+        """How many picture pixels each screen pixel becomes, for a view ``screen_width`` px wide.
+
+        >>> PictureSize(scale=2.0).factor(534), PictureSize(by_width=True, width=1068).factor(534)
+        (2.0, 2.0)
+        """
+        if self.by_width:
+            return self.width / screen_width if screen_width > 0 else 1.0
+        return self.scale
+
+    def pixels(self, screen_width: float, screen_height: float) -> tuple[int, int]:
+        """The picture's width and height in pixels for a view of that size on screen.
+
+        >>> PictureSize(scale=2.0).pixels(534, 515)
+        (1068, 1030)
+        """
+        factor = self.factor(screen_width)
+        return round(screen_width * factor), round(screen_height * factor)
+
+    def problem(self, screen_width: float, screen_height: float) -> str:
+        """What is wrong with this size for a view of that size on screen, or "" when it can be written."""
+        if not self.by_width and not MIN_SCALE <= self.scale <= MAX_SCALE:
+            return f"The scale must be {MIN_SCALE:g}× to {MAX_SCALE:g}×, not {self.scale:g}×."
+        width, height = self.pixels(screen_width, screen_height)
+        if not (min(width, height) >= MIN_PICTURE_SIDE and max(width, height) <= MAX_PICTURE_SIDE):
+            return (
+                f"The picture would be {width} × {height} px: each side must be {MIN_PICTURE_SIDE} to "
+                f"{MAX_PICTURE_SIDE:,} px. Choose a smaller size."
+            )
+        return ""
+
+
 def choice_for(path: str, selected_filter: str) -> tuple[Path, str, str]:
     """``(path, what, format)`` from the dialog's answer: the file's suffix wins over the filter's format."""
     what, picture_format = PICTURE_FILTERS.get(selected_filter, (CANVAS, "png"))
@@ -45,33 +94,41 @@ def choice_for(path: str, selected_filter: str) -> tuple[Path, str, str]:
     return target, what, picture_format
 
 
-def _png(item: pg.GraphicsObject) -> QImage:
-    image = pg.exporters.ImageExporter(item).export(toBytes=True)
+def _png(item: pg.GraphicsObject, factor: float) -> QImage:
+    exporter = pg.exporters.ImageExporter(item)
+    if factor != 1.0:
+        # The exporter keeps the view's proportions: the height follows the width.
+        exporter.parameters()["width"] = max(1, round(item.sceneBoundingRect().width() * factor))
+    image = exporter.export(toBytes=True)
     if image is None or image.isNull():
         raise FileError("Cannot draw the picture: the view has no size yet.")
     return image
 
 
-def _svg(item: pg.GraphicsObject) -> bytes:
-    """SVG of ``item`` by pyqtgraph's exporter, or by Qt's own generator where that exporter fails."""
+def _svg(item: pg.GraphicsObject, factor: float) -> bytes:
+    """SVG of ``item`` ``factor`` times its size on screen, by pyqtgraph's exporter, or by Qt's own generator where
+    that exporter fails."""
+    rect = item.sceneBoundingRect()
+    width, height = rect.width() * factor, rect.height() * factor
     try:
-        return pg.exporters.SVGExporter(item).export(toBytes=True)
+        exporter = pg.exporters.SVGExporter(item)
+        exporter.parameters()["width"] = width
+        return exporter.export(toBytes=True)
     except ValueError:
         # pyqtgraph 0.14 cannot parse the closing "Z" that recent Qt writes into SVG paths
         # (pyqtgraph issue #3485); Qt's generator draws the same scene, without per-item clipping.
         pass
-    rect = item.sceneBoundingRect()
     data = QByteArray()
     buffer = QBuffer(data)
     buffer.open(QIODevice.OpenModeFlag.WriteOnly)
     generator = QSvgGenerator()
     generator.setOutputDevice(buffer)
-    generator.setSize(QSize(int(rect.width()), int(rect.height())))
-    generator.setViewBox(QRectF(0, 0, rect.width(), rect.height()))
+    generator.setSize(QSize(round(width), round(height)))
+    generator.setViewBox(QRectF(0, 0, width, height))
     generator.setTitle("twolink")
     painter = QPainter(generator)
-    painter.fillRect(QRectF(0, 0, rect.width(), rect.height()), QColor("white"))
-    item.scene().render(painter, QRectF(0, 0, rect.width(), rect.height()), rect)
+    painter.fillRect(QRectF(0, 0, width, height), QColor("white"))
+    item.scene().render(painter, QRectF(0, 0, width, height), rect)
     painter.end()
     buffer.close()
     return bytes(data.data())
@@ -118,21 +175,43 @@ def _remove_quietly(path: str) -> None:
         os.unlink(path)
 
 
-def export_picture(
-    path: str | Path, what: str, picture_format: str, canvas: pg.PlotWidget, time_plots: pg.GraphicsLayoutWidget
-) -> Path:
-    """Write the canvas (``"canvas"``), the time plots (``"plots"``) or both as ``"png"`` or ``"svg"``; FILE_ERROR on failure."""
-    path = Path(path)
+def picture_items(what: str, canvas: pg.PlotWidget, time_plots: pg.GraphicsLayoutWidget) -> list[pg.GraphicsObject]:
+    """The items a picture of ``what`` draws, top to bottom."""
     items = {CANVAS: [canvas.getPlotItem()], PLOTS: [time_plots.ci], BOTH: [canvas.getPlotItem(), time_plots.ci]}
-    chosen = items[what]
+    return items[what]
+
+
+def screen_size(items: list[pg.GraphicsObject]) -> tuple[float, float]:
+    """The size on screen of ``items`` stacked (the widest sets the width), in pixels."""
+    rects = [item.sceneBoundingRect() for item in items]
+    return max(rect.width() for rect in rects), sum(rect.height() for rect in rects)
+
+
+def export_picture(
+    path: str | Path,
+    what: str,
+    picture_format: str,
+    canvas: pg.PlotWidget,
+    time_plots: pg.GraphicsLayoutWidget,
+    size: PictureSize | None = None,
+) -> Path:
+    """Write the canvas (``"canvas"``), the time plots (``"plots"``) or both as ``"png"`` or ``"svg"`` at ``size``
+    (as on screen when ``None``); FILE_ERROR on failure."""
+    path = Path(path)
+    chosen = picture_items(what, canvas, time_plots)
+    size = PictureSize() if size is None else size
+    problem = size.problem(*screen_size(chosen))
+    if problem:
+        raise FileError(f"Cannot save {str(path)!r}: {problem}")
+    factor = size.factor(screen_size(chosen)[0])
     if picture_format == "svg":
-        data = _svg(chosen[0])
+        data = _svg(chosen[0], factor)
 
         def write(temporary: str) -> None:
             with open(temporary, "wb") as handle:
                 handle.write(data)
     else:
-        images = [_png(item) for item in chosen]
+        images = [_png(item, factor) for item in chosen]
         image = images[0] if len(images) == 1 else _stacked(*images)
 
         def write(temporary: str) -> None:

@@ -158,3 +158,7 @@ class RunList:
     def unexported_count(self) -> int:
         """How many runs were never exported or saved."""
         return sum(1 for run in self._runs if not run.exported)
+
+    def unexported_numbers(self) -> list[int]:
+        """The numbers of the runs never exported or saved, in the table's order."""
+        return [run.number for run in self._runs if not run.exported]

@@ -13,6 +13,7 @@ import core
 from app.canvas.canvas import ArmCanvas
 from app.canvas.law_overlay import LawToggle
 from app.files.file_commands import FileCommands
+from app.files.quit_prompt import may_quit
 from app.model import ActiveRun, WindowModel, ui_state
 from app.model.jobs import Clock, PlaybackJob
 from app.panel.controls import ControlsPanel
@@ -334,25 +335,5 @@ class MainWindow(QMainWindow):
         event.accept()
 
     def _may_close(self) -> bool:
-        """Ask about runs never exported; False when the user cancels (or a long export will close the window)."""
-        unexported = self.model.runs.unexported_count()
-        if not unexported:
-            return True
-        answer = QMessageBox.question(
-            self,
-            "Quit twolink",
-            f"{unexported} run{'s were' if unexported > 1 else ' was'} never exported. Export before quitting?",
-            QMessageBox.StandardButton.Save | QMessageBox.StandardButton.Discard | QMessageBox.StandardButton.Cancel,
-            QMessageBox.StandardButton.Save,
-        )
-        if answer == QMessageBox.StandardButton.Cancel:
-            return False
-        if answer == QMessageBox.StandardButton.Save:
-            self.model.select(())
-            if not self.files.export_results():
-                return False
-            if self.long_work.exporting:
-                # A long export goes on from the event loop: the window closes once it is written.
-                self.files.close_after_export = True
-                return False
-        return True
+        """Ask about runs never saved (:func:`app.files.quit_prompt.may_quit`); False keeps the window open."""
+        return may_quit(self.files)

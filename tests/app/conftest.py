@@ -12,6 +12,7 @@ from PySide6.QtWidgets import QApplication, QMessageBox
 import pyqtgraph as pg
 import pytest
 
+from app.files.quit_prompt import QuitChoice, QuitPrompt
 from app.window.main_window import MainWindow
 
 # The offscreen platform cannot resize native windows to their layout's size hints and says so
@@ -50,16 +51,29 @@ def out(tmp_path):
     return folder
 
 
+class QuitQuestions(list):
+    """The texts of the questions asked, in order; the quit prompt is answered with ``answer``."""
+
+    answer = QuitChoice.DISCARD
+
+
 @pytest.fixture
-def quit_questions(monkeypatch) -> list[str]:
-    """Replace the quit question (a modal box) with a recorder that answers Discard."""
-    asked: list[str] = []
+def quit_questions(monkeypatch) -> QuitQuestions:
+    """Replace the modal questions with a recorder: the quit prompt gets its ``answer`` button clicked (Discard
+    unless a test says otherwise), any other question Discard."""
+    asked = QuitQuestions()
 
     def answer(parent, title, text, *args, **kwargs):
         asked.append(text)
         return QMessageBox.StandardButton.Discard
 
+    def click_the_answer(prompt: QuitPrompt) -> int:
+        asked.append(prompt.text())
+        prompt.answers[asked.answer].click()
+        return 0
+
     monkeypatch.setattr(QMessageBox, "question", staticmethod(answer))
+    monkeypatch.setattr(QuitPrompt, "exec", click_the_answer)
     return asked
 
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
 from PySide6.QtCore import QSettings
@@ -10,6 +11,9 @@ from PySide6.QtWidgets import QFileDialog, QWidget
 from app.files.animation.dialog import AnimationDialog
 from app.files.animation.export import AnimationExport
 from app.files.animation.settings import FORMATS, AnimationFormat, AnimationSettings, missing_by_format, missing_note
+from app.files.export_dialog import show_export_dialog
+from app.files.folders import FileKind, FolderMemory
+from app.files.frame_view import FrameExtras
 from app.model import Run, WindowModel
 from app.model.jobs import Clock
 from app.services.messages import MessageCenter
@@ -43,6 +47,7 @@ class AnimationCommand:
         parent: QWidget,
         model: WindowModel,
         settings: QSettings,
+        folders: FolderMemory,
         long_work: LongWork,
         messages: MessageCenter,
         clock: Clock,
@@ -50,6 +55,7 @@ class AnimationCommand:
         self.parent = parent
         self.model = model
         self.settings = settings
+        self.folders = folders
         self.long_work = long_work
         self.messages = messages
         self.clock = clock
@@ -70,6 +76,8 @@ class AnimationCommand:
                 int(self._stored("width", defaults.width)),
                 int(self._stored("height", defaults.height)),
                 self._stored("speed", defaults.speed),
+                self._stored_flag("caption", defaults.caption),
+                self._stored_flag("delta_plot", defaults.delta_plot),
             )
         except (TypeError, ValueError):
             return AnimationSettings()
@@ -79,6 +87,18 @@ class AnimationCommand:
         """A number the settings file keeps as text; ValueError if it is not one."""
         return float(str(self.settings.value(_SETTINGS_KEY + key, default)))
 
+    def _stored_flag(self, key: str, default: bool) -> bool:
+        """A yes/no the settings file keeps as text ("true", "false"); ValueError if it is neither."""
+        value = str(self.settings.value(_SETTINGS_KEY + key, default)).lower()
+        if value not in ("true", "false"):
+            raise ValueError(f"{key} is {value!r}")
+        return value == "true"
+
+    def frame_extras(self) -> FrameExtras:
+        """What exported frames show besides the canvas: the animation dialog's last caption and δ plot choices."""
+        choices = self.last_choices()
+        return FrameExtras(choices.caption, choices.delta_plot)
+
     def _remember(self, choices: AnimationSettings) -> None:
         for key, value in (
             ("format", choices.format.value),
@@ -86,6 +106,8 @@ class AnimationCommand:
             ("width", choices.width),
             ("height", choices.height),
             ("speed", choices.speed),
+            ("caption", choices.caption),
+            ("delta_plot", choices.delta_plot),
         ):
             self.settings.setValue(_SETTINGS_KEY + key, value)
 
@@ -105,20 +127,15 @@ class AnimationCommand:
             )
             return False
         dialog = AnimationDialog(run.number, run.result.t, self.last_choices(), missing, self.parent)
-        dialog.accepted.connect(lambda: self._chosen(run, dialog.settings()))
-        dialog.finished.connect(self._dialog_closed)
-        self.dialog = dialog
-        dialog.open()
+        self.dialog = show_export_dialog(dialog, lambda: self._chosen(run, dialog.settings()), self._forget_dialog)
         return True
 
-    def _dialog_closed(self) -> None:
-        if self.dialog is not None:
-            self.dialog.deleteLater()
-            self.dialog = None
+    def _forget_dialog(self) -> None:
+        self.dialog = None
 
     def _ask_path(self, run: Run, choices: AnimationSettings) -> str:
         info = FORMATS[choices.format]
-        folder = Path(str(self.settings.value("files/animation_folder", str(Path.home()))))
+        folder = self.folders.last(FileKind.ANIMATION)
         path, _ = QFileDialog.getSaveFileName(
             self.parent,
             "Export animation",
@@ -132,6 +149,7 @@ class AnimationCommand:
         path = self._ask_path(run, choices)
         if not path:
             return
+        self.folders.remember(FileKind.ANIMATION, Path(path).parent)
         if self.model.is_running or self.model.work is not None:
             # Checked again after the dialogs: one piece of long work at a time.
             self.messages.info("Wait for the run, export or replay going on to end (or Cancel it), then export.")
@@ -139,7 +157,7 @@ class AnimationCommand:
         target, animation_format = target_path(path, choices.format)
         if animation_format is not choices.format:
             # The typed suffix chose the format: the same rate, size and speed, if that format takes them.
-            changed = AnimationSettings(animation_format, choices.fps, choices.width, choices.height, choices.speed)
+            changed = replace(choices, format=animation_format)
             if changed.problem():
                 self.messages.info(f"Not exported: {changed.problem()}")
                 return
@@ -155,7 +173,6 @@ class AnimationCommand:
             elif written is None:
                 self.messages.info("Animation export cancelled: nothing was written (an earlier file is unchanged).")
             else:
-                self.settings.setValue("files/animation_folder", str(written.parent))
                 self.messages.info(export.summary(written))
 
         try:

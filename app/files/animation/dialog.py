@@ -1,12 +1,15 @@
-"""The Export animation dialog: format, frame rate, size and speed, with what they give (frames, seconds) before writing."""
+"""The Export animation dialog: format, frame rate, size, speed, caption and δ plot, with what they give (frames,
+seconds) before writing."""
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 from PySide6.QtGui import QStandardItemModel
 from PySide6.QtWidgets import (
+    QCheckBox,
     QComboBox,
     QDialog,
-    QDialogButtonBox,
     QDoubleSpinBox,
     QFormLayout,
     QHBoxLayout,
@@ -29,6 +32,7 @@ from app.files.animation.settings import (
     AnimationSettings,
     missing_note,
 )
+from app.files.export_dialog import export_buttons
 from app.files.frames_export import plan_frames
 from app.model.texts import wrap_tip
 
@@ -41,6 +45,28 @@ def _spin(name: str, low: int, high: int, suffix: str, tip: str) -> QSpinBox:
     spin.setSuffix(suffix)
     spin.setToolTip(wrap_tip(f"{tip} ({low}–{high})"))
     return spin
+
+
+def _speed_spin() -> QDoubleSpinBox:
+    spin = QDoubleSpinBox()
+    spin.setObjectName("animationSpeedSpin")
+    spin.setDecimals(2)
+    spin.setRange(0.01, 1000.0)
+    spin.setSuffix(" ×")
+    spin.setToolTip(
+        wrap_tip(
+            f"Simulated seconds per second of the animation: 1 is real time, 0.5 slow motion "
+            f"({MIN_SPEED:g}–{MAX_SPEED:g})"
+        )
+    )
+    return spin
+
+
+def _check(name: str, text: str, tip: str) -> QCheckBox:
+    check = QCheckBox(text)
+    check.setObjectName(name)
+    check.setToolTip(wrap_tip(tip))
+    return check
 
 
 class AnimationDialog(QDialog):
@@ -73,31 +99,28 @@ class AnimationDialog(QDialog):
         )
         self.width_spin = _spin("animationWidthSpin", 64, MAX_WIDTH, " px", "Width of each frame")
         self.height_spin = _spin("animationHeightSpin", 48, MAX_HEIGHT, " px", "Height of each frame")
-        self.speed_spin = QDoubleSpinBox()
-        self.speed_spin.setObjectName("animationSpeedSpin")
-        self.speed_spin.setDecimals(2)
-        self.speed_spin.setRange(0.01, 1000.0)
-        self.speed_spin.setSuffix(" ×")
-        self.speed_spin.setToolTip(
-            wrap_tip(
-                f"Simulated seconds per second of the animation: 1 is real time, 0.5 slow motion "
-                f"({MIN_SPEED:g}–{MAX_SPEED:g})"
-            )
+        self.speed_spin = _speed_spin()
+        self.caption_check = _check(
+            "animationCaptionCheck",
+            "Caption: run, law, K and t",
+            "A line above the arm naming the run, its control law and gain K, and each frame's time",
+        )
+        self.delta_plot_check = _check(
+            "animationDeltaPlotCheck",
+            "δ plot beneath the arm",
+            "The tracking error δx, δy against time, drawn up to each frame's time, under the arm",
         )
         self.plan_label = QLabel()
         self.plan_label.setObjectName("animationPlanLabel")
         self.plan_label.setWordWrap(True)
-        self.buttons = QDialogButtonBox(QDialogButtonBox.StandardButton.Ok | QDialogButtonBox.StandardButton.Cancel)
-        self.export_button = self.buttons.button(QDialogButtonBox.StandardButton.Ok)
-        self.export_button.setObjectName("animationExportButton")
-        self.export_button.setText("Export…")
-        self.buttons.accepted.connect(self.accept)
-        self.buttons.rejected.connect(self.reject)
+        self.buttons, self.export_button = export_buttons(self, "animationExportButton")
         self._lay_out()
         self._show_settings(initial)
         self.format_combo.currentIndexChanged.connect(self._format_changed)
         for spin in (self.fps_spin, self.width_spin, self.height_spin, self.speed_spin):
             spin.valueChanged.connect(self._update_plan)
+        for check in (self.caption_check, self.delta_plot_check):
+            check.toggled.connect(self._update_plan)
         self._update_plan()
 
     def _lay_out(self) -> None:
@@ -110,6 +133,8 @@ class AnimationDialog(QDialog):
         size.addWidget(self.height_spin)
         form.addRow("Size", size)
         form.addRow("Speed", self.speed_spin)
+        form.addRow("Show", self.caption_check)
+        form.addRow("", self.delta_plot_check)
         layout = QVBoxLayout(self)
         layout.addLayout(form)
         layout.addWidget(self.plan_label)
@@ -135,12 +160,14 @@ class AnimationDialog(QDialog):
         self.width_spin.setValue(settings.width)
         self.height_spin.setValue(settings.height)
         self.speed_spin.setValue(settings.speed)
+        self.caption_check.setChecked(settings.caption)
+        self.delta_plot_check.setChecked(settings.delta_plot)
 
     def _format_changed(self) -> None:
-        """A new format brings its own frame rate and size (the speed stays)."""
-        speed = self.speed_spin.value()
+        """A new format brings its own frame rate and size (the speed, caption and δ plot stay)."""
         defaults = AnimationSettings.defaults(AnimationFormat(self.format_combo.currentData()))
-        self._show_settings(AnimationSettings(defaults.format, defaults.fps, defaults.width, defaults.height, speed))
+        chosen = self.settings()
+        self._show_settings(replace(defaults, speed=chosen.speed, caption=chosen.caption, delta_plot=chosen.delta_plot))
 
     def settings(self) -> AnimationSettings:
         """The choices as they stand."""
@@ -150,6 +177,8 @@ class AnimationDialog(QDialog):
             self.width_spin.value(),
             self.height_spin.value(),
             self.speed_spin.value(),
+            self.caption_check.isChecked(),
+            self.delta_plot_check.isChecked(),
         )
 
     def _update_plan(self) -> None:

@@ -23,6 +23,7 @@ from app.files.animation.settings import (
     AnimationSettings,
     install_command,
 )
+from app.files.frame_view import FrameExtras
 from app.files.frames_export import CanvasFrames
 from app.model import Run
 from app.model.jobs import Clock
@@ -152,6 +153,7 @@ class AnimationExport(CanvasFrames):
             parent,
             settings.frames_per_simulated_second,
             MAX_ANIMATION_FRAMES,
+            FrameExtras(settings.caption, settings.delta_plot),
         )
         self.path = Path(path)
         self.settings = settings
@@ -201,7 +203,7 @@ class AnimationExport(CanvasFrames):
 
     def _save_frame(self, canvas: ArmCanvas, frame: int) -> None:
         assert self._writer is not None
-        rgb = image_to_rgb(canvas.grab().toImage(), self.settings.width, self.settings.height)
+        rgb = image_to_rgb(self._grab_frame().toImage(), self.settings.width, self.settings.height)
         try:
             self._writer.append(rgb)
         except WRITE_ERRORS as exc:

@@ -7,6 +7,8 @@ import math
 from dataclasses import dataclass
 from enum import StrEnum
 
+from app.files.frame_view import MIN_HEIGHT_WITH_DELTA_PLOT
+
 
 class AnimationFormat(StrEnum):
     """The file formats an animation can be written in; the value is the file's suffix without the dot."""
@@ -50,20 +52,24 @@ MAX_ANIMATION_FRAMES = 3000
 
 @dataclass(frozen=True)
 class AnimationSettings:
-    """One export's choices: ``speed`` is simulated seconds per second of the animation (1 = real time)."""
+    """One export's choices: ``speed`` is simulated seconds per second of the animation (1 = real time); ``caption``
+    puts the run, its law, K and t above the arm, ``delta_plot`` δx and δy beneath it, both within the size."""
 
     format: AnimationFormat = AnimationFormat.GIF
     fps: int = FORMATS[AnimationFormat.GIF].fps
     width: int = FORMATS[AnimationFormat.GIF].width
     height: int = FORMATS[AnimationFormat.GIF].height
     speed: float = 1.0
+    caption: bool = True
+    delta_plot: bool = False
 
     @classmethod
     def defaults(cls, animation_format: AnimationFormat) -> AnimationSettings:
         """The format's own frame rate and size, at real-time speed.
 
-        >>> AnimationSettings.defaults(AnimationFormat.MP4)
-        AnimationSettings(format=<AnimationFormat.MP4: 'mp4'>, fps=30, width=960, height=720, speed=1.0)
+        >>> mp4 = AnimationSettings.defaults(AnimationFormat.MP4)
+        >>> mp4.fps, mp4.width, mp4.height, mp4.speed, mp4.caption, mp4.delta_plot
+        (30, 960, 720, 1.0, True, False)
         """
         info = FORMATS[animation_format]
         return cls(animation_format, info.fps, info.width, info.height, 1.0)
@@ -89,6 +95,11 @@ class AnimationSettings:
             )
         if not (math.isfinite(self.speed) and MIN_SPEED <= self.speed <= MAX_SPEED):
             return f"The speed must be {MIN_SPEED:g}× to {MAX_SPEED:g}× real time, not {self.speed:g}×."
+        if self.delta_plot and self.height < MIN_HEIGHT_WITH_DELTA_PLOT:
+            return (
+                f"The δ plot needs frames at least {MIN_HEIGHT_WITH_DELTA_PLOT} px high, not {self.height}: "
+                "make them taller or untick δ plot."
+            )
         if self.format is AnimationFormat.MP4:
             for value in (self.width, self.height):
                 if value % 2:

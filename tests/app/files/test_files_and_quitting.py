@@ -5,12 +5,13 @@ from __future__ import annotations
 import math
 import sys
 
-from PySide6.QtWidgets import QFileDialog, QMessageBox
+from PySide6.QtWidgets import QFileDialog
 
 import numpy as np
 import pytest
 
 import core
+from app.files.quit_prompt import QuitChoice
 from app.window import gui
 from tests.app.helpers import choose, save_to
 
@@ -90,18 +91,14 @@ def test_a_malformed_reference_csv_is_a_format_error_at_its_line(window, qtbot, 
 
 def test_quitting_with_unexported_runs_asks_first(window, qtbot, quit_questions, monkeypatch, tmp_path):
     run_once(window, qtbot)
-    monkeypatch.setattr(
-        QMessageBox,
-        "question",
-        staticmethod(lambda *args, **kwargs: quit_questions.append(args[2]) or QMessageBox.StandardButton.Cancel),
-    )
+    quit_questions.answer = QuitChoice.CANCEL
     window.commands.quit.trigger()
     assert window.isVisible()
-    assert "1 run was never exported" in quit_questions[-1]
-    # Save: export, then quit.
+    assert "Run 1 was never saved or exported" in quit_questions[-1]
+    # Export CSV…: export, then quit.
     target = tmp_path / "on-quit.csv"
     save_to(monkeypatch, target)
-    monkeypatch.setattr(QMessageBox, "question", staticmethod(lambda *args, **kwargs: QMessageBox.StandardButton.Save))
+    quit_questions.answer = QuitChoice.EXPORT_CSV
     window.commands.quit.trigger()
     assert not window.isVisible()
     assert len(core.read_csv(target)[0]) == 1101

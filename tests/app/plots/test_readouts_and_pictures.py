@@ -6,7 +6,7 @@ import math
 import os
 import xml.etree.ElementTree as ElementTree
 
-from PySide6.QtCore import QPointF
+from PySide6.QtCore import QPointF, Qt
 from PySide6.QtGui import QImage
 from PySide6.QtWidgets import QFileDialog
 
@@ -81,6 +81,15 @@ def test_the_canvas_shades_the_ring_near_its_singular_edges(make_window):
     assert not light.contains(QPointF(1.74, 0.0)) and light.contains(QPointF(1.49, 0.0))
 
 
+def export_through_the_dialog(window, qtbot) -> bool:
+    """File → Export picture…, then the size dialog's Export… clicked; True when the picture was written."""
+    window.commands.export_picture.trigger()
+    dialog = window.files.picture.dialog
+    qtbot.waitExposed(dialog)
+    qtbot.mouseClick(dialog.export_button, Qt.MouseButton.LeftButton)
+    return window.files.picture.last_ok
+
+
 @pytest.fixture
 def answer_save_dialog(monkeypatch):
     def answer(path, selected_filter):
@@ -91,14 +100,14 @@ def answer_save_dialog(monkeypatch):
     return answer
 
 
-def test_export_picture_writes_a_png_of_the_canvas(make_window, tmp_path, answer_save_dialog):
+def test_export_picture_writes_a_png_of_the_canvas(make_window, tmp_path, answer_save_dialog, qtbot):
     window = make_window(DrivenClock())
     run_given_at_once(window)
     action = window.findChild(type(window.commands.export_picture), "exportPictureAction")
     assert action is window.commands.export_picture
     path = tmp_path / "canvas.png"
     answer_save_dialog(path, "Canvas as PNG (*.png)")
-    action.trigger()
+    assert export_through_the_dialog(window, qtbot)
     assert path.read_bytes()[:8] == PNG_SIGNATURE
     image = QImage(str(path))
     assert image.width() == window.canvas.getPlotItem().boundingRect().width() // 1 or image.width() > 100
@@ -106,26 +115,26 @@ def test_export_picture_writes_a_png_of_the_canvas(make_window, tmp_path, answer
     assert [name for name in os.listdir(tmp_path) if name.endswith(".tmp")] == []
 
 
-def test_export_picture_writes_the_plots_as_svg_and_both_as_png(make_window, tmp_path, answer_save_dialog):
+def test_export_picture_writes_the_plots_as_svg_and_both_as_png(make_window, tmp_path, answer_save_dialog, qtbot):
     """A name without a suffix takes the filter's format, and a suffix given wins over the filter."""
     window = make_window(DrivenClock())
     run_given_at_once(window)
     svg = tmp_path / "plots.svg"
     answer_save_dialog(svg, "Time plots as SVG (*.svg)")
-    assert window.files.export_picture()
+    assert export_through_the_dialog(window, qtbot)
     root = ElementTree.parse(svg).getroot()
     assert root.tag.endswith("svg")
     assert len(list(root.iter())) > 20
     both = tmp_path / "both"  # no suffix: the filter's format is added
     answer_save_dialog(both, "Canvas and time plots as PNG (*.png)")
-    assert window.files.export_picture()
+    assert export_through_the_dialog(window, qtbot)
     written = tmp_path / "both.png"
     assert written.read_bytes()[:8] == PNG_SIGNATURE
     canvas_height = window.canvas.getPlotItem().sceneBoundingRect().height()
     assert QImage(str(written)).height() > canvas_height
     canvas_svg = tmp_path / "canvas.svg"
     answer_save_dialog(canvas_svg, "Canvas as PNG (*.png)")  # the suffix wins over the filter
-    assert window.files.export_picture()
+    assert export_through_the_dialog(window, qtbot)
     assert ElementTree.parse(canvas_svg).getroot().tag.endswith("svg")
 
 
@@ -141,7 +150,7 @@ def test_a_failed_picture_export_keeps_the_old_file(make_window, tmp_path, answe
     monkeypatch.setattr(os, "replace", refuse)
     answer_save_dialog(path, "Canvas as PNG (*.png)")
     with qtbot.waitSignal(window.messages.error_reported) as reported:
-        assert not window.files.export_picture()
+        assert not export_through_the_dialog(window, qtbot)
     assert reported.args[0] == "FILE_ERROR"
     assert "Nothing was overwritten" in reported.args[1]
     assert path.read_bytes() == b"an older picture"
@@ -149,11 +158,11 @@ def test_a_failed_picture_export_keeps_the_old_file(make_window, tmp_path, answe
     # A folder that does not exist: FILE_ERROR too, never a traceback.
     answer_save_dialog(tmp_path / "missing" / "picture.svg", "Canvas as SVG (*.svg)")
     with qtbot.waitSignal(window.messages.error_reported) as reported:
-        assert not window.files.export_picture()
+        assert not export_through_the_dialog(window, qtbot)
     assert reported.args[0] == "FILE_ERROR"
 
 
-def test_every_picture_filter_is_offered(make_window, monkeypatch):
+def test_every_picture_filter_is_offered(make_window, monkeypatch, qtbot):
     window = make_window(DrivenClock())
     offered = []
 
@@ -162,5 +171,5 @@ def test_every_picture_filter_is_offered(make_window, monkeypatch):
         return "", ""
 
     monkeypatch.setattr(QFileDialog, "getSaveFileName", staticmethod(record))
-    assert not window.files.export_picture()
+    assert not export_through_the_dialog(window, qtbot)
     assert offered[0].split(";;") == list(PICTURE_FILTERS)

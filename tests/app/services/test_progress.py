@@ -9,6 +9,7 @@ from PySide6.QtWidgets import QFileDialog, QProgressBar
 import numpy as np
 import pytest
 
+from app.files.quit_prompt import QuitChoice
 from core import RunResult, read_csv, write_csv
 from tests.app.helpers import SteppingClock, choose
 
@@ -109,9 +110,7 @@ def test_cancelling_an_export_leaves_the_earlier_file(export_window, tmp_path):
 
 def test_quitting_with_save_mid_export_closes_once_it_is_written(export_window, quit_questions, monkeypatch):
     window, path = export_window
-    from PySide6.QtWidgets import QMessageBox
-
-    monkeypatch.setattr(QMessageBox, "question", staticmethod(lambda *args, **kwargs: QMessageBox.StandardButton.Save))
+    quit_questions.answer = QuitChoice.EXPORT_CSV
     assert not window.close()  # the export goes on; the window stays until it is written
     assert window.isVisible() and window.long_work.exporting
     while window.long_work.exporting:

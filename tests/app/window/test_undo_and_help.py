@@ -224,7 +224,7 @@ def test_undone_deletions_keep_which_runs_were_exported(active_window, qtbot, tm
     assert window.model.runs.unexported_count() == 0
     undo(qtbot, window)
     window.close()
-    assert quit_questions == ["1 run was never exported. Export before quitting?"]
+    assert quit_questions == ["Run 3 was never saved or exported."]
 
 
 def test_opening_a_session_empties_the_undo_history(active_window, qtbot, tmp_path, monkeypatch):
