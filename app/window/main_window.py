@@ -13,6 +13,7 @@ import core
 from app.canvas.canvas import ArmCanvas
 from app.canvas.law_overlay import LawToggle
 from app.files.file_commands import FileCommands
+from app.files.quit_prompt import may_quit
 from app.model import ActiveRun, WindowModel, ui_state
 from app.model.jobs import Clock, PlaybackJob
 from app.panel.controls import ControlsPanel
@@ -22,7 +23,7 @@ from app.plots.plot_panels import Panel
 from app.plots.plots import TimePlots
 from app.plots.readouts import CheckNote, ReadoutPanel
 from app.plots.scrubber import ScrubBar
-from app.services.messages import ErrorBanner, MessageCenter
+from app.services.messages import ElidingStatusBar, ErrorBanner, MessageCenter
 from app.services.progress import LongWork
 from app.services.runner import NO_PLOT_COMPUTE_BUDGET, PROGRESS_INTERVAL_MS, Runner
 from app.study.study_commands import StudyCommands
@@ -95,11 +96,12 @@ class MainWindow(QMainWindow):
     # ================================================================ building
     def _build_widgets(self) -> None:
         model = self.model
+        self.setStatusBar(ElidingStatusBar())
         self.runner = Runner(self.clock, self)
         self.canvas = ArmCanvas(self.clock)
         self.time_plots = TimePlots()
         self.banner = ErrorBanner()
-        self.messages = MessageCenter(self.statusBar(), self.banner, self)
+        self.messages = MessageCenter(self.statusBar(), self.banner, self, self.clock)
         self.controls = ControlsPanel()
         self.runs_table = RunsTable(model)
         self.readouts = ReadoutPanel()
@@ -351,25 +353,5 @@ class MainWindow(QMainWindow):
         event.accept()
 
     def _may_close(self) -> bool:
-        """Ask about runs never exported; False when the user cancels (or a long export will close the window)."""
-        unexported = self.model.runs.unexported_count()
-        if not unexported:
-            return True
-        answer = QMessageBox.question(
-            self,
-            "Quit twolink",
-            f"{unexported} run{'s were' if unexported > 1 else ' was'} never exported. Export before quitting?",
-            QMessageBox.StandardButton.Save | QMessageBox.StandardButton.Discard | QMessageBox.StandardButton.Cancel,
-            QMessageBox.StandardButton.Save,
-        )
-        if answer == QMessageBox.StandardButton.Cancel:
-            return False
-        if answer == QMessageBox.StandardButton.Save:
-            self.model.select(())
-            if not self.files.export_results():
-                return False
-            if self.long_work.exporting:
-                # A long export goes on from the event loop: the window closes once it is written.
-                self.files.close_after_export = True
-                return False
-        return True
+        """Ask about runs never saved (:func:`app.files.quit_prompt.may_quit`); False keeps the window open."""
+        return may_quit(self.files)
