@@ -12,8 +12,17 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 
+import numpy as np
+
 from core.law import SINGULAR_TOLERANCE, DampedLeastSquares, JacobianTranspose, Law, ResolvedRate
-from core.vocabulary import Solver
+from core.vocabulary import FloatArray, Solver
+
+#: The loops by number, as the compiled kernels (:mod:`core.compiled`) take them: :func:`core.simulator.integrate`'s
+#: own Euler (resolved rate's), and :func:`integrate_rate`'s Euler and RK4.
+INLINE_EULER, EULER, RK4 = 0, 1, 2
+#: The rates by number: :func:`scalar_rate`'s resolved rate, damped least squares and transpose, and the edge
+#: policy's damped rate (:func:`core.live.integrate_damped`).
+RESOLVED, DAMPED, TRANSPOSE, EDGE = 0, 1, 2, 3
 
 ScalarRate = Callable[[float, float, float, float, float, float], "tuple[float, float] | None"]
 """``rate(q1, q2, x*, y*, vx*, vy*)``: the joint rates, or None where the law is not defined (the run stops)."""
@@ -175,3 +184,16 @@ def integrate_rate(
         # undefined. The caller keeps the finite angles only.
         return q1_out, q2_out, True
     return q1_out, q2_out, not (math.isfinite(q1) and math.isfinite(q2))
+
+
+def first_singular_pose(q2: FloatArray) -> int | None:
+    """The index of the first pose at ``|sin q2| <=`` :data:`SINGULAR_TOLERANCE` (or not finite), or None.
+
+    Resolved rate's Euler loop leaves out a per-step singularity test (it would cost a tenth of its
+    time): every reached pose is checked with this afterwards, and the run cut after the first
+    singular one, exactly where the test in the loop would have stopped it.
+    """
+    with np.errstate(invalid="ignore"):  # sin(inf) is NaN, which the test flags
+        conditioning = np.abs(np.sin(q2))
+    singular_poses = np.flatnonzero(~(conditioning > SINGULAR_TOLERANCE))
+    return int(singular_poses[0]) if singular_poses.size else None

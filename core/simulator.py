@@ -37,7 +37,8 @@ from core.errors import (
     SingularConfigurationError,
     UnstableIntegrationError,
 )
-from core.kernels import integrate_rate, scalar_rate
+from core.kernel_path import CompiledRun, compiled_run
+from core.kernels import first_singular_pose, integrate_rate, scalar_rate
 from core.law import (
     SINGULAR_TOLERANCE,
     DampedLeastSquares,
@@ -187,17 +188,9 @@ def integrate(
     # fromiter reads a list of floats faster than any other conversion.
     q1_array = np.fromiter(q1_out, float, len(q1_out))
     q2_array = np.fromiter(q2_out, float, len(q2_out))
-    if solver == Solver.EULER and q2_array.size:
-        # The Euler loop leaves out a per-step singularity test (it would cost a tenth of
-        # its time); check every reached pose here instead and cut the run after the first
-        # singular one, exactly where the test in the loop would have stopped it.
-        with np.errstate(invalid="ignore"):  # sin(inf) is NaN, which the test below flags
-            conditioning = np.abs(np.sin(q2_array))
-        singular_poses = np.flatnonzero(~(conditioning > SINGULAR_TOLERANCE))
-        if singular_poses.size:
-            keep = int(singular_poses[0]) + 1
-            q1_array, q2_array = q1_array[:keep], q2_array[:keep]
-            singular = True
+    pose = first_singular_pose(q2_array) if solver == Solver.EULER else None
+    if pose is not None:
+        q1_array, q2_array, singular = q1_array[: pose + 1], q2_array[: pose + 1], True
     return q1_array, q2_array, singular
 
 
@@ -378,6 +371,8 @@ class Simulator:
         self.start_pose = StartPose.of(start_offset, start_q)
         #: The control law (:mod:`core.law`); resolved rate, the original's, unless told otherwise.
         self.law = parse_law(law)
+        #: The law's compiled loop (:mod:`core.kernel_path`), or None: the Python one, to the same bits.
+        self.compiled: CompiledRun | None = compiled_run(self.law, self.solver, arm)
         # Checked as the run goes only when K·h is beyond the solver's limit: a stable run never is.
         self._unstable = law_stability_problem(self.law, arm, self.solver, self.gain, reference.h)
         self._diverged_at = DIVERGED_SHARE * arm.outer_radius
@@ -497,6 +492,14 @@ class Simulator:
         may override it to adopt samples computed elsewhere (:meth:`adopt_samples`).
         """
         start, reference = self._count, self.reference
+        if self.compiled is not None:
+            references = (reference.x, reference.y, reference.vx, reference.vy)
+            kept, singular, tipped = self.compiled.integrate(
+                self.arm, self.gain, reference.h, references, self._columns, start - 1, end - 1
+            )
+            self._count, self._tips = start + kept, max(self._tips, start - 1 + tipped)
+            self._compute_tips()
+            return singular
         q1, q2 = float(self._columns[0, start - 1]), float(self._columns[1, start - 1])
         # Made for this chunk and dropped after it: lists of floats cost 32 bytes a value.
         x_ref, y_ref = reference.x[start - 1 : end].tolist(), reference.y[start - 1 : end].tolist()
