@@ -22,6 +22,7 @@ import numpy as np
 from core.arm import Arm
 from core.checks import checked_choice
 from core.errors import ArgError, SimulationError
+from core.kernel_path import step_compiled, stepped_compiled
 from core.law import SINGULAR_TOLERANCE, Law, ResolvedRate, parse_law
 from core.reference import Reference
 from core.results import RunResult
@@ -43,6 +44,7 @@ class _BatchRun(Simulator):
     batch_columns: Block | None = None
     batch_count = 1
     batch_singular = False
+    batch_tipped: int | None = None  # the compiled kernels leave a run's last tip to it
 
     def new_columns(self, samples: int) -> Block:
         """The start's column only: the batch's table takes the place of the rest."""
@@ -52,7 +54,7 @@ class _BatchRun(Simulator):
     def integrate_chunk(self, end: int) -> bool:
         """The batch's samples, adopted at once: Simulator.advance then judges them as its own loop's."""
         if self.batch_columns is not None:
-            self.adopt_samples(self.batch_columns, self.batch_count)
+            self.adopt_samples(self.batch_columns, self.batch_count, self.batch_tipped)
         return self.batch_singular
 
 
@@ -144,7 +146,7 @@ def _made_runs(
     too_large = batch_size_problem(count, longest)
     if too_large is not None:
         raise ArgError(too_large)
-    together = isinstance(law, ResolvedRate) and count >= STEPPED_TOGETHER_FROM[solver]
+    together = stepped_compiled(law) or isinstance(law, ResolvedRate) and count >= STEPPED_TOGETHER_FROM[solver]
     kind = _BatchRun if together else Simulator
     made: list[Simulator | RunResult] = []
     for k in range(count):
@@ -616,6 +618,8 @@ def _checked_count(batch: _Batch, column: int, smallest: Block | None, solver: S
 
 def _step_together(runs: list[_BatchRun], solver: Solver) -> None:
     """The loop for every run that has steps to take; each gets its samples in its columns (see :class:`_BatchRun`)."""
+    if step_compiled(runs, _SPARE):
+        return
     stepping = []
     for run in runs:
         if run.computable_samples > 1 and not abs(math.sin(run.first_angles[1])) > SINGULAR_TOLERANCE:
@@ -667,10 +671,9 @@ def simulate_batch(
     the samples up to the failure, as ``simulate``'s ``error.partial``. Bad arguments
     raise the error ``simulate`` would (ARG_ERROR, ...), naming the run; a batch whose runs
     times its longest reference would need more than :data:`MAX_BATCH_BYTES` of samples is
-    ARG_ERROR before anything is allocated. Fewer runs than
-    :data:`STEPPED_TOGETHER_FROM` (16 Euler, 24 RK4) go one by one through ``simulate``'s own
-    loop, which is faster for so few. ``law`` is one for the batch (:mod:`core.law`); the
-    vectorised loop is resolved rate's, so runs of any other law go one by one.
+    ARG_ERROR before anything is allocated. ``law`` is one for the batch (:mod:`core.law`). Runs of a built-in law go
+    through its compiled loop when the compiled kernels are in use (:mod:`core.kernel_path`); else resolved rate's are
+    vectorised, and fewer than :data:`STEPPED_TOGETHER_FROM` (16 Euler, 24 RK4) or other laws' go one by one.
 
     Example:
         >>> ref = Reference.from_expression("0.6*cos(t)", "0.6*sin(t)", 0, 1, 0.001)

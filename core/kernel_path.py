@@ -16,6 +16,7 @@ from __future__ import annotations
 import math
 import os
 import threading
+from collections.abc import Sequence
 from dataclasses import dataclass
 from enum import StrEnum
 from typing import Any, Protocol
@@ -26,6 +27,7 @@ from core.arm import Arm
 from core.errors import ArgError
 from core.kernels import DAMPED, EDGE, EULER, INLINE_EULER, RESOLVED, RK4, TRANSPOSE, first_singular_pose
 from core.law import SINGULAR_TOLERANCE, DampedLeastSquares, JacobianTranspose, Law, ResolvedRate
+from core.reference import Reference
 from core.vocabulary import FloatArray, Solver
 
 Block = np.ndarray[Any, np.dtype[np.float64]]
@@ -297,3 +299,63 @@ def _damping_squared(law: Law) -> float | None:
         return law.damping**2
     except OverflowError:
         return None
+
+
+def stepped_compiled(law: Law) -> bool:
+    """Whether :func:`core.simulate_batch` steps runs of ``law`` through the compiled kernels (:func:`step_compiled`):
+    then every run has its :func:`compiled_run`."""
+    if isinstance(law, DampedLeastSquares) and law.damping != 0.0 and _damping_squared(law) is None:
+        return False
+    return isinstance(law, ResolvedRate | DampedLeastSquares | JacobianTranspose) and compiled_kernels() is not None
+
+
+class SpareMemory(Protocol):
+    """Memory a batch takes for its table and gives back for the next (``core.batch._SpareTable``)."""
+
+    def take(self, size: int) -> FloatArray: ...
+
+    def keep(self, memory: FloatArray) -> None: ...
+
+
+class SteppedRun(Protocol):
+    """A run of a batch, as :func:`step_compiled` steps it (``core.batch._BatchRun``)."""
+
+    arm: Arm
+    gain: float
+    reference: Reference
+    compiled: CompiledRun | None
+    batch_columns: Block | None
+    batch_count: int
+    batch_singular: bool
+    batch_tipped: int | None
+
+    @property
+    def first_angles(self) -> tuple[float, float]: ...
+
+    @property
+    def computable_samples(self) -> int: ...
+
+
+def step_compiled(runs: Sequence[SteppedRun], memory: SpareMemory) -> bool:
+    """Each run's samples by its compiled loop, into one table of ``memory``; False (nothing done) unless every run has one.
+
+    Run ``k``'s six rows are ``table[k]``, contiguous: each run's loop writes its own memory in order.
+    The table goes back to ``memory`` for the next batch.
+    """
+    if not runs or any(run.compiled is None for run in runs):
+        return False
+    longest = max(run.computable_samples for run in runs)
+    size = len(runs) * 6 * longest
+    spare = memory.take(size)
+    for columns, run in zip(spare[:size].reshape(len(runs), 6, longest), runs, strict=True):
+        if run.computable_samples < 2 or run.compiled is None:
+            continue
+        columns[0, 0], columns[1, 0] = run.first_angles
+        reference = run.reference
+        references = (reference.x, reference.y, reference.vx, reference.vy)
+        kept, singular, tipped = run.compiled.integrate(
+            run.arm, run.gain, reference.h, references, columns, 0, run.computable_samples - 1
+        )
+        run.batch_columns, run.batch_count, run.batch_singular, run.batch_tipped = columns, 1 + kept, singular, tipped
+    memory.keep(spare)
+    return True

@@ -435,8 +435,9 @@ class Simulator:
         """The joint angles (q1, q2) of the first sample: the run's start pose."""
         return float(self._columns[0, 0]), float(self._columns[1, 0])
 
-    def adopt_samples(self, columns: Table, count: int) -> None:
-        """Take ``columns`` (six rows, as :meth:`new_columns`) as the run's block, its first ``count`` samples complete.
+    def adopt_samples(self, columns: Table, count: int, tipped: int | None = None) -> None:
+        """Take ``columns`` (six rows, as :meth:`new_columns`) as the run's block, its first ``count`` samples complete
+        (the tips and errors of only the first ``tipped`` when given: the others' are computed here).
 
         For a subclass whose samples, tips and errors included, are computed elsewhere from
         :attr:`first_angles` (:mod:`core.batch` steps many runs at once). Called from
@@ -446,7 +447,7 @@ class Simulator:
         """
         self._columns = columns
         if count > self._count:
-            self._count = self._tips = count
+            self._count, self._tips = count, count if tipped is None else min(tipped, count)
 
     @property
     def finished(self) -> bool:

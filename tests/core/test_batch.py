@@ -22,14 +22,17 @@ from core import (
 )
 from core.batch import release_spare_memory
 from core.errors import InvalidInputSizeError
+from core.kernel_path import KERNEL_VARIABLE
 from tests.common import ARM
 
 
 @pytest.fixture(autouse=True)
 def stepped_together(monkeypatch: pytest.MonkeyPatch) -> None:
     # These tests are of the vectorised loop: batches of any size step together here (simulate_batch otherwise
-    # runs small ones one by one; see test_small_batches_go_run_by_run_and_large_ones_together).
+    # runs small ones one by one; see test_small_batches_go_run_by_run_and_large_ones_together), on the Python path
+    # (the compiled one, each run by its compiled loop, is held to it in tests/core/test_compiled.py).
     monkeypatch.setattr(batch_module, "STEPPED_TOGETHER_FROM", dict.fromkeys(batch_module.STEPPED_TOGETHER_FROM, 1))
+    monkeypatch.setenv(KERNEL_VARIABLE, "python")
 
 
 # The report's benchmark path, shortened to 1 s.
@@ -254,6 +257,7 @@ def test_a_short_stable_euler_run_skips_the_pose_by_pose_check() -> None:
 @pytest.mark.parametrize("solver", ["euler", "rk4"])
 def test_small_batches_go_run_by_run_and_large_ones_together(solver: str, monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.undo()  # the sizes as shipped
+    monkeypatch.setenv(KERNEL_VARIABLE, "python")
     smallest = batch_module.STEPPED_TOGETHER_FROM[batch_module.Solver(solver)]
     gains = list(np.linspace(5.0, 50.0, smallest))
     alone_runs = simulate_batch(ARM, CIRCLE, 100.0, gains[:-1], solver)

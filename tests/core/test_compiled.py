@@ -10,7 +10,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from core import Arm, Reference, RunResult, SimulationError, Simulator, simulate
+from core import Arm, Reference, RunResult, SimulationError, Simulator, simulate, simulate_batch
 from core.kernel_path import KERNEL_VARIABLE, compiled_run
 from core.law import DampedLeastSquares, JacobianTranspose, ResolvedRate
 from core.live import DAMPING_MAX, DAMPING_THRESHOLD, integrate_damped
@@ -121,6 +121,31 @@ def test_a_run_advanced_in_pieces_is_the_same_on_both_paths(both_paths, law, sol
 
     python, compiled = both_paths(in_pieces)
     assert_identical(compiled, python)
+
+
+def batch_inputs() -> dict[str, object]:
+    """30 runs of different arms, references, gains and starts: each kind of stop among them."""
+    arms, references, gains, offsets = [], [], [], []
+    for k, (arm, reference, options) in enumerate(list(RUNS.values()) * 3):
+        if "start_q" in options or reference is RUNS["longer than a chunk"][1]:
+            arm, reference, options = ARM, circle, {}
+        arms.append(arm)
+        references.append(reference())
+        gains.append(float(options.get("gain", 5.0 + k)))  # type: ignore[arg-type]
+        offsets.append(options.get("start_offset"))
+    return {"arms": arms, "references": references, "gain": gains, "start_offset": offsets}
+
+
+@pytest.mark.parametrize("law", LAWS, ids=lambda law: law.spec)
+@pytest.mark.parametrize("solver", SOLVERS)
+def test_a_batch_is_the_same_to_the_bit_on_both_paths(both_paths, law, solver: str) -> None:
+    """30 runs (resolved rate's vectorised on the Python path), each the same as on the compiled one."""
+    inputs = batch_inputs()
+    python, compiled = both_paths(lambda: simulate_batch(vmax=100.0, solver=solver, law=law, **inputs))
+    assert len(python) == len(compiled) == 30
+    for ours, theirs in zip(compiled, python, strict=True):
+        assert_identical(ours, theirs)
+    assert {run.status for run in python} >= {RunStatus.OK, RunStatus.UNSTABLE_INTEGRATION_ERROR}
 
 
 def test_the_compiled_path_is_the_one_taken_when_asked(monkeypatch: pytest.MonkeyPatch) -> None:

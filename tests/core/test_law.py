@@ -13,6 +13,7 @@ from hypothesis import strategies as st
 import core.batch as batch_module
 from core import Arm, LiveSimulator, Reference, RunStatus, SimulationError, simulate, simulate_batch
 from core.errors import ArgError, SingularConfigurationError, UnstableIntegrationError
+from core.kernel_path import KERNEL_VARIABLE
 from core.law import (
     DampedLeastSquares,
     JacobianTranspose,
@@ -216,6 +217,7 @@ def test_at_a_singular_pose_simulate_stops_where_the_law_does(solver: str) -> No
 @pytest.mark.parametrize("solver", ["euler", "rk4"])
 def test_a_vectorised_batch_follows_the_specified_law(monkeypatch: pytest.MonkeyPatch, solver: str) -> None:
     monkeypatch.setattr(batch_module, "STEPPED_TOGETHER_FROM", dict.fromkeys(batch_module.STEPPED_TOGETHER_FROM, 1))
+    monkeypatch.setenv(KERNEL_VARIABLE, "python")  # the vectorised loop is the Python path's
     reference = circle_reference(tmax=0.3)
     gains = [1.0, 10.0, 50.0]
     runs = simulate_batch(ARM, reference, 100.0, gains, solver, start_offset=(0.02, 0.01))
