@@ -19,6 +19,7 @@ from core.errors import (
     SingularConfigurationError,
     UnstableIntegrationError,
 )
+from core.kernel_path import compiled_run
 from core.kernels import integrate_rate, jacobian_and_command
 from core.law import Law, ResolvedRate, parse_law
 from core.results import COLUMNS, RunResult
@@ -329,6 +330,11 @@ class LiveSimulator:
         self._t0 = math.nan
         self._q = (math.nan, math.nan)
         self._unstable = law_stability_problem(self.law, arm, self.solver, self.gain, self.h)
+        # The compiled loop (core.kernel_path) of _goal_and_loop's Python one, or None: that one, to the same bits.
+        edge_damping = ((DAMPING_MAX * arm.outer_radius) ** 2, DAMPING_THRESHOLD)
+        self._compiled = compiled_run(
+            self.law, self.solver, arm, edge_damping if self.edge is EdgePolicy.FOLLOW else None
+        )
         self._diverged_at = DIVERGED_SHARE * arm.outer_radius
         self._finished: RunResult | None = None
         self.error: SimulationError | None = None
@@ -518,18 +524,12 @@ class LiveSimulator:
             vy = np.clip(np.diff(y_goal) / self.h, -self.vmax, self.vmax)
         stop = len(times) if unreachable.size == 0 else int(unreachable[0])
         if stop > 1:
-            q1_new, q2_new, singular = step(
-                self.solver,
-                self.arm,
-                self.gain,
-                self.h,
-                self._q[0],
-                self._q[1],
-                x_goal[:stop].tolist(),
-                y_goal[:stop].tolist(),
-                vx[: stop - 1].tolist(),
-                vy[: stop - 1].tolist(),
-            )
+            references = (x_goal[:stop], y_goal[:stop], vx[: stop - 1], vy[: stop - 1])
+            if self._compiled is not None:
+                q1_new, q2_new, singular = self._compiled.angles(self.arm, self.gain, self.h, self._q, references)
+            else:
+                lists = [values.tolist() for values in references]
+                q1_new, q2_new, singular = step(self.solver, self.arm, self.gain, self.h, *self._q, *lists)
             q1_array, q2_array, cut = _finite_part(q1_new, q2_new)
             singular = singular or cut
             got = len(q1_array)

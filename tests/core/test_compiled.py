@@ -10,14 +10,14 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from core import Arm, Reference, RunResult, SimulationError, Simulator, simulate, simulate_batch
+from core import Arm, LiveSimulator, Reference, RunResult, SimulationError, Simulator, simulate, simulate_batch
 from core.kernel_path import KERNEL_VARIABLE, compiled_run
 from core.law import DampedLeastSquares, JacobianTranspose, ResolvedRate
 from core.live import DAMPING_MAX, DAMPING_THRESHOLD, integrate_damped
 from core.simulator import law_integrator
 from core.vocabulary import RunStatus, Solver
 from tests.common import ARM
-from tests.core.helpers import assert_identical
+from tests.core.helpers import assert_identical, live_cursor
 
 pytest.importorskip("numba")
 
@@ -146,6 +146,70 @@ def test_a_batch_is_the_same_to_the_bit_on_both_paths(both_paths, law, solver: s
     for ours, theirs in zip(compiled, python, strict=True):
         assert_identical(ours, theirs)
     assert {run.status for run in python} >= {RunStatus.OK, RunStatus.UNSTABLE_INTEGRATION_ERROR}
+
+
+def live_run(arm: Arm, cursor: np.ndarray, solver: str, law, edge: str, release: bool, **options) -> RunResult:
+    """A live run pushed ``cursor`` sample by sample, advanced as a frame loop would, then released or finished."""
+    live = LiveSimulator(arm, vmax=2.0, h=1e-3, solver=solver, edge=edge, law=law, **options)
+
+    def drive() -> RunResult:
+        live.start(*cursor[0])
+        for number, (t, x, y) in enumerate(cursor[1:]):
+            live.push(t, x, y)
+            if number % 3 == 0:
+                live.advance_to(t)
+        if release:
+            live.release()
+        return live.finish()
+
+    return outcome(drive)
+
+
+def round_the_outside(seconds: float) -> np.ndarray:
+    """Cursor samples at 60 Hz from inside the ring out beyond it, then round it outside: the edge's damping at work."""
+    t = np.arange(0.0, seconds, 1.0 / 60.0)
+    radius = np.minimum(1.5 + t, 2.2)
+    return np.column_stack((t, radius * np.cos(t), radius * np.sin(t)))
+
+
+LIVE_RUNS: dict[str, tuple[Arm, Callable[[], np.ndarray], dict[str, object]]] = {
+    "follows": (ARM, lambda: live_cursor(1.5), {}),
+    "off the path": (ARM, lambda: live_cursor(1.5), {"start_offset": (0.05, 0.02)}),
+    "leaves the ring": (ARM, lambda: live_cursor(1.5, leave_ring=True), {}),
+    "singular pose": (
+        EQUAL_LINKS,
+        lambda: np.column_stack((folded().t, folded().x, folded().y)),
+        {"gain": 150.0},
+    ),
+    "divergence": (ARM, lambda: live_cursor(0.5), {"gain": 3000.0, "start_offset": (0.01, 0.0)}),
+    "round the outside": (ARM, lambda: round_the_outside(4.0), {}),
+}
+
+
+@pytest.mark.parametrize("law", LAWS, ids=lambda law: law.spec)
+@pytest.mark.parametrize("solver", SOLVERS)
+@pytest.mark.parametrize("edge", ["stop", "follow"])
+@pytest.mark.parametrize("name", LIVE_RUNS)
+def test_a_live_run_is_the_same_to_the_bit_on_both_paths(both_paths, law, solver: str, edge: str, name: str) -> None:
+    arm, cursor, options = LIVE_RUNS[name]
+    samples = cursor()
+    python, compiled = both_paths(lambda: live_run(arm, samples, solver, law, edge, name == "follows", **options))
+    assert_identical(compiled, python)
+    assert python.edge == edge and len(python) > 1
+
+
+def test_the_live_runs_meet_the_stops_they_are_named_for(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setenv(KERNEL_VARIABLE, "compiled")
+    status = {
+        name: live_run(arm, cursor(), "rk4", ResolvedRate(), "stop", False, **options).status
+        for name, (arm, cursor, options) in LIVE_RUNS.items()
+    }
+    assert status["leaves the ring"] is RunStatus.POINT_NOT_REACHABLE_ERROR
+    assert status["singular pose"] is RunStatus.SINGULAR_CONFIGURATION_ERROR
+    assert status["divergence"] is RunStatus.UNSTABLE_INTEGRATION_ERROR
+    assert status["follows"] is status["off the path"] is RunStatus.OK
+    along = live_run(ARM, round_the_outside(4.0), "rk4", ResolvedRate(), "follow", False)
+    assert along.ok and np.abs(np.sin(along.q2[-1000:])).max() < DAMPING_THRESHOLD  # damped all along the edge
 
 
 def test_the_compiled_path_is_the_one_taken_when_asked(monkeypatch: pytest.MonkeyPatch) -> None:
