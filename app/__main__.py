@@ -5,7 +5,7 @@ from __future__ import annotations
 import sys
 from collections.abc import Sequence
 
-HEADLESS_COMMANDS = {"simulate", "replay", "sweep", "-h", "--help"}
+HEADLESS_COMMANDS = {"simulate", "replay", "sweep", "-h", "--help", "--version"}
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -147,23 +147,17 @@ def compile_in_background() -> None:
 
 
 def kernel_in_use() -> str:
-    """Which loops the runs use, for ``twolink --version`` and Help → About (``"compiled (numba 0.68.1)"``).
+    """Which loops the runs use, for ``twolink --version`` and Help → About: ``"compiled (numba 0.68.1)"``, or
+    ``"Python (…why…)"``. Loads the kernels if need be, but does not wait while they compile on their thread.
 
-    Says so, and does not wait, while the kernels are being compiled.
+    ARG_ERROR as :func:`compiled_kernels` (``TWOLINK_KERNEL`` unreadable, or ``compiled`` and they cannot be used).
     """
-    try:
-        choice = requested_kernel()
-    except ArgError as error:
-        return f"none: {error.message}"
+    choice = requested_kernel()
     if choice is KernelChoice.PYTHON:
         return f"Python ({KERNEL_VARIABLE}=python)"
-    if _KERNELS.loading:
-        return "Python while the compiled kernels are being compiled"
-    try:
-        module = compiled_kernels()
-    except ArgError as error:
-        return f"none: {error.message}"
-    if module is None:
+    if _KERNELS.loading and choice is KernelChoice.AUTOMATIC:
+        return "Python while the compiled kernels are being compiled (the same bits)"
+    if compiled_kernels() is None:
         return f"Python (the compiled kernels cannot be used: {_KERNELS.failure})"
     return f"compiled (numba {_KERNELS.numba_version})"
 

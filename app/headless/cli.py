@@ -12,6 +12,8 @@ from app.headless.interrupt import EXIT_INTERRUPTED, interrupted_line
 from app.headless.sweep import add_sweep_parser, run_sweep
 from core import DEFAULT_GAIN, Arm, Elbow, Reference, RunResult, SimulationError, Solver, simulate, write_csv
 from core.checks import shown
+from core.kernel_path import kernel_in_use
+from core.version import __version__
 
 EXIT_OK = 0
 EXIT_USAGE = 2
@@ -26,6 +28,9 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="twolink",
         description="Planar two-link arm simulator. Without a subcommand, opens the desktop app.",
+    )
+    parser.add_argument(
+        "--version", action=_VersionAction, help="print the version and which kernels the runs use, then exit"
     )
     commands = parser.add_subparsers(dest="command", metavar="COMMAND")
     run = commands.add_parser(
@@ -75,6 +80,20 @@ def build_parser() -> argparse.ArgumentParser:
     replay.add_argument("--out", metavar="CSV", help="write every replayed run here (run,t,q1,q2,x,y,dx,dy)")
     add_sweep_parser(commands)
     return parser
+
+
+class _VersionAction(argparse.Action):
+    """``--version``: the version, and which loops run the laws (that loads them, so only when asked)."""
+
+    def __init__(self, option_strings: Sequence[str], dest: str, help: str | None = None) -> None:  # noqa: A002
+        super().__init__(option_strings, dest, nargs=0, default=argparse.SUPPRESS, help=help)
+
+    def __call__(self, parser: argparse.ArgumentParser, *_: object) -> None:
+        try:
+            print(f"twolink {__version__}\nkernels: {kernel_in_use()}")
+        except SimulationError as error:  # TWOLINK_KERNEL unreadable, or compiled kernels asked for and missing
+            parser.exit(EXIT_SIMULATION_ERROR, f"twolink {__version__}\ntwolink: {error.code}: {error.message}\n")
+        parser.exit()
 
 
 def _add_start_options(run: argparse.ArgumentParser) -> None:

@@ -27,7 +27,7 @@ from app.services.runner import NO_PLOT_COMPUTE_BUDGET, PROGRESS_INTERVAL_MS, Ru
 from app.study.study_commands import StudyCommands
 from app.window.actions import WindowActions
 from app.window.display import RunDisplay
-from app.window.help import GuideDock
+from app.window.help import GuideDock, kernels_line
 from app.window.undo import UndoHistory
 from core import PlotMode, RunResult, SimulationError, Stroke
 
@@ -45,6 +45,7 @@ the speed it was drawn. <b>Live follow</b>: press inside the ring and the arm fo
 time, at most vmax on each axis, until you release.</p>
 <p>Offline runs stop with an error when the reference leaves the ring or moves faster than vmax;
 every run, finished or not, can be exported as CSV.</p>
+<p><b>Kernels</b>: {kernels}. TWOLINK_KERNEL=python runs the laws' Python loops instead, to the same bits.</p>
 """
 
 
@@ -314,7 +315,7 @@ class MainWindow(QMainWindow):
     # ================================================================= misc
     def show_about(self) -> None:
         """Help → About."""
-        QMessageBox.about(self, "About twolink", ABOUT_TEXT.format(version=core.__version__))
+        QMessageBox.about(self, "About twolink", ABOUT_TEXT.format(version=core.__version__, kernels=kernels_line()))
 
     def closeEvent(self, event: QCloseEvent) -> None:
         if self.runner.is_running:

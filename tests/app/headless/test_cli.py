@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib.util
 import subprocess
 import sys
 from pathlib import Path
@@ -9,8 +10,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from app.__main__ import main as app_main
 from app.headless.cli import main
-from core import COLUMNS, Arm, Reference, read_csv, simulate
+from core import COLUMNS, Arm, Reference, __version__, read_csv, simulate
 from tests.common import ROOT
 
 EXAMPLE_1 = [
@@ -228,3 +230,19 @@ def test_a_law_option_that_cannot_be_read_is_arg_error_exit_3(law: str, said: st
         and done.stderr.startswith(f"twolink: ARG_ERROR: {said}")
         and "Traceback" not in done.stderr
     )
+
+
+@pytest.mark.parametrize(("kernel", "said"), [("python", "kernels: Python (TWOLINK_KERNEL=python)"), ("", "kernels: ")])
+def test_version_says_which_kernels_run_the_laws(kernel, said, capsys, monkeypatch) -> None:
+    monkeypatch.setenv("TWOLINK_KERNEL", kernel)
+    assert app_main(["--version"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[0] == f"twolink {__version__}" and lines[1].startswith(said)
+    if kernel == "" and importlib.util.find_spec("numba") is not None:
+        assert lines[1].startswith("kernels: compiled (numba ")
+
+
+def test_version_with_an_unknown_kernel_exits_3_saying_why(capsys, monkeypatch) -> None:
+    monkeypatch.setenv("TWOLINK_KERNEL", "fast")
+    assert app_main(["--version"]) == 3
+    assert "twolink: ARG_ERROR: TWOLINK_KERNEL must be 'python' or 'compiled'" in capsys.readouterr().err

@@ -1,0 +1,90 @@
+"""TWOLINK_KERNEL: which loops run the laws, its errors, and what a process without numba does (the same bits)."""
+
+from __future__ import annotations
+
+import hashlib
+import subprocess
+import sys
+import textwrap
+
+import pytest
+
+from core import ArgError, Reference, Simulator, simulate
+from core.kernel_path import KERNEL_VARIABLE, kernel_in_use
+from core.results import COLUMNS
+from tests.common import ARM, ROOT
+
+WITHOUT_NUMBA = "import sys; sys.modules['numba'] = None  # as where numba is not installed\n"
+RUN = textwrap.dedent(
+    """
+    import hashlib
+    from core import Reference, simulate
+    from core.results import COLUMNS
+    from tests.common import ARM
+    try:
+        circle = Reference.from_expression("0.7*cos(10*t)", "0.7*sin(10*t)+0.01", 0.0, 0.6, 1e-3)
+        run = simulate(ARM, circle, 100.0, solver="euler", start_offset=(0.02, 0.0), law="dls:0.05")
+        print(hashlib.sha256(b"".join(getattr(run, name).tobytes() for name in COLUMNS)).hexdigest(), run.status)
+    except Exception as error:
+        print(type(error).__name__, error)
+    """
+)
+
+
+def circle() -> Reference:
+    return Reference.from_expression("0.7*cos(10*t)", "0.7*sin(10*t)+0.01", 0.0, 0.6, 1e-3)
+
+
+def fingerprint() -> str:
+    run = simulate(ARM, circle(), 100.0, solver="euler", start_offset=(0.02, 0.0), law="dls:0.05")
+    return f"{hashlib.sha256(b''.join(getattr(run, name).tobytes() for name in COLUMNS)).hexdigest()} {run.status}"
+
+
+def in_a_process(code: str, kernel: str | None) -> str:
+    """What ``code`` prints in a fresh interpreter, TWOLINK_KERNEL set to ``kernel`` (None: unset)."""
+    environment = {"PYTHONPATH": str(ROOT), "PATH": "/usr/bin:/bin"}
+    if kernel is not None:
+        environment[KERNEL_VARIABLE] = kernel
+    done = subprocess.run(
+        [sys.executable, "-c", code], cwd=ROOT, env=environment, capture_output=True, text=True, timeout=300
+    )
+    assert done.returncode == 0, done.stderr
+    return done.stdout.strip()
+
+
+@pytest.mark.parametrize("value", ["fast", "numba", "1"])
+def test_an_unknown_kernel_is_arg_error_naming_the_variable(value: str, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setenv(KERNEL_VARIABLE, value)
+    with pytest.raises(ArgError, match=f"TWOLINK_KERNEL must be 'python' or 'compiled'.*found '{value}'"):
+        simulate(ARM, circle(), 100.0)
+    with pytest.raises(ArgError, match="TWOLINK_KERNEL must be"):
+        kernel_in_use()
+
+
+@pytest.mark.parametrize("value", ["python", " Python "])
+def test_python_forces_the_python_loops(value: str, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setenv(KERNEL_VARIABLE, value)
+    assert Simulator(ARM, circle(), 100.0).compiled is None
+    assert kernel_in_use() == "Python (TWOLINK_KERNEL=python)"
+
+
+def test_compiled_or_unset_use_the_compiled_kernels(monkeypatch: pytest.MonkeyPatch) -> None:
+    pytest.importorskip("numba")
+    for value in ("compiled", ""):
+        monkeypatch.setenv(KERNEL_VARIABLE, value)
+        assert Simulator(ARM, circle(), 100.0).compiled is not None
+        assert kernel_in_use().startswith("compiled (numba ")
+
+
+def test_without_numba_the_python_loops_give_the_same_bits(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Unset, a process without numba runs the laws in Python, and says so; its run is this one's to the bit."""
+    monkeypatch.setenv(KERNEL_VARIABLE, "python")
+    assert in_a_process(WITHOUT_NUMBA + RUN, None) == fingerprint()
+    said = in_a_process(WITHOUT_NUMBA + "from core.kernel_path import kernel_in_use; print(kernel_in_use())", None)
+    assert said.startswith("Python (the compiled kernels cannot be used: numba is not installed")
+
+
+def test_compiled_without_numba_fails_loudly_saying_why() -> None:
+    said = in_a_process(WITHOUT_NUMBA + RUN, "compiled")
+    assert said.startswith("ArgError ARG_ERROR: TWOLINK_KERNEL=compiled, but the compiled kernels cannot be used: ")
+    assert "numba is not installed" in said and "Install numba, or unset TWOLINK_KERNEL" in said
