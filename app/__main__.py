@@ -21,8 +21,10 @@ def main(argv: Sequence[str] | None = None) -> int:
             return EXIT_INTERRUPTED
         return cli_main(arguments)
     from app.headless.system_check import (
+        EXIT_KERNEL_PROBLEM,
         EXIT_MISSING_LIBRARIES,
         EXIT_NO_DISPLAY,
+        report_kernel_problem,
         report_missing_libraries,
         report_no_display,
     )
@@ -31,6 +33,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         return EXIT_NO_DISPLAY
     if report_missing_libraries(arguments):  # before Qt: without its libraries Qt aborts with a generic message
         return EXIT_MISSING_LIBRARIES
+    if report_kernel_problem():  # TWOLINK_KERNEL=compiled without numba: not a window whose every run fails
+        return EXIT_KERNEL_PROBLEM
     from app.window.gui import main as gui_main  # Qt is imported only here
 
     return gui_main(arguments)

@@ -143,7 +143,8 @@ def compile_in_background() -> None:
     """
     if requested_kernel() is KernelChoice.PYTHON or not _KERNELS.start():
         return
-    threading.Thread(target=_KERNELS.load, name="twolink-compile-kernels", daemon=True).start()
+    # Not a daemon: a process that ends meanwhile waits for it, never stopping LLVM in the middle of its work.
+    threading.Thread(target=_KERNELS.load, name="twolink-compile-kernels").start()
 
 
 def kernel_in_use() -> str:
@@ -156,7 +157,7 @@ def kernel_in_use() -> str:
     if choice is KernelChoice.PYTHON:
         return f"Python ({KERNEL_VARIABLE}=python)"
     if _KERNELS.loading and choice is KernelChoice.AUTOMATIC:
-        return "Python while the compiled kernels are being compiled (the same bits)"
+        return "Python while the compiled kernels are being compiled"
     if compiled_kernels() is None:
         return f"Python (the compiled kernels cannot be used: {_KERNELS.failure})"
     return f"compiled (numba {_KERNELS.numba_version})"

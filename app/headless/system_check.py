@@ -1,4 +1,5 @@
-"""Before the window opens: say there is no display, or name the libraries Qt's X11 (xcb) plugin lacks, not Qt's abort."""
+"""Before the window opens: say there is no display, name the libraries Qt's X11 (xcb) plugin lacks (not Qt's abort),
+or say why the compiled kernels asked for cannot be used."""
 
 from __future__ import annotations
 
@@ -12,8 +13,12 @@ from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import TextIO
 
+from core.errors import ArgError
+from core.kernel_path import KERNEL_VARIABLE, KernelChoice, requested_kernel
+
 EXIT_MISSING_LIBRARIES = 1
 EXIT_NO_DISPLAY = 1
+EXIT_KERNEL_PROBLEM = 1
 
 # Debian/Ubuntu package of each library the xcb plugin loads, directly or not (`dpkg -S` on Debian 12); a library
 # not listed here is still named in the message, only without its package.
@@ -183,3 +188,23 @@ def report_missing_libraries(
     if missing:
         print(missing_packages_message(missing), file=stream or sys.stderr)
     return bool(missing)
+
+
+def report_kernel_problem(stream: TextIO | None = None) -> bool:
+    """True, after telling ``stream`` (stderr) why, when ``TWOLINK_KERNEL`` cannot be read or asks for the compiled
+    kernels where numba is not installed: the window would fail each run with it. (numba is looked for, not loaded:
+    the window loads it on a thread once it has painted.)"""
+    try:
+        choice = requested_kernel()
+    except ArgError as error:
+        print(f"twolink: {error.code}: {error.message}", file=stream or sys.stderr)
+        return True
+    if choice is KernelChoice.COMPILED and importlib.util.find_spec("numba") is None:
+        print(
+            f"twolink: {ArgError.code}: {KERNEL_VARIABLE}=compiled, but the compiled kernels cannot be used: numba is "
+            f"not installed. Install numba, or unset {KERNEL_VARIABLE} (or set it to 'python') to run the same laws "
+            "in Python.",
+            file=stream or sys.stderr,
+        )
+        return True
+    return False

@@ -6,9 +6,11 @@ import hashlib
 import subprocess
 import sys
 import textwrap
+import threading
 
 import pytest
 
+import core.kernel_path as kernel_path
 from core import ArgError, Reference, Simulator, simulate
 from core.kernel_path import KERNEL_VARIABLE, kernel_in_use
 from core.results import COLUMNS
@@ -88,3 +90,59 @@ def test_compiled_without_numba_fails_loudly_saying_why() -> None:
     said = in_a_process(WITHOUT_NUMBA + RUN, "compiled")
     assert said.startswith("ArgError ARG_ERROR: TWOLINK_KERNEL=compiled, but the compiled kernels cannot be used: ")
     assert "numba is not installed" in said and "Install numba, or unset TWOLINK_KERNEL" in said
+
+
+class GatedKernels(kernel_path._CompiledKernels):
+    """The kernels, loaded only once the test opens the gate: a compilation under way for as long as it wants."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.gate = threading.Event()
+        self.loads = 0
+
+    def load(self) -> None:
+        self.loads += 1
+        assert self.gate.wait(60)
+        super().load()
+
+
+@pytest.fixture
+def gated(monkeypatch: pytest.MonkeyPatch) -> GatedKernels:
+    pytest.importorskip("numba")
+    kernels = GatedKernels()
+    monkeypatch.setattr(kernel_path, "_KERNELS", kernels)
+    monkeypatch.setenv(KERNEL_VARIABLE, "")
+    yield kernels
+    kernels.gate.set()
+    if kernels.loads:
+        kernels.wait()
+
+
+def test_runs_take_the_python_loops_while_the_kernels_compile(gated: GatedKernels) -> None:
+    kernel_path.compile_in_background()
+    kernel_path.compile_in_background()  # once per process
+    assert kernel_path.compiled_kernels() is None and Simulator(ARM, circle(), 100.0).compiled is None
+    assert kernel_in_use() == "Python while the compiled kernels are being compiled"
+    gated.gate.set()
+    gated.wait()
+    assert gated.loads == 1 and kernel_path.compiled_kernels() is not None
+    assert Simulator(ARM, circle(), 100.0).compiled is not None
+
+
+def test_compiled_runs_wait_for_the_kernels_being_compiled(gated: GatedKernels, monkeypatch) -> None:
+    monkeypatch.setenv(KERNEL_VARIABLE, "compiled")
+    kernel_path.compile_in_background()
+    found: list[object] = []
+    waiting = threading.Thread(target=lambda: found.append(kernel_path.compiled_kernels()))
+    waiting.start()
+    waiting.join(0.2)
+    assert waiting.is_alive() and not found  # it waits for them
+    gated.gate.set()
+    waiting.join(60)
+    assert found and found[0] is not None
+
+
+def test_the_python_path_compiles_nothing_in_the_background(gated: GatedKernels, monkeypatch) -> None:
+    monkeypatch.setenv(KERNEL_VARIABLE, "python")
+    kernel_path.compile_in_background()
+    assert gated.loads == 0 and not gated.loading
