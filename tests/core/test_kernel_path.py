@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import hashlib
+import shutil
 import subprocess
 import sys
 import textwrap
@@ -146,3 +147,35 @@ def test_the_python_path_compiles_nothing_in_the_background(gated: GatedKernels,
     monkeypatch.setenv(KERNEL_VARIABLE, "python")
     kernel_path.compile_in_background()
     assert gated.loads == 0 and not gated.loading
+
+
+def test_a_read_only_install_caches_its_kernels_in_the_users_folder(tmp_path) -> None:
+    """numba caches beside the package where it can write, else in the user's cache folder (a read-only install)."""
+    pytest.importorskip("numba")
+    package = tmp_path / "install"
+    shutil.copytree(ROOT / "core", package / "core", ignore=shutil.ignore_patterns("__pycache__"))
+    (package / "core" / "__pycache__").write_text("not a folder: nothing can be written beside the package")
+    code = RUN.replace("from tests.common import ARM", "from core import Arm; ARM = Arm(1.0, 0.8)")
+    environment = {"PYTHONPATH": str(package), "PATH": "/usr/bin:/bin", "XDG_CACHE_HOME": str(tmp_path / "cache")}
+    environment |= {KERNEL_VARIABLE: "compiled", "PYTHONDONTWRITEBYTECODE": "1"}
+    done = subprocess.run(
+        [sys.executable, "-c", code], cwd=tmp_path, env=environment, capture_output=True, text=True, timeout=600
+    )
+    assert done.returncode == 0 and done.stdout.strip() == fingerprint(), done.stdout + done.stderr
+    assert list((tmp_path / "cache" / "numba").glob("**/compiled.inline_euler-*.nbi"))
+
+
+def test_with_no_folder_to_cache_in_the_kernels_compile_all_the_same(monkeypatch: pytest.MonkeyPatch) -> None:
+    numba = pytest.importorskip("numba")
+    from core.compiled import _compiled
+
+    real_njit = numba.njit
+
+    def no_folder(*arguments, cache: bool = False, **options):
+        if cache:
+            raise RuntimeError("cannot cache function 'twice': no locator available for file 'here.py'")
+        return real_njit(*arguments, **options)
+
+    monkeypatch.setattr(numba, "njit", no_folder)
+    twice = _compiled("float64(float64)")(lambda x: 2.0 * x)
+    assert twice(1.5) == 3.0 and twice.signatures
