@@ -149,7 +149,7 @@ def test_the_python_path_compiles_nothing_in_the_background(gated: GatedKernels,
     assert gated.loads == 0 and not gated.loading
 
 
-def test_a_read_only_install_caches_its_kernels_in_the_users_folder(tmp_path) -> None:
+def test_a_read_only_install_caches_kernels_in_the_users_folder(tmp_path) -> None:
     """numba caches beside the package where it can write, else in the user's cache folder (a read-only install)."""
     pytest.importorskip("numba")
     package = tmp_path / "install"
@@ -165,7 +165,7 @@ def test_a_read_only_install_caches_its_kernels_in_the_users_folder(tmp_path) ->
     assert list((tmp_path / "cache" / "numba").glob("**/compiled.inline_euler-*.nbi"))
 
 
-def test_with_no_folder_to_cache_in_the_kernels_compile_all_the_same(monkeypatch: pytest.MonkeyPatch) -> None:
+def test_with_no_cache_folder_the_kernels_still_compile(monkeypatch: pytest.MonkeyPatch) -> None:
     numba = pytest.importorskip("numba")
     from core.compiled import _compiled
 
