@@ -47,6 +47,7 @@ def assert_row_is(row: dict[str, str], run: RunResult, tolerance: float | None =
 
 
 def twolink(*arguments: str, cwd: Path) -> subprocess.CompletedProcess[str]:
+    """Run `python -m app ...` as a user would, in its own process."""
     return subprocess.run(
         [sys.executable, "-m", "app", *arguments], cwd=cwd, capture_output=True, text=True, timeout=120, env=ENV
     )

@@ -3,8 +3,6 @@
 from __future__ import annotations
 
 import importlib.util
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -13,8 +11,7 @@ import pytest
 from app.__main__ import main as app_main
 from app.headless.cli import main
 from core import COLUMNS, Arm, Reference, __version__, read_csv, simulate
-from tests.app.headless.helpers import twolink_in_process
-from tests.common import ROOT
+from tests.app.headless.helpers import twolink, twolink_in_process
 
 EXAMPLE_1 = [
     "--x",
@@ -34,18 +31,6 @@ EXAMPLE_1 = [
     "--l2",
     "0.8",
 ]
-
-
-def twolink(*arguments: str, cwd: Path) -> subprocess.CompletedProcess[str]:
-    """Run `python -m app ...` as a user would, in its own process."""
-    return subprocess.run(
-        [sys.executable, "-m", "app", *arguments],
-        cwd=cwd,
-        capture_output=True,
-        text=True,
-        timeout=120,
-        env={"PYTHONPATH": str(ROOT), "PATH": "/usr/bin:/bin", "QT_QPA_PLATFORM": "offscreen"},
-    )
 
 
 def test_success_exit_0_and_the_csv_matches_the_api(tmp_path: Path) -> None:
