@@ -17,6 +17,7 @@ from hypothesis import strategies as st
 import app.headless.sweep
 from app.headless.cli import main
 from app.headless.interrupt import EXIT_INTERRUPTED, interrupted_line
+from core.kernel_path import KERNEL_VARIABLE
 from tests.common import ROOT
 from tests.fuzz.strategies import fuzz_settings
 
@@ -38,7 +39,8 @@ def started(command: list[str], folder: Path) -> subprocess.Popen[str]:
     return subprocess.Popen(
         [sys.executable, "-m", "app", *command],
         cwd=folder,
-        env={**os.environ, "PYTHONPATH": str(ROOT)},
+        # The Python loops: the work must last seconds for Ctrl-C to come in the middle of it.
+        env={**os.environ, "PYTHONPATH": str(ROOT), KERNEL_VARIABLE: "python"},
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,

@@ -15,9 +15,17 @@ from app.model.jobs import PlaybackJob
 from app.model.worker import ComputeAhead
 from app.services.runner import Runner
 from core import COLUMNS, Arm, Reference, Simulator, simulate
+from core.kernel_path import KERNEL_VARIABLE
 from tests.app.helpers import DrivenClock, choose
 
 WAIT_MS = 60_000
+
+
+@pytest.fixture(autouse=True)
+def python_loops(monkeypatch: pytest.MonkeyPatch) -> None:
+    # These runs must compute for seconds while the window is watched, paused, stopped or closed: the Python
+    # loops' speed (the compiled kernels would end 2,000,001 samples before a frame). Both run the same worker.
+    monkeypatch.setenv(KERNEL_VARIABLE, "python")
 
 
 @pytest.fixture
