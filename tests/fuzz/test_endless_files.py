@@ -79,9 +79,12 @@ def small_bounds() -> Iterator[None]:
 @FUZZ
 @given(starts, st.binary(min_size=1, max_size=40))
 def test_an_endless_input_is_refused_at_the_bound(start: bytes, pattern: bytes) -> None:
-    with small_bounds(), endless_pipe(start, pattern) as path:
+    # A pipe of its own for each reader: on a shared one, the next reader could open it while the writer that
+    # the last reader left was still closing its end, and read to that close, an end, not an endless input.
+    with small_bounds():
         for reader, _ in READERS:
-            result = outcome(reader, path)
+            with endless_pipe(start, pattern) as path:
+                result = outcome(reader, path)
             assert refused(result) and result.code == "FILE_FORMAT_ERROR", result
             assert "holds more than 4 KiB (4,096 bytes)" in result.error.message, result.error
 
