@@ -218,5 +218,6 @@ def test_the_event_loop_finishes_a_long_open_by_itself(make_window, long_session
     window = make_window(SteppingClock(0.1))
     open_from(monkeypatch, path)
     assert window.files.open_session() and window.long_work.replaying
-    qtbot.waitUntil(lambda: not window.long_work.busy)  # the zero-interval timer replays the rest
+    # The zero-interval timer replays the rest: real work, given a minute so a loaded machine cannot fail it.
+    qtbot.waitUntil(lambda: not window.long_work.busy, timeout=60_000)
     assert_replayed(window, session)

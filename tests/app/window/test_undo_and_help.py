@@ -240,7 +240,7 @@ def test_opening_a_session_empties_the_undo_history(active_window, qtbot, tmp_pa
         QFileDialog, "getOpenFileName", staticmethod(lambda *args, **kwargs: (str(tmp_path / "session.json"), ""))
     )
     window.files.open_session()
-    qtbot.waitUntil(lambda: not window.long_work.busy)
+    qtbot.waitUntil(lambda: not window.long_work.busy, timeout=60_000)  # real work: a minute, for a loaded machine
     assert table_numbers(window) == ["1", "2"]
     assert window.history.stack.count() == 0
     assert not window.commands.undo.isEnabled() and not window.commands.redo.isEnabled()
